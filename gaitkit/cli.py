@@ -1,0 +1,82 @@
+"""The ``gaitkit`` command: a click group whose commands load lazily, and the one place where
+exceptions become exit codes."""
+
+import importlib
+import sys
+
+import click
+
+from . import __version__
+
+__all__ = ["EXIT_BAD_INPUT", "EXIT_MISMATCH", "main"]
+
+EXIT_MISMATCH = 1
+EXIT_BAD_INPUT = 2
+EXIT_INTERRUPTED = 130
+
+#: name -> (module, one-line help). Modules import numpy, amaranth and friends; ``--help`` must not.
+COMMANDS = {
+    "simulate": ("gaitkit.commands.simulate", "Run a gait on the leg-state model and print its distance."),
+    "compare": ("gaitkit.commands.compare", "Print a distance table for several gaits on one robot."),
+}
+
+
+class LazyGroup(click.Group):
+    """A group that imports a command's module only when that command runs."""
+
+    def list_commands(self, ctx):
+        return sorted(COMMANDS)
+
+    def get_command(self, ctx, name):
+        if name not in COMMANDS:
+            return None
+        module, _ = COMMANDS[name]
+        return importlib.import_module(module).command
+
+    def format_commands(self, ctx, formatter):
+        rows = [(name, COMMANDS[name][1]) for name in self.list_commands(ctx)]
+        with formatter.section("Commands"):
+            formatter.write_dl(rows)
+
+
+@click.group(cls=LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="gaitkit")
+def cli():
+    """Evolve hexapod gaits with a Cyclic Genetic Algorithm, compile them to a ROM image, and verify
+    the FPGA controller that plays them against the leg-state model."""
+
+
+def _exit_code(exc):
+    """Map an exception to (exit code, message), or None to let it propagate."""
+    from sim.errors import InputError, MismatchError
+
+    if isinstance(exc, InputError):
+        return EXIT_BAD_INPUT, exc.line()
+    if isinstance(exc, MismatchError):
+        return EXIT_MISMATCH, str(exc)
+    return None
+
+
+def main(argv=None):
+    """Entry point: run the CLI and turn known failures into one line and an exit code."""
+    try:
+        cli.main(args=argv, prog_name="gaitkit", standalone_mode=False)
+    except click.exceptions.Exit as exc:
+        sys.exit(exc.exit_code)
+    except click.ClickException as exc:
+        exc.show()
+        sys.exit(exc.exit_code)
+    except click.Abort:
+        click.echo("gaitkit: interrupted", err=True)
+        sys.exit(EXIT_INTERRUPTED)
+    except KeyboardInterrupt:
+        click.echo("gaitkit: interrupted", err=True)
+        sys.exit(EXIT_INTERRUPTED)
+    except Exception as exc:
+        mapped = _exit_code(exc)
+        if mapped is None:
+            raise
+        code, message = mapped
+        click.echo(f"gaitkit: error: {message}", err=True)
+        sys.exit(code)
+    sys.exit(0)

@@ -1,0 +1,1 @@
+"""Bundled robot descriptions (data only); ``servobot.toml`` is the default robot."""

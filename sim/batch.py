@@ -1,0 +1,133 @@
+"""The batch evaluator: the model of :mod:`sim.model` over many activation sequences at once (numpy).
+
+Same definition, second implementation: the tests check that it agrees with the scalar reference exactly.
+Leg positions evolve leg by leg, so only the clamped position updates loop over time; grounding, balance
+and movement are then computed for every sequence and activation in one vectorised pass.
+"""
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from .activation import ACTIVATION_BITS, LEFT_LEGS, LEG_COUNT, RIGHT_LEGS
+from .model import SUBUNITS, TRIANGLES
+
+__all__ = ["BatchResult", "evaluate", "expand", "total_movement"]
+
+_VERTICAL_SHIFTS = np.array([ACTIVATION_BITS - 1 - 2 * i for i in range(LEG_COUNT)], dtype=np.int64)
+_HORIZONTAL_SHIFTS = _VERTICAL_SHIFTS - 1
+#: SUBUNITS // n for n grounded legs (0 for none: no legs, no movement).
+_SHARE = np.array([0] + [SUBUNITS // n for n in range(1, LEG_COUNT + 1)], dtype=np.int64)
+_RIGHT = np.isin(np.arange(LEG_COUNT), RIGHT_LEGS)
+_LEFT = np.isin(np.arange(LEG_COUNT), LEFT_LEGS)
+
+
+@dataclass(frozen=True)
+class BatchResult:
+    """Per sequence ``b`` and activation ``t``: the state after it and the Figure 3 quantities."""
+
+    up: np.ndarray            #: (B, N, 6) vertical positions after each activation
+    back: np.ndarray          #: (B, N, 6) horizontal positions after each activation
+    grounded: np.ndarray      #: (B, N, 6) bool
+    belly_down: np.ndarray    #: (B, N) bool
+    balanced: np.ndarray      #: (B, N) bool
+    thrust_right: np.ndarray  #: (B, N)
+    thrust_left: np.ndarray   #: (B, N)
+    movement: np.ndarray      #: (B, N) sixtieths of a length unit
+
+
+@lru_cache(maxsize=64)
+def _leg_arrays(robot):
+    fields = ("foot_x", "foot_y", "max_up", "max_down", "max_back", "start_up", "start_back",
+              "rate_up", "rate_down", "rate_back", "rate_forward")
+    return {f: np.array([getattr(leg, f) for leg in robot.legs], dtype=np.int64) for f in fields}
+
+
+@lru_cache(maxsize=64)
+def _edge_coefficients(robot):
+    """For each leg pair (a, b): the CoM cross product is ``alpha * x_b + beta * x_a + gamma``.
+
+    Feet move only along x, so the cross product of edge a->b with the CoM is linear in the two x's.
+    """
+    px, py = robot.com_x, robot.com_y
+    coefficients = {}
+    for a in range(LEG_COUNT):
+        for b in range(a + 1, LEG_COUNT):
+            ya, yb = robot.legs[a].foot_y, robot.legs[b].foot_y
+            # (xb - xa)(py - ya) - (yb - ya)(px - xa)
+            coefficients[a, b] = (py - ya, -(py - ya) + (yb - ya), -(yb - ya) * px)
+    return coefficients
+
+
+def _positions(legs, vertical_bits, horizontal_bits, count):
+    batch = vertical_bits.shape[0]
+    up = np.broadcast_to(legs["start_up"], (batch, LEG_COUNT)).copy()
+    back = np.broadcast_to(legs["start_back"], (batch, LEG_COUNT)).copy()
+    ups = np.empty((batch, count, LEG_COUNT), dtype=np.int64)
+    backs = np.empty((batch, count + 1, LEG_COUNT), dtype=np.int64)
+    backs[:, 0] = back
+    raised, lowered = legs["rate_up"], -legs["rate_down"]
+    pushed, returned = legs["rate_back"], -legs["rate_forward"]
+    for t in range(count):
+        up = np.clip(up + np.where(vertical_bits[:, t], raised, lowered), legs["max_down"], legs["max_up"])
+        back = np.clip(back + np.where(horizontal_bits[:, t], pushed, returned), 0, legs["max_back"])
+        ups[:, t] = up
+        backs[:, t + 1] = back
+    return ups, backs
+
+
+def _balance(robot, grounded, feet_x):
+    edges = {}
+    for (a, b), (alpha, beta, gamma) in _edge_coefficients(robot).items():
+        edges[a, b] = alpha * feet_x[..., b] + beta * feet_x[..., a] + gamma
+    inside = np.zeros(grounded.shape[:-1], dtype=bool)
+    for a, b, c in TRIANGLES:
+        c1, c2, c3 = edges[a, b], edges[b, c], -edges[a, c]
+        no_negative = (c1 >= 0) & (c2 >= 0) & (c3 >= 0)
+        no_positive = (c1 <= 0) & (c2 <= 0) & (c3 <= 0)
+        inside |= grounded[..., a] & grounded[..., b] & grounded[..., c] & (no_negative | no_positive)
+    return inside & (grounded.sum(axis=-1) >= 3)
+
+
+def evaluate(robot, activations):
+    """Run the model on a (B, N) array of activations, each row from the start posture."""
+    activations = np.asarray(activations, dtype=np.int64)
+    if activations.ndim != 2:
+        raise ValueError(f"activations must be a (sequences, activations) array, got shape {activations.shape}")
+    legs = _leg_arrays(robot)
+    count = activations.shape[1]
+    vertical_bits = ((activations[..., None] >> _VERTICAL_SHIFTS) & 1).astype(bool)
+    horizontal_bits = ((activations[..., None] >> _HORIZONTAL_SHIFTS) & 1).astype(bool)
+    ups, backs = _positions(legs, vertical_bits, horizontal_bits, count)
+    before, after = backs[:, :-1], backs[:, 1:]
+
+    lowest = ups.min(axis=-1)
+    belly_down = lowest >= 0
+    grounded = ~belly_down[..., None] & (ups < 0) & (ups <= lowest[..., None] + robot.contact_tolerance)
+    balanced = _balance(robot, grounded, legs["foot_x"] - before)
+
+    delta = np.where(grounded, after - before, 0)
+    grounded_count = grounded.sum(axis=-1)
+    movement = _SHARE[grounded_count] * delta.sum(axis=-1)
+    movement -= np.where(balanced, 0, SUBUNITS * robot.balance_penalty)
+    thrust_right = delta[..., _RIGHT].sum(axis=-1)
+    thrust_left = delta[..., _LEFT].sum(axis=-1)
+    count_right = grounded[..., _RIGHT].sum(axis=-1)
+    count_left = grounded[..., _LEFT].sum(axis=-1)
+    difference = _SHARE[count_right] * thrust_right - _SHARE[count_left] * thrust_left
+    movement -= np.where((count_right > 0) & (count_left > 0), robot.asymmetry_weight * np.abs(difference) // 2, 0)
+    return BatchResult(ups, after, grounded, belly_down, balanced, thrust_right, thrust_left, movement)
+
+
+def total_movement(robot, activations):
+    """Forward movement (sixtieths) summed over each row of a (B, N) activation array."""
+    return evaluate(robot, activations).movement.sum(axis=1)
+
+
+def expand(sequences, count):
+    """A (len(sequences), count) array of the first ``count`` activations each sequence plays."""
+    out = np.empty((len(sequences), count), dtype=np.int64)
+    for row, sequence in enumerate(sequences):
+        out[row] = sequence.activations(count)
+    return out

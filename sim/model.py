@@ -1,0 +1,160 @@
+"""The scalar reference model: one robot, one activation at a time (the paper's Figures 2 and 3).
+
+This is the golden model: the batch evaluator and the HDL are checked against it. Every quantity is an
+integer; forward movement is kept in sixtieths of a length unit (:data:`SUBUNITS`) so that the mean over
+one to six grounded legs, and over one to three legs per side, is exact. ``docs/model.md`` gives the
+formulas and ties each to the paper.
+"""
+
+from dataclasses import dataclass
+from itertools import combinations
+
+from .activation import LEFT_LEGS, LEG_COUNT, RIGHT_LEGS, horizontal_bit, vertical_bit
+
+__all__ = [
+    "DISTANCE_ACTIVATIONS",
+    "FITNESS_ACTIVATIONS",
+    "SUBUNITS",
+    "LegsState",
+    "Step",
+    "distance",
+    "fitness",
+    "initial_state",
+    "simulate",
+    "step",
+    "subunits_to_cm",
+    "subunits_to_mm",
+    "support_contains_com",
+]
+
+#: Movement is counted in 1/60 of a length unit: 60 is divisible by every grounded-leg count 1..6.
+SUBUNITS = 60
+#: The paper reports distance travelled in 300 activations ...
+DISTANCE_ACTIVATIONS = 300
+#: ... and computes fitness over 100.
+FITNESS_ACTIVATIONS = 100
+#: The triangles of leg indices; the closed convex hull of a point set is the union of its triangles.
+TRIANGLES = tuple(combinations(range(LEG_COUNT), 3))
+
+
+@dataclass(frozen=True)
+class LegsState:
+    """Current vertical (``up``) and horizontal (``back``) position of each leg."""
+
+    up: tuple
+    back: tuple
+
+
+@dataclass(frozen=True)
+class Step:
+    """What one activation did: the state after it and the quantities of Figure 3."""
+
+    activation: int
+    state: LegsState        #: leg positions after the activation
+    grounded: tuple         #: the probable legs on the ground (bools, leg order)
+    belly_down: bool        #: no foot reached below the belly: the body lies on it
+    balanced: bool          #: the grounded feet's support polygon holds the centre of mass
+    thrust_right: int       #: backward movement of the grounded right legs, summed
+    thrust_left: int        #: the same for the left legs
+    movement: int           #: forward movement credited, in sixtieths of a length unit
+
+
+def initial_state(robot):
+    """The robot's starting posture."""
+    return LegsState(tuple(leg.start_up for leg in robot.legs), tuple(leg.start_back for leg in robot.legs))
+
+
+def support_contains_com(robot, feet_x, grounded):
+    """True if at least three feet are grounded and the closed convex hull of them holds the CoM.
+
+    ``feet_x`` are the feet's current x positions; their y never changes.
+    """
+    if sum(grounded) < 3:
+        return False
+    px, py = robot.com_x, robot.com_y
+    feet = [(feet_x[i], robot.legs[i].foot_y) for i in range(LEG_COUNT)]
+    for triangle in TRIANGLES:
+        if not all(grounded[i] for i in triangle):
+            continue
+        signs = []
+        for a, b in ((triangle[0], triangle[1]), (triangle[1], triangle[2]), (triangle[2], triangle[0])):
+            (ax, ay), (bx, by) = feet[a], feet[b]
+            signs.append((bx - ax) * (py - ay) - (by - ay) * (px - ax))
+        if all(s >= 0 for s in signs) or all(s <= 0 for s in signs):
+            return True
+    return False
+
+
+def step(robot, state, activation):
+    """Apply one activation (Figure 3, steps 1-6 in order); returns the new :class:`Step`."""
+    legs = robot.legs
+    # 1) vertical movement
+    up = []
+    for i, leg in enumerate(legs):
+        if vertical_bit(activation, i):
+            up.append(min(state.up[i] + leg.rate_up, leg.max_up))
+        else:
+            up.append(max(state.up[i] - leg.rate_down, leg.max_down))
+    # 2) probable legs on the ground and balance: the rigid body rests on its lowest feet; with no foot
+    #    below the belly plane it lies on its belly. Balance uses the feet where they stand before step 3.
+    lowest = min(up)
+    belly_down = lowest >= 0
+    grounded = tuple(not belly_down and u < 0 and u <= lowest + robot.contact_tolerance for u in up)
+    feet_x = [leg.foot_x - state.back[i] for i, leg in enumerate(legs)]
+    balanced = support_contains_com(robot, feet_x, grounded)
+    # 3) horizontal movement
+    back = []
+    for i, leg in enumerate(legs):
+        if horizontal_bit(activation, i):
+            back.append(min(state.back[i] + leg.rate_back, leg.max_back))
+        else:
+            back.append(max(state.back[i] - leg.rate_forward, 0))
+    # 4) forward movement: the mean backward movement of the grounded feet
+    delta = [back[i] - state.back[i] for i in range(LEG_COUNT)]
+    count = sum(grounded)
+    movement = (SUBUNITS // count) * sum(d for d, g in zip(delta, grounded, strict=True) if g) if count else 0
+    # 5) out of balance
+    if not balanced:
+        movement -= SUBUNITS * robot.balance_penalty
+    # 6) asymmetric thrust: the per-side means of the grounded legs' backward movement differ
+    thrust_right = sum(delta[i] for i in RIGHT_LEGS if grounded[i])
+    thrust_left = sum(delta[i] for i in LEFT_LEGS if grounded[i])
+    count_right = sum(grounded[i] for i in RIGHT_LEGS)
+    count_left = sum(grounded[i] for i in LEFT_LEGS)
+    if count_right and count_left:
+        # Per-side means in sixtieths are multiples of 10, so half their difference is exact.
+        difference = (SUBUNITS // count_right) * thrust_right - (SUBUNITS // count_left) * thrust_left
+        movement -= robot.asymmetry_weight * abs(difference) // 2
+    new_state = LegsState(tuple(up), tuple(back))
+    return Step(activation, new_state, grounded, belly_down, balanced, thrust_right, thrust_left, movement)
+
+
+def simulate(robot, activations, state=None):
+    """Apply ``activations`` in order from ``state`` (default: the start posture); one :class:`Step` each."""
+    state = initial_state(robot) if state is None else state
+    steps = []
+    for activation in activations:
+        result = step(robot, state, activation)
+        steps.append(result)
+        state = result.state
+    return steps
+
+
+def distance(robot, sequence, count=DISTANCE_ACTIVATIONS):
+    """Forward movement (sixtieths) over ``count`` activations of ``sequence`` from the start posture."""
+    return sum(s.movement for s in simulate(robot, sequence.activations(count)))
+
+
+def fitness(robot, sequence, count=FITNESS_ACTIVATIONS):
+    """The paper's fitness: the same movement over 100 activations (tail once, then the cycle)."""
+    return distance(robot, sequence, count)
+
+
+def subunits_to_mm(value):
+    """Sixtieths of 0.1 mm to millimetres."""
+    return value / (SUBUNITS * 10)
+
+
+def subunits_to_cm(value):
+    """Sixtieths of 0.1 mm to centimetres (the paper's unit)."""
+    return value / (SUBUNITS * 100)

@@ -1,0 +1,260 @@
+"""Robot descriptions: one robot's measured leg capabilities, loaded from TOML and validated.
+
+Units (integers throughout, so that the HDL can reproduce the model bit-exactly):
+
+* lengths in **0.1 mm**; x points forward, y to the left, the origin under the body's centre;
+* vertical positions are foot heights above the belly plane (negative: the foot reaches below it);
+* horizontal positions are measured back from completely forward (0 = completely forward);
+* rates in 0.1 mm per activation; servo pulse widths in microseconds.
+
+See ``docs/robot-format.md`` for the file format.
+"""
+
+import dataclasses
+import hashlib
+import math
+import tomllib
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+from .activation import LEFT_LEGS, LEG_COUNT
+from .errors import InputError
+
+__all__ = ["DEFAULT_ROBOT_NAME", "FORMAT_VERSION", "Leg", "Robot", "default_robot", "load_robot", "parse_robot"]
+
+FORMAT_VERSION = 1
+DEFAULT_ROBOT_NAME = "servobot.toml"
+
+#: Servo pulse widths outside this range are refused outright, whatever the calibration says.
+PULSE_LIMITS_US = (200, 3000)
+
+_RATE_DIRECTIONS = ("up", "down", "back", "forward")
+_LEG_INT_FIELDS = ("max_up", "max_down", "max_back", "start_up", "start_back",
+                   "pulse_up", "pulse_down", "pulse_back", "pulse_forward")
+_RATE_FIELDS = tuple(f"rate_{d}" for d in _RATE_DIRECTIONS)
+_ACTIVATION_FIELDS = tuple(f"activations_{d}" for d in _RATE_DIRECTIONS)
+_DEFAULTS_KEYS = frozenset(_LEG_INT_FIELDS + _RATE_FIELDS + _ACTIVATION_FIELDS)
+_LEG_KEYS = _DEFAULTS_KEYS | {"foot", "note"}
+_BODY_KEYS = frozenset({"com", "contact_tolerance", "balance_penalty", "asymmetry_weight"})
+_TOP_KEYS = frozenset({"format", "name", "description", "body", "defaults", "legs"})
+
+
+@dataclass(frozen=True)
+class Leg:
+    """One leg's resolved capabilities (Figure 2 of the paper), all integers."""
+
+    foot_x: int         #: foot x when the leg is completely forward
+    foot_y: int         #: foot y (constant: the leg swings along x)
+    max_up: int         #: foot height when completely up
+    max_down: int       #: foot height when completely down (below ``max_up``)
+    max_back: int       #: horizontal position when completely back
+    start_up: int       #: starting vertical position
+    start_back: int     #: starting horizontal position
+    rate_up: int        #: vertical movement per activation, upward
+    rate_down: int
+    rate_back: int      #: horizontal movement per activation, backward
+    rate_forward: int
+    pulse_up: int       #: vertical servo pulse width (us) at ``max_up``
+    pulse_down: int     #: ... at ``max_down``
+    pulse_back: int     #: horizontal servo pulse width (us) at ``max_back``
+    pulse_forward: int  #: ... at 0 (completely forward)
+
+    @property
+    def vertical_throw(self):
+        return self.max_up - self.max_down
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A whole robot: body constants and six legs, with where it came from."""
+
+    name: str
+    com_x: int                  #: centre of mass, x
+    com_y: int                  #: centre of mass, y
+    contact_tolerance: int      #: feet this close to the lowest foot also bear load
+    balance_penalty: int        #: forward movement lost per out-of-balance activation
+    asymmetry_weight: int       #: multiplier of the per-side thrust difference taken off
+    legs: tuple                 #: six :class:`Leg`
+    source: str = "<robot>"     #: file it was loaded from
+    digest: str = ""            #: sha256 of that file's bytes (or of the canonical dict)
+
+    def with_leg(self, index, **changes):
+        """A copy with leg ``index``'s fields changed (for experiments and tests)."""
+        legs = list(self.legs)
+        legs[index] = dataclasses.replace(legs[index], **changes)
+        return dataclasses.replace(self, legs=tuple(legs), digest="")
+
+
+def default_robot():
+    """The bundled nominal ServoBot (``robots/servobot.toml``)."""
+    ref = resources.files("robots").joinpath(DEFAULT_ROBOT_NAME)
+    return _parse_bytes(ref.read_bytes(), f"robots/{DEFAULT_ROBOT_NAME}")
+
+
+def load_robot(path):
+    """Load and validate a robot TOML file; :class:`InputError` names the file and field."""
+    path = Path(path)
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise InputError(path, None, f"cannot read robot file: {exc.strerror or exc}") from None
+    return _parse_bytes(raw, str(path))
+
+
+def _parse_bytes(raw, source):
+    try:
+        data = tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise InputError(source, None, "not UTF-8 text") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(source, None, f"not valid TOML: {exc}") from None
+    robot = parse_robot(data, source)
+    return dataclasses.replace(robot, digest=hashlib.sha256(raw).hexdigest())
+
+
+def parse_robot(data, source="<robot>"):
+    """Validate a robot description already read into a dict (the TOML's structure)."""
+    check = _Checker(source)
+    check.keys(data, _TOP_KEYS, "")
+    fmt = check.integer(data, "format", "", required=True)
+    if fmt != FORMAT_VERSION:
+        raise InputError(source, "format", f"unsupported format version, expected {FORMAT_VERSION}, got {fmt}")
+    name = data.get("name", Path(str(source)).stem)
+    if not isinstance(name, str) or not name:
+        raise InputError(source, "name", f"must be a non-empty string, got {name!r}")
+    if "description" in data and not isinstance(data["description"], str):
+        raise InputError(source, "description", "must be a string")
+
+    body = check.table(data, "body", "")
+    check.keys(body, _BODY_KEYS, "body.")
+    com_x, com_y = check.point(body, "com", "body.")
+    tolerance = check.integer(body, "contact_tolerance", "body.", minimum=0)
+    penalty = check.integer(body, "balance_penalty", "body.", minimum=0)
+    weight = check.integer(body, "asymmetry_weight", "body.", minimum=0)
+
+    defaults = check.table(data, "defaults", "", required=False)
+    check.keys(defaults, _DEFAULTS_KEYS, "defaults.")
+    check.exclusive_rates(defaults, "defaults.")
+
+    legs_data = data.get("legs")
+    if not isinstance(legs_data, list) or not all(isinstance(leg, dict) for leg in legs_data):
+        raise InputError(source, "legs", "must be an array of tables ([[legs]])")
+    if len(legs_data) != LEG_COUNT:
+        raise InputError(source, "legs", f"a hexapod needs exactly {LEG_COUNT} legs, got {len(legs_data)}")
+    legs = tuple(check.leg(index, leg, defaults) for index, leg in enumerate(legs_data))
+    return Robot(name=name, com_x=com_x, com_y=com_y, contact_tolerance=tolerance,
+                 balance_penalty=penalty, asymmetry_weight=weight, legs=legs, source=str(source),
+                 digest=hashlib.sha256(repr(sorted(data.items())).encode()).hexdigest())
+
+
+class _Checker:
+    """Field-by-field validation that names the file and the field in every error."""
+
+    def __init__(self, source):
+        self.source = source
+
+    def fail(self, field, problem):
+        raise InputError(self.source, field, problem)
+
+    def keys(self, table, allowed, prefix):
+        for key in table:
+            if key not in allowed:
+                self.fail(f"{prefix}{key}", "unknown key")
+
+    def table(self, data, key, prefix, required=True):
+        if key not in data:
+            if required:
+                self.fail(f"{prefix}{key}", "missing table")
+            return {}
+        if not isinstance(data[key], dict):
+            self.fail(f"{prefix}{key}", "must be a table")
+        return data[key]
+
+    def integer(self, table, key, prefix, required=True, minimum=None, default=None):
+        if key not in table:
+            if required and default is None:
+                self.fail(f"{prefix}{key}", "missing field")
+            return default
+        value = table[key]
+        if isinstance(value, bool) or not isinstance(value, int):
+            self.fail(f"{prefix}{key}", f"must be an integer, got {type(value).__name__} {value!r}")
+        if minimum is not None and value < minimum:
+            self.fail(f"{prefix}{key}", f"must be >= {minimum}, got {value}")
+        return value
+
+    def point(self, table, key, prefix):
+        if key not in table:
+            self.fail(f"{prefix}{key}", "missing field")
+        value = table[key]
+        if (not isinstance(value, list) or len(value) != 2
+                or any(isinstance(v, bool) or not isinstance(v, int) for v in value)):
+            self.fail(f"{prefix}{key}", f"must be [x, y] integers, got {value!r}")
+        return value[0], value[1]
+
+    def exclusive_rates(self, table, prefix):
+        for direction in _RATE_DIRECTIONS:
+            if f"rate_{direction}" in table and f"activations_{direction}" in table:
+                self.fail(f"{prefix}rate_{direction}", f"give rate_{direction} or activations_{direction}, not both")
+
+    def leg(self, index, table, defaults):
+        prefix = f"legs[{index}]."
+        self.keys(table, _LEG_KEYS, prefix)
+        self.exclusive_rates(table, prefix)
+        if "note" in table and not isinstance(table["note"], str):
+            self.fail(f"{prefix}note", "must be a string")
+        foot_x, foot_y = self.point(table, "foot", prefix)
+        side_ok = foot_y > 0 if index in LEFT_LEGS else foot_y < 0
+        if not side_ok:
+            side = "left (y > 0)" if index in LEFT_LEGS else "right (y < 0)"
+            self.fail(f"{prefix}foot", f"leg {index} is a {side} leg, got y = {foot_y}")
+
+        def field(key, minimum=None):
+            if key in table:
+                return self.integer(table, key, prefix, minimum=minimum)
+            if key in defaults:
+                return self.integer(defaults, key, "defaults.", minimum=minimum)
+            return self.fail(f"{prefix}{key}", "missing field (not in the leg nor in [defaults])")
+
+        values = {key: field(key) for key in _LEG_INT_FIELDS}
+        if values["max_up"] <= values["max_down"]:
+            self.fail(f"{prefix}max_up", f"must be above max_down ({values['max_down']}), got {values['max_up']}")
+        if values["max_back"] <= 0:
+            self.fail(f"{prefix}max_back", f"must be > 0, got {values['max_back']}")
+        if not values["max_down"] <= values["start_up"] <= values["max_up"]:
+            self.fail(f"{prefix}start_up", f"must lie in [max_down, max_up], got {values['start_up']}")
+        if not 0 <= values["start_back"] <= values["max_back"]:
+            self.fail(f"{prefix}start_back", f"must lie in [0, max_back], got {values['start_back']}")
+        for key in ("pulse_up", "pulse_down", "pulse_back", "pulse_forward"):
+            low, high = PULSE_LIMITS_US
+            if not low <= values[key] <= high:
+                self.fail(f"{prefix}{key}", f"must lie in [{low}, {high}] us, got {values[key]}")
+        if values["pulse_up"] == values["pulse_down"]:
+            self.fail(f"{prefix}pulse_up", "must differ from pulse_down (the servo would not move)")
+        if values["pulse_back"] == values["pulse_forward"]:
+            self.fail(f"{prefix}pulse_back", "must differ from pulse_forward (the servo would not move)")
+
+        throws = {"up": values["max_up"] - values["max_down"], "down": values["max_up"] - values["max_down"],
+                  "back": values["max_back"], "forward": values["max_back"]}
+        for direction in _RATE_DIRECTIONS:
+            values[f"rate_{direction}"] = self.rate(table, defaults, prefix, direction, throws[direction])
+        return Leg(foot_x=foot_x, foot_y=foot_y, **values)
+
+    def rate(self, table, defaults, prefix, direction, throw):
+        # The leg's own entry wins over [defaults]; within one table, rate and activations exclude each other.
+        for source_table, source_prefix in ((table, prefix), (defaults, "defaults.")):
+            if f"rate_{direction}" in source_table:
+                key = f"rate_{direction}"
+                rate = self.integer(source_table, key, source_prefix)
+                if rate <= 0:
+                    self.fail(f"{source_prefix}{key}", f"must be > 0, got {rate}")
+                return rate
+            if f"activations_{direction}" in source_table:
+                key = f"activations_{direction}"
+                count = self.integer(source_table, key, source_prefix)
+                if count <= 0:
+                    self.fail(f"{source_prefix}{key}", f"must be > 0, got {count}")
+                # The paper's rate: maximum throw over the minimum activations to reach it. Rounded up so
+                # that the throw is still reached in that many activations, as it was when measured.
+                return math.ceil(throw / count)
+        return self.fail(f"{prefix}rate_{direction}", f"missing field (rate_{direction} or activations_{direction})")

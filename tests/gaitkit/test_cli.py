@@ -1,0 +1,74 @@
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+GAITS = ROOT / "examples" / "gaits"
+
+
+def gaitkit(*args):
+    return subprocess.run([sys.executable, "-m", "gaitkit", *map(str, args)], capture_output=True, text=True,
+                          cwd=ROOT, timeout=120)
+
+
+def test_help_lists_commands():
+    result = gaitkit("--help")
+    assert result.returncode == 0
+    assert "simulate" in result.stdout and "compare" in result.stdout
+
+
+def test_help_does_not_import_heavy_packages():
+    code = ("import sys; from gaitkit.cli import main\n"
+            "try:\n    main(['--help'])\nexcept SystemExit:\n    pass\n"
+            "heavy = [m for m in ('numpy', 'amaranth') if m in sys.modules]\n"
+            "print(heavy, file=sys.stderr)")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=60)
+    assert result.stderr.strip().splitlines()[-1] == "[]"
+
+
+def test_simulate_json():
+    result = gaitkit("simulate", GAITS / "tripod.json", "--activations", 300, "--json")
+    assert result.returncode == 0, result.stderr
+    data = json.loads(result.stdout)
+    assert data["distance_cm"] == 300.0
+    assert len(data["steps"]) == 300
+    assert data["steps"][0]["grounded"] == ["L1", "R2", "L3"]
+    assert data["robot"]["sha256"]
+
+
+def test_simulate_text():
+    result = gaitkit("simulate", GAITS / "wave.json", "--activations", 21)
+    assert result.returncode == 0
+    assert "distance:" in result.stdout.splitlines()[-1]
+
+
+def test_compare_ranks_gaits():
+    result = gaitkit("compare", *sorted(GAITS.glob("*.json")))
+    assert result.returncode == 0
+    lines = [line for line in result.stdout.splitlines() if line.startswith(str(GAITS))]
+    assert Path(lines[0].split()[0]).name == "tripod.json"
+
+
+def test_bad_gait_file_one_line_exit_2(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text("[1, 2, 3]")
+    result = gaitkit("simulate", bad)
+    assert result.returncode == 2
+    assert result.stderr.strip().count("\n") == 0
+    assert str(bad) in result.stderr and "-1" in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_bad_robot_one_line_exit_2(tmp_path):
+    robot = tmp_path / "r.toml"
+    robot.write_text((ROOT / "robots" / "servobot.toml").read_text().replace("max_back = 300", "max_back = -3"))
+    result = gaitkit("simulate", GAITS / "tripod.json", "--robot", robot)
+    assert result.returncode == 2
+    assert "max_back" in result.stderr and str(robot) in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_bad_option_exit_2():
+    result = gaitkit("simulate", GAITS / "tripod.json", "--activations", 0)
+    assert result.returncode == 2

@@ -1,0 +1,103 @@
+"""The model must be physically sensible on the default robot, and its formulas hold as documented."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sim.model import SUBUNITS, distance, fitness, initial_state, simulate, step
+from sim.robot import default_robot
+from sim.sequence import ActivationSequence, load_sequence
+
+GAITS = Path(__file__).resolve().parents[2] / "examples" / "gaits"
+
+
+def gait(name):
+    return load_sequence(GAITS / f"{name}.json")
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return default_robot()
+
+
+def test_gait_ranking(robot):
+    d = {name: distance(robot, gait(name)) for name in ("tripod", "ripple", "wave", "random", "all-together")}
+    assert d["tripod"] > d["ripple"] > d["wave"] > d["all-together"]
+    assert d["wave"] > d["random"]
+    assert d["wave"] > 0
+
+
+def test_many_random_gaits_lose_to_the_hand_written_ones(robot):
+    rng = np.random.default_rng(7)
+    wave = distance(robot, gait("wave"))
+    for _ in range(200):
+        seq = ActivationSequence((), tuple(int(a) for a in rng.integers(0, 4096, size=int(rng.integers(1, 20)))))
+        assert distance(robot, seq) < wave
+
+
+def test_tripod_is_full_speed(robot):
+    # Every activation pushes with three grounded legs at the full horizontal rate.
+    assert distance(robot, gait("tripod")) == 300 * SUBUNITS * robot.legs[0].rate_back
+
+
+def test_standing_still_goes_nowhere(robot):
+    assert distance(robot, gait("standing")) == 0
+    assert all(s.movement == 0 and s.balanced for s in simulate(robot, gait("standing").activations(50)))
+
+
+def test_all_legs_together_lose_balance(robot):
+    steps = simulate(robot, gait("all-together").activations(12))
+    assert any(s.belly_down and not s.balanced for s in steps)
+
+
+@pytest.mark.parametrize("name", ["tripod", "ripple", "wave", "random", "all-together"])
+def test_mirror_image_goes_as_far(robot, name):
+    seq = gait(name)
+    assert distance(robot, seq.mirrored()) == distance(robot, seq)
+
+
+@pytest.mark.parametrize("leg", range(6))
+def test_one_weak_leg_walks_a_tripod_less_far(robot, leg):
+    weak = robot.with_leg(leg, **{f"rate_{d}": max(1, getattr(robot.legs[leg], f"rate_{d}") // 2)
+                                  for d in ("up", "down", "back", "forward")})
+    assert distance(weak, gait("tripod")) < distance(robot, gait("tripod"))
+
+
+def test_fitness_is_100_activations(robot):
+    seq = gait("ripple")
+    assert fitness(robot, seq) == sum(s.movement for s in simulate(robot, seq.activations(100)))
+
+
+def test_step_clamps_at_limits(robot):
+    state = initial_state(robot)
+    for _ in range(10):
+        state = step(robot, state, 0x555).state
+    assert state.back == tuple(leg.max_back for leg in robot.legs)
+    assert state.up == tuple(leg.max_down for leg in robot.legs)
+
+
+def test_unbalanced_penalty_and_asymmetry_as_documented(robot):
+    # Only the right legs down: three collinear feet cannot hold the CoM.
+    right_down = 0b01_10_01_10_01_10
+    s = step(robot, initial_state(robot), right_down)
+    assert s.grounded == (True, False, True, False, True, False)
+    assert not s.balanced
+    # Right legs pushed 100 each, no left legs grounded so no asymmetry term: mean 100, minus the penalty.
+    assert s.movement == SUBUNITS * 100 - SUBUNITS * robot.balance_penalty
+
+    # A tripod with leg 1 halved: per-side means 75 (left) and 100 (right), half the difference taken off.
+    weak = robot.with_leg(1, rate_back=50)
+    s = step(weak, initial_state(weak), 0x969)
+    assert s.thrust_left == 150 and s.thrust_right == 100
+    mean = SUBUNITS * 250 // 3
+    assert s.movement == mean - (SUBUNITS * 100 - SUBUNITS * 150 // 2) // 2
+
+
+def test_contact_tolerance_grounds_nearly_lowest_feet(robot):
+    # Leg 0 cannot reach as low as the others: 10 (1 mm) short.
+    short = robot.with_leg(0, max_down=robot.legs[0].max_down + 10, start_up=robot.legs[0].max_down + 10)
+    assert all(step(short, initial_state(short), 0x555).grounded)
+    import dataclasses
+    rigid = dataclasses.replace(short, contact_tolerance=5)
+    assert step(rigid, initial_state(rigid), 0x555).grounded == (False, True, True, True, True, True)
