@@ -19,11 +19,14 @@ def random_robot_dict(rng):
         return int(rng.integers(low, high + 1))
 
     legs = []
+    # Legs of one robot are alike but not equal, as measured legs are: similar reach, uneven by a few mm.
+    base_down = randint(-500, -100)
+    base_throw = randint(100, 700)
     for index in range(6):
         side = 1 if index % 2 else -1
         row = index // 2
-        max_down = randint(-500, -50)
-        max_up = max_down + randint(20, 700)
+        max_down = base_down + randint(-40, 40)
+        max_up = max_down + base_throw + randint(-50, 50)
         max_back = randint(30, 600)
         leg = {
             "foot": [randint(900, 1600) - row * randint(1000, 1400), side * randint(400, 1200)],

@@ -37,7 +37,12 @@ def test_agree_on_random_robots(seed):
     uniform = rng.integers(0, 4096, size=(30, 30))
     palette = rng.integers(0, 4096, size=4)
     structured = palette[rng.integers(0, 4, size=(30, 30))]
-    assert_agree(robot, np.concatenate([uniform, structured]))
+    # And words that keep most feet down, so that grounding, balance and asymmetry all come into play.
+    lifted = rng.random(size=(30, 30, 6)) < 0.2
+    horizontal = rng.integers(0, 2, size=(30, 30, 6))
+    shifts = 11 - 2 * np.arange(6)
+    mostly_down = ((lifted << shifts) | (horizontal << (shifts - 1))).sum(axis=-1)
+    assert_agree(robot, np.concatenate([uniform, structured, mostly_down]))
 
 
 def test_expand_and_total_movement():
