@@ -1,6 +1,8 @@
 """The ROM image: an expanded activation sequence laid out in 16-bit words, padded to the ROM depth."""
 
 import hashlib
+import operator
+import struct
 from dataclasses import dataclass
 
 from sim.errors import InputError
@@ -31,7 +33,7 @@ class RomImage:
     source_digest: str = ""
 
     def __post_init__(self):
-        object.__setattr__(self, "words", tuple(self.words))
+        object.__setattr__(self, "words", tuple(map(operator.index, self.words)))
         if not isinstance(self.depth, int) or isinstance(self.depth, bool) or self.depth < 1:
             raise ValueError(f"depth must be a positive integer, got {self.depth!r}")
         if len(self.words) != self.depth:
@@ -39,6 +41,7 @@ class RomImage:
         if not isinstance(self.source_digest, str):
             raise TypeError(f"source_digest must be a str, got {self.source_digest!r}")
         layout = scan(self.words)
+        object.__setattr__(self, "_layout", layout)
         found = (layout.rle, layout.used, layout.loop_start, layout.cycle_end)
         if (self.rle, self.used, self.loop_start, self.cycle_end) != found:
             raise ValueError(f"(rle, used, loop_start, cycle_end) disagree with the words, which give {found!r}")
@@ -51,12 +54,12 @@ class RomImage:
     @property
     def layout(self):
         """The :class:`~gait_compiler.layout.Layout` of the words (tail and cycle runs)."""
-        return scan(self.words)
+        return self._layout
 
     @property
     def digest(self):
         """SHA-256 of the padded image as big-endian 16-bit words."""
-        return hashlib.sha256(b"".join(w.to_bytes(2, "big") for w in self.words)).hexdigest()
+        return hashlib.sha256(struct.pack(f">{self.depth}H", *self.words)).hexdigest()
 
 
 def _words(sequence, rle):

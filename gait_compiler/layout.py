@@ -6,6 +6,7 @@ defined (and the header, at address 0 only). In the plain layout an activation w
 activation itself; in the run-length layout it is ``(count - 1) << 12 | activation``, count 1..15.
 """
 
+import operator
 from dataclasses import dataclass
 
 from sim.errors import InputError
@@ -103,11 +104,15 @@ def scan(words, source="<image>"):
     and the problem (bad header, missing or duplicate LOOP, missing END, reserved control word, empty
     cycle, a plain-layout word above 0xFFF). Words after END are never played: activation words there
     are ignored, control words there are rejected as corruption."""
-    if len(words) == 0:
+    try:
+        words = tuple(map(operator.index, words))
+    except TypeError as exc:
+        raise InputError(source, None, f"image words must be integers: {exc}") from None
+    if not words:
         raise InputError(source, None, "empty image: no header word")
-    for address, word in enumerate(words):
-        if not isinstance(word, int) or isinstance(word, bool) or not 0 <= word <= WORD_MASK:
-            raise InputError(source, f"word {address}", f"not a 16-bit word: {word!r}")
+    if min(words) < 0 or max(words) > WORD_MASK:
+        address = next(a for a, w in enumerate(words) if not 0 <= w <= WORD_MASK)
+        raise InputError(source, f"word {address}", f"not a 16-bit word: {words[address]!r}")
     header = words[0]
     if header not in (HEADER_PLAIN, HEADER_RLE):
         if header & 0xFF00 == 0xFA00:
