@@ -6,7 +6,7 @@ GAITKIT := $(VENV)/bin/gaitkit
 STAMP := $(VENV)/.installed-stamp
 OUT ?= build/run
 
-.PHONY: run test lint bench clean
+.PHONY: run test lint bench clean bitstream-image
 
 # One pip command for everything: the WebAssembly toolchains pin overlapping wasmtime ranges, and
 # installing them separately would rebuild their caches.
@@ -23,6 +23,16 @@ lint: $(STAMP)
 
 test: lint
 	$(PY) -m pytest
+
+# The ROM image of one gait in every format: make bitstream-image GAIT=best.json [RLE=1] [DEPTH=256]
+GAIT ?= examples/gaits/tripod.json
+IMAGE_DIR ?= build/image
+DEPTH ?= 256
+IMAGE_FLAGS = --depth $(DEPTH) $(if $(filter 1 yes true,$(RLE)),--rle)
+bitstream-image: $(STAMP)
+	@for format in hex bin ihex json; do \
+		$(GAITKIT) compile $(GAIT) -o $(IMAGE_DIR)/gait.$$format $(IMAGE_FLAGS) || exit $$?; \
+	done
 
 bench: $(STAMP)
 	$(PY) bench/run.py

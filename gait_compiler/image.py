@@ -6,6 +6,7 @@ import struct
 from dataclasses import dataclass
 
 from sim.errors import InputError
+from sim.sequence import ActivationSequence
 
 from .layout import END, FORMAT_VERSION, LOOP, WORD_WIDTH, activation_word, header_word, runs, scan
 
@@ -24,7 +25,7 @@ class RomImage:
     the words on construction.
     """
 
-    words: tuple
+    words: tuple[int, ...]
     depth: int
     rle: bool
     used: int
@@ -78,6 +79,8 @@ def plain_size(sequence):
 def compile_sequence(sequence, *, depth=DEFAULT_DEPTH, rle=False, source_digest="", source="<sequence>"):
     """Lay out ``sequence`` (a :class:`sim.sequence.ActivationSequence`) as a :class:`RomImage` of
     ``depth`` words; :class:`InputError` (naming ``source``) if it does not fit, saying by how much."""
+    if not isinstance(sequence, ActivationSequence):
+        raise TypeError(f"sequence must be a sim.sequence.ActivationSequence, got {sequence!r}")
     if not isinstance(depth, int) or isinstance(depth, bool) or depth < 1:
         raise ValueError(f"depth must be a positive integer, got {depth!r}")
     words = _words(sequence, bool(rle))

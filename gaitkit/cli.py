@@ -18,7 +18,7 @@ EXIT_INTERRUPTED = 130
 COMMANDS = {
     "simulate": ("gaitkit.commands.simulate", "Run a gait on the leg-state model and print its distance."),
     "compare": ("gaitkit.commands.compare", "Print a distance table for several gaits on one robot."),
-    "compile": ("gaitkit.commands.compile", "Compile a gait to the sequencer's ROM image (hex, bin, ihex, json)."),
+    "compile": ("gaitkit.commands.compile", "Compile a gait to the sequencer's ROM image."),
     "decode": ("gaitkit.commands.decode", "Print the activation stream a ROM image plays."),
 }
 

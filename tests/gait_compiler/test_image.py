@@ -97,6 +97,9 @@ def test_play_count_zero_and_inside_a_run():
     assert play(image, 7) == [5] * 7
     with pytest.raises(ValueError, match="-1$"):
         play(image, -1)
+    assert play(list(image.words), 20) == [5] * 15 + [6] * 5
+    with pytest.raises(InputError, match="empty cycle"):
+        play((HEADER_PLAIN, LOOP, END), 3)
 
 
 def test_rom_image_fields_checked_against_words():
@@ -107,6 +110,8 @@ def test_rom_image_fields_checked_against_words():
         RomImage(image.words[:7], 8, False, 6, 3, 5)
     with pytest.raises(ValueError, match="0$"):
         compile_sequence(TRIPOD, depth=0)
+    with pytest.raises(TypeError, match=r"\[1, -1, 2\]$"):
+        compile_sequence([1, -1, 2])
 
 
 @pytest.mark.parametrize(("words", "problem"), [
