@@ -3,6 +3,7 @@ import pytest
 
 from gait_compiler import (
     END,
+    FORMATS,
     HEADER_PLAIN,
     HEADER_RLE,
     LOOP,
@@ -10,6 +11,8 @@ from gait_compiler import (
     annotations,
     compile_sequence,
     decode,
+    decode_image,
+    encode_image,
     image_from_words,
     plain_size,
     play,
@@ -69,6 +72,8 @@ def test_image_fills_depth_exactly_and_one_more_word_fails(rle):
     image = compile_sequence(sequence, rle=rle, depth=used)
     assert image.used == image.depth == used and image.words[-1] == END
     assert play(image, 1000) == sequence.activations(1000)
+    for fmt in FORMATS:
+        assert play(decode_image(encode_image(image, fmt), fmt), 1000) == sequence.activations(1000)
     with pytest.raises(InputError, match=rf"needs {used} words, 1 word more than the depth of {used - 1}$"):
         compile_sequence(sequence, rle=rle, depth=used - 1)
 
