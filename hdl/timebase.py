@@ -1,0 +1,62 @@
+"""The shared timebase: cycle slot within a pulse step, step within a PWM frame, frame within an activation."""
+
+from amaranth.hdl import Module
+from amaranth.lib import wiring
+from amaranth.lib.wiring import In, Out
+
+__all__ = ["Timebase"]
+
+
+def _check_count(name, value, minimum=1):
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise TypeError(f"{name} must be an integer, got {value!r}")
+    if value < minimum:
+        raise ValueError(f"{name} must be >= {minimum}, got {value!r}")
+
+
+class Timebase(wiring.Component):
+    """Three cascaded counters that stand still at zero while ``run`` is low.
+
+    ``slot`` counts the ``cycles_per_step`` cycles of a step, ``frame_step`` the ``frame_steps`` steps of a
+    frame, ``frame`` the ``frames_per_activation`` frames of an activation. ``next_slot`` is the value
+    ``slot`` takes at the next cycle (for memories with one cycle of read latency). ``activation_start`` is
+    high for the first cycle of every activation, including the first cycle ``run`` is high.
+    """
+
+    def __init__(self, cycles_per_step, frame_steps, frames_per_activation):
+        _check_count("cycles_per_step", cycles_per_step, 2)
+        _check_count("frame_steps", frame_steps, 2)
+        _check_count("frames_per_activation", frames_per_activation)
+        self.cycles_per_step = cycles_per_step
+        self.frame_steps = frame_steps
+        self.frames_per_activation = frames_per_activation
+        super().__init__({
+            "run": In(1),
+            "slot": Out(range(cycles_per_step)),
+            "next_slot": Out(range(cycles_per_step)),
+            "frame_step": Out(range(frame_steps)),
+            "frame": Out(range(frames_per_activation)),
+            "activation_start": Out(1),
+        })
+
+    def elaborate(self, platform):
+        m = Module()
+        last_slot = self.slot == self.cycles_per_step - 1
+        last_step = self.frame_step == self.frame_steps - 1
+        last_frame = self.frame == self.frames_per_activation - 1
+        m.d.comb += [
+            self.next_slot.eq(0),
+            self.activation_start.eq(self.run & (self.slot == 0) & (self.frame_step == 0) & (self.frame == 0)),
+        ]
+        with m.If(self.run & ~last_slot):
+            m.d.comb += self.next_slot.eq(self.slot + 1)
+        with m.If(self.run):
+            m.d.sync += self.slot.eq(self.next_slot)
+            with m.If(last_slot):
+                m.d.sync += self.frame_step.eq(self.frame_step + 1)
+                with m.If(last_step):
+                    m.d.sync += self.frame_step.eq(0)
+                    m.d.sync += self.frame.eq(self.frame + 1)
+                    with m.If(last_frame):
+                        m.d.sync += self.frame.eq(0)
+        return m
