@@ -86,6 +86,12 @@ class ServoBank(wiring.Component):
         check_plan(plan)
         self.plan = plan
         self.dead_step = plan.max_width
+        qb = plan.q_bits
+        #: The memories' contents (testbenches may read them): per-servo constants, ``q``, widths in steps.
+        self.constants = memory.MemoryData(shape=3 * qb + 1, depth=_ENTRIES * SERVO_COUNT,
+                                           init=constant_words(plan))
+        self.positions = memory.MemoryData(shape=qb, depth=_DEPTH, init=[])
+        self.widths = memory.MemoryData(shape=plan.width_bits, depth=_DEPTH, init=[])
         super().__init__({
             "activation": In(SERVO_COUNT),
             "apply": In(1),
@@ -100,11 +106,10 @@ class ServoBank(wiring.Component):
         plan = self.plan
         qb = plan.q_bits
         m = Module()
-        m.submodules.constants = constants = memory.Memory(
-            shape=3 * qb + 1, depth=_ENTRIES * SERVO_COUNT, init=constant_words(plan),
-            attrs={"ram_style": "block"})
-        m.submodules.positions = positions = memory.Memory(shape=qb, depth=_DEPTH, init=[])
-        m.submodules.widths = widths = memory.Memory(shape=plan.width_bits, depth=_DEPTH, init=[])
+        # Left alone, yosys would build the read-only table from logic cells.
+        m.submodules.constants = constants = memory.Memory(data=self.constants, attrs={"ram_style": "block"})
+        m.submodules.positions = positions = memory.Memory(data=self.positions)
+        m.submodules.widths = widths = memory.Memory(data=self.widths)
         const_rd = constants.read_port()
         q_rd, q_wr = positions.read_port(), positions.write_port()
         w_rd, w_wr = widths.read_port(), widths.write_port()

@@ -12,9 +12,13 @@ The pulse resolution is one *step* of ``cycles_per_step`` clock cycles, ``step_u
 step (halves rounded up), ``low`` and ``high`` steps. With ``throw`` the servo's full travel in model
 units and ``shift`` one fixed-point shift for the whole bank,
 
-    scale = ((high - low) << shift) // throw          (floored: the far end never exceeds ``high``)
+    scale = ceil(((high - low) << shift) / throw)
     q     = (low << shift) + p * scale                (what the hardware keeps, ``q_bits`` wide)
     width = q >> shift                                (the pulse width in steps)
+
+``shift`` is the bit length of the longest throw, so ``2**shift > throw``: rounding the scale up then
+overshoots by less than one step over the whole travel, and ``width(0) = low``, ``width(throw) = high``
+exactly, monotonic in between, never beyond ``high``.
 
 Moving toward the long-pulse end adds ``min(rate, throw) * scale`` to ``q`` and clamps at the far end;
 moving toward the short-pulse end subtracts and clamps at ``low << shift``. Clamping commutes with the
@@ -103,11 +107,11 @@ class ServoCalibration:
     inverted: bool      #: True if the model's up/back direction shortens the pulse
     origin: int         #: model coordinate (``up`` or ``back``) at ``p = 0``
     low: int            #: pulse width in steps at ``p = 0``
-    high: int           #: pulse width in steps at ``p = throw`` (the nominal end; reached up to the floor)
+    high: int           #: pulse width in steps at ``p = throw``
     rate_high: int      #: movement per activation toward the long-pulse end, at most ``throw``
     rate_low: int       #: movement per activation toward the short-pulse end, at most ``throw``
     start: int          #: ``p`` of the start posture
-    scale: int          #: ``((high - low) << shift) // throw``
+    scale: int          #: ``ceil(((high - low) << shift) / throw)``
     shift: int
 
     def position(self, value):
@@ -196,7 +200,8 @@ def _calibration(leg_index, leg, axis, step, shift):
     return ServoCalibration(
         servo=servo_index(leg_index, axis), leg=leg_index, axis=axis, throw=throw, inverted=inverted,
         origin=origin, low=low, high=high, rate_high=min(rate_high, throw), rate_low=min(rate_low, throw),
-        start=origin - start if inverted else start - origin, scale=((high - low) << shift) // throw, shift=shift)
+        start=origin - start if inverted else start - origin, scale=-(-((high - low) << shift) // throw),
+        shift=shift)
 
 
 def servo_plan(robot, clock_hz, cycles_per_step=CYCLES_PER_STEP, frames_per_activation=FRAMES_PER_ACTIVATION):
@@ -213,7 +218,6 @@ def servo_plan(robot, clock_hz, cycles_per_step=CYCLES_PER_STEP, frames_per_acti
         raise ValueError(f"clock_hz too slow: a {float(step):g} us step cannot resolve {PULSE_LIMITS_US[0]} us "
                          f"pulses, need >= {float(slowest):g} Hz, got {clock_hz!r}")
     throws = [t for leg in robot.legs for t in (leg.max_up - leg.max_down, leg.max_back)]
-    # With 2**shift > throw, the floored scale loses less than one step over the whole travel.
     shift = max(throws).bit_length()
     servos = tuple(_calibration(i, leg, axis, step, shift) for i, leg in enumerate(robot.legs)
                    for axis in (VERTICAL, HORIZONTAL))

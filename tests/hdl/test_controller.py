@@ -1,0 +1,129 @@
+# amaranth: UnusedElaboratable=no
+"""The whole controller, simulated cycle by cycle at scaled clocks, against the golden trace and the player."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from amaranth.sim import Simulator
+
+from gait_compiler import compile_sequence, play
+from hdl import GaitController, RawRom
+from hdl.harness import FrameMeasurer, Harness, simulate_controller
+from hdl.verify import compare, verify
+from sim.errors import MismatchError
+from sim.robot import default_robot
+from sim.sequence import load_sequence
+from sim.servo import SERVO_COUNT
+from sim.trace import frame_count, golden_trace
+from tests.gait_compiler.sequences import random_sequence
+from tests.robots import random_robot
+
+GAITS = sorted((Path(__file__).resolve().parents[2] / "examples" / "gaits").glob("*.json"))
+#: 200 us steps: an activation is 6000 cycles.
+CLOCK = 60_000
+
+
+def activations_for(sequence, limit):
+    """Enough activations to reach the cycle's first repeat, at most ``limit``."""
+    return min(len(sequence.tail) + len(sequence.cycle) + 1, limit)
+
+
+@pytest.mark.parametrize("rle", [False, True], ids=["plain", "rle"])
+@pytest.mark.parametrize("path", GAITS, ids=[p.stem for p in GAITS])
+def test_bundled_gaits(path, rle):
+    sequence = load_sequence(path)
+    image = compile_sequence(sequence, rle=rle)
+    result = verify(GaitController(default_robot(), image, CLOCK), activations_for(sequence, 4))
+    assert result.frames == len(result.trace.widths)
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_random_gaits_on_random_robots(seed):
+    rng = np.random.default_rng(1000 + seed)
+    robot = random_robot(rng)
+    sequence = random_sequence(rng, max_tail=3, max_cycle=4)
+    image = compile_sequence(sequence, rle=bool(seed % 2))
+    clock = int(rng.choice([60_000, 72_000, 96_000]))
+    verify(GaitController(robot, image, clock), activations_for(sequence, 4))
+
+
+def test_fine_resolution():
+    # 40 us steps: every pulse width is resolved to 1/25 of the 1000 us span.
+    rng = np.random.default_rng(5)
+    robot = random_robot(rng)
+    sequence = random_sequence(rng, max_tail=1, max_cycle=3)
+    verify(GaitController(robot, compile_sequence(sequence), 300_000), 2)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_widths_stay_in_range_whatever_the_rom_holds(seed):
+    rng = np.random.default_rng(2000 + seed)
+    robot = random_robot(rng)
+    words = tuple(int(w) for w in rng.integers(0, 1 << 16, size=int(rng.integers(2, 40))))
+    dut = GaitController(robot, RawRom(words, rle=bool(seed % 2)), CLOCK)
+    measurement = simulate_controller(dut, frame_count(4))
+    for frame in measurement.widths:
+        for servo, width in zip(dut.plan.servos, frame, strict=True):
+            assert width % dut.plan.cycles_per_step == 0
+            assert servo.low <= width // dut.plan.cycles_per_step <= servo.high
+
+
+def test_reset_returns_to_the_start_posture():
+    robot = default_robot()
+    image = compile_sequence(load_sequence(GAITS[0].parent / "tripod.json"))
+    dut = GaitController(robot, image, CLOCK)
+    harness = Harness(dut)
+    measurer = FrameMeasurer(harness)
+    frames = frame_count(2)
+    measured = []
+
+    async def testbench(ctx):
+        measured.append(await measurer.measure(ctx, frames))
+        # Reset in the middle of a pulse, well into the gait.
+        await ctx.tick().repeat(dut.plan.frame_cycles // 2 + 3)
+        ctx.set(harness.domain.rst, 1)
+        for _ in range(5):
+            await ctx.tick()
+            assert ctx.get(dut.pwm) == 0
+        ctx.set(harness.domain.rst, 0)
+        measured.append(await measurer.measure(ctx, frames))
+
+    simulator = Simulator(harness)
+    simulator.add_clock(1 / CLOCK)
+    simulator.add_testbench(testbench)
+    simulator.run()
+    trace = golden_trace(robot, dut.plan, play(image, 2))
+    for measurement in measured:
+        compare(measurement, trace, dut.plan, play(image, 2))
+
+
+def test_compare_names_the_first_differing_frame_and_servo():
+    robot = default_robot()
+    image = compile_sequence(load_sequence(GAITS[0].parent / "tripod.json"))
+    dut = GaitController(robot, image, CLOCK)
+    measurement = simulate_controller(dut, frame_count(1))
+    trace = golden_trace(robot, dut.plan, play(image, 1))
+    compare(measurement, trace, dut.plan, play(image, 1))
+    widths = [list(frame) for frame in trace.widths]
+    widths[3][7] += 1
+    bad = type(trace)(trace.activations, tuple(map(tuple, widths)), trace.step_us)
+    with pytest.raises(MismatchError, match=r"^frame 3, servo 7 \(leg 3 horizontal\)"):
+        compare(measurement, bad, dut.plan, play(image, 1))
+    with pytest.raises(MismatchError, match=r"^frame 0: HDL holds activation 0x969, the player says 0x000"):
+        compare(measurement, trace, dut.plan, (0,))
+
+
+def test_constructor_checks_arguments():
+    robot = default_robot()
+    image = compile_sequence(load_sequence(GAITS[0].parent / "tripod.json"))
+    with pytest.raises(TypeError, match=r"got 'x'$"):
+        GaitController(robot, "x", CLOCK)
+    with pytest.raises(TypeError, match=r"got None$"):
+        GaitController(None, image, CLOCK)
+    with pytest.raises(ValueError, match=r"got 1000$"):
+        GaitController(robot, image, 1000)
+    with pytest.raises(TypeError, match=r"got 1$"):
+        GaitController(robot, image, CLOCK, debug=1)
+    members = GaitController(robot, image, CLOCK, debug=False).signature.members
+    assert set(members) == {"pwm"} and members["pwm"].shape.width == SERVO_COUNT

@@ -1,0 +1,87 @@
+# amaranth: UnusedElaboratable=no
+"""The sequencer alone, advanced every few cycles, against the compiler's reference player."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from amaranth.sim import Simulator
+
+from gait_compiler import LOOP, compile_sequence, play
+from hdl.sequencer import Sequencer, loop_target
+from sim.sequence import load_sequence
+from tests.gait_compiler.sequences import random_sequence
+
+GAITS = sorted((Path(__file__).resolve().parents[2] / "examples" / "gaits").glob("*.json"))
+#: Cycles between advances: enough for the fetch engine to skip END and reach the next activation.
+GAP = 6
+
+
+def run_sequencer(words, rle, count):
+    """``(activation, address)`` after each of ``count`` advances."""
+    dut = Sequencer(words, rle)
+    out = []
+
+    async def testbench(ctx):
+        await ctx.tick().repeat(GAP)
+        for _ in range(count):
+            ctx.set(dut.advance, 1)
+            await ctx.tick()
+            ctx.set(dut.advance, 0)
+            out.append((ctx.get(dut.activation), ctx.get(dut.address)))
+            await ctx.tick().repeat(GAP)
+
+    simulator = Simulator(dut)
+    simulator.add_clock(1e-6)
+    simulator.add_testbench(testbench)
+    simulator.run()
+    return out
+
+
+def check_image(image, count):
+    played = run_sequencer(image.words, image.rle, count)
+    assert [a for a, _ in played] == play(image, count)
+    for activation, address in played:
+        assert image.words[address] & 0xFFF == activation and image.words[address] >> 12 != 0xF
+
+
+@pytest.mark.parametrize("rle", [False, True], ids=["plain", "rle"])
+def test_bundled_gaits(rle):
+    for path in GAITS:
+        sequence = load_sequence(path)
+        image = compile_sequence(sequence, rle=rle)
+        check_image(image, len(sequence.tail) + 2 * len(sequence.cycle) + 3)
+
+
+@pytest.mark.parametrize("rle", [False, True], ids=["plain", "rle"])
+def test_random_gaits(rle):
+    rng = np.random.default_rng(11 + rle)
+    for _ in range(25):
+        sequence = random_sequence(rng, max_tail=20, max_cycle=30)
+        image = compile_sequence(sequence, rle=rle, depth=int(rng.choice([64, 100, 256])))
+        check_image(image, len(sequence.tail) + 2 * len(sequence.cycle) + 2)
+
+
+def test_random_words_play_only_activation_words():
+    rng = np.random.default_rng(12)
+    for case in range(10):
+        words = [int(w) for w in rng.integers(0, 1 << 16, size=int(rng.integers(2, 30)))]
+        if case % 2:
+            words = [w | 0xF000 if rng.random() < 0.5 else w for w in words]
+        played = run_sequencer(words, bool(case % 3), 40)
+        for activation, address in played:
+            assert activation == 0 or (words[address] >> 12 != 0xF and words[address] & 0xFFF == activation)
+
+
+def test_loop_target():
+    assert loop_target([0xFA10, 1, LOOP, 2, 0xFFFE]) == 3
+    assert loop_target([0xFA10, 1, 2]) == 1
+
+
+def test_bad_words_are_refused():
+    with pytest.raises(ValueError, match=r"words\[1\] must be a 16-bit integer, got 65536$"):
+        Sequencer([0xFA10, 1 << 16], False)
+    with pytest.raises(TypeError, match=r"got 1$"):
+        Sequencer([0xFA10, 0], 1)
+    with pytest.raises(ValueError, match=r"got \(64016,\)$"):
+        Sequencer([0xFA10], False)
