@@ -6,7 +6,7 @@ GAITKIT := $(VENV)/bin/gaitkit
 STAMP := $(VENV)/.installed-stamp
 OUT ?= build/run
 
-.PHONY: run test lint bench clean
+.PHONY: run test lint bench verilog clean
 
 # One pip command for everything: the WebAssembly toolchains pin overlapping wasmtime ranges, and
 # installing them separately would rebuild their caches.
@@ -26,6 +26,10 @@ test: lint
 
 bench: $(STAMP)
 	$(PY) bench/run.py
+
+# The controller for the tripod gait on the bundled robot at 12 MHz (iCEBreaker/iCEstick), docs/hdl.md.
+verilog: $(STAMP)
+	$(GAITKIT) verilog examples/gaits/tripod.json --clock 12e6 -o build/gait_top.v
 
 clean:
 	rm -rf build .pytest_cache

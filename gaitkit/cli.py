@@ -18,6 +18,9 @@ EXIT_INTERRUPTED = 130
 COMMANDS = {
     "simulate": ("gaitkit.commands.simulate", "Run a gait on the leg-state model and print its distance."),
     "compare": ("gaitkit.commands.compare", "Print a distance table for several gaits on one robot."),
+    "trace": ("gaitkit.commands.trace", "Print the model's predicted servo pulse widths per PWM frame."),
+    "hdl-sim": ("gaitkit.commands.hdl_sim", "Simulate the HDL controller and check it against the model."),
+    "verilog": ("gaitkit.commands.verilog", "Write a gait's controller as Verilog for synthesis."),
 }
 
 

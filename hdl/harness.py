@@ -4,7 +4,9 @@ The measurer sleeps until an output changes (it does not wake every cycle) and t
 reset-less cycle counter, so a pulse's width is exact in clock cycles.
 """
 
+import os
 from dataclasses import dataclass
+from pathlib import Path
 
 from amaranth.hdl import ClockDomain, Elaboratable, Module, Signal
 from amaranth.sim import Simulator
@@ -96,10 +98,25 @@ def simulate_controller(controller, frames, *, vcd=None, gtkw=None):
     simulator.add_testbench(testbench)
     if vcd is None:
         simulator.run()
-    else:
-        traces = [controller.pwm]
-        if controller.debug:
-            traces += [controller.activation, controller.address]
-        with simulator.write_vcd(str(vcd), str(gtkw) if gtkw else None, traces=traces):
+        return result[0]
+    traces = [controller.pwm]
+    if controller.debug:
+        traces += [controller.activation, controller.address]
+    # Written beside their targets and renamed when complete, so no half-written file is ever seen.
+    targets = [Path(p) for p in (vcd, gtkw) if p is not None]
+    temporaries = [t.with_name(f".{t.name}.tmp") for t in targets]
+    for target in targets:
+        target.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        with simulator.write_vcd(str(temporaries[0]), str(temporaries[1]) if gtkw else None, traces=traces):
             simulator.run()
+        if gtkw is not None:
+            # The save file names the VCD it was written beside: point it at the final name.
+            text = temporaries[1].read_text()
+            temporaries[1].write_text(text.replace(str(temporaries[0]), str(targets[0])))
+        for temporary, target in zip(temporaries, targets, strict=True):
+            os.replace(temporary, target)
+    finally:
+        for temporary in temporaries:
+            temporary.unlink(missing_ok=True)
     return result[0]

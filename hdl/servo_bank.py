@@ -137,23 +137,21 @@ class ServoBank(wiring.Component):
         ]
         with m.If(busy):
             m.d.sync += phase.eq(phase + 1)
-            with m.Switch(phase):
-                with m.Case(1):
-                    saturate = (q_rd.data >= thr) == pol
-                    m.d.sync += result.eq(Mux(saturate, bound, q_rd.data + delta))
-                with m.Case(2):
-                    m.d.comb += [q_wr.en.eq(1), w_wr.en.eq(1)]
-                    m.d.sync += [phase.eq(0), servo.eq(servo + 1)]
-                    with m.If(servo == SERVO_COUNT - 1):
-                        m.d.sync += [servo.eq(0), busy.eq(0), init.eq(0), self.ready.eq(1)]
+            with m.If(phase == 1):
+                saturate = (q_rd.data >= thr) == pol
+                m.d.sync += result.eq(Mux(saturate, bound, q_rd.data + delta))
+            with m.Elif(phase == 2):
+                m.d.comb += [q_wr.en.eq(1), w_wr.en.eq(1)]
+                m.d.sync += [phase.eq(0), servo.eq(servo + 1)]
+                with m.If(servo == SERVO_COUNT - 1):
+                    m.d.sync += [servo.eq(0), busy.eq(0), init.eq(0), self.ready.eq(1)]
         with m.Elif(self.ready & self.apply & (self.frame_step == self.dead_step) & (self.slot == 0)):
             m.d.sync += busy.eq(1)
 
         # PWM comparator: the width of channel c is read in cycle c - 1 and compared in cycle c.
         m.d.comb += w_rd.addr.eq(self.next_slot)
         high = self.ready & (self.frame_step < w_rd.data)
-        with m.Switch(self.slot):
-            for channel in range(SERVO_COUNT):
-                with m.Case(channel):
-                    m.d.sync += self.pwm[channel].eq(high)
+        for channel in range(SERVO_COUNT):
+            with m.If(self.slot == channel):
+                m.d.sync += self.pwm[channel].eq(high)
         return m

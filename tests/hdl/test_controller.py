@@ -5,6 +5,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from amaranth.hdl import Shape
 from amaranth.sim import Simulator
 
 from gait_compiler import compile_sequence, play
@@ -126,4 +127,4 @@ def test_constructor_checks_arguments():
     with pytest.raises(TypeError, match=r"got 1$"):
         GaitController(robot, image, CLOCK, debug=1)
     members = GaitController(robot, image, CLOCK, debug=False).signature.members
-    assert set(members) == {"pwm"} and members["pwm"].shape.width == SERVO_COUNT
+    assert set(members) == {"pwm"} and Shape.cast(members["pwm"].shape).width == SERVO_COUNT

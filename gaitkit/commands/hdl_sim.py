@@ -1,0 +1,47 @@
+"""``gaitkit hdl-sim``: simulate the HDL controller cycle by cycle and compare it with the golden trace."""
+
+import click
+
+from ..options import activations_option, clock_option, gait_argument, load_plan_option, load_robot_option, robot_option
+
+__all__ = ["command"]
+
+
+@click.command("hdl-sim")
+@gait_argument
+@robot_option
+@activations_option(4)
+@clock_option(120e3)
+@click.option("--rle", is_flag=True, help="Use the run-length ROM layout.")
+@click.option("--vcd", type=click.Path(dir_okay=False), default=None,
+              help="Write the waveforms to this VCD file (and a GTKWave save file beside it, .gtkw).")
+def command(gait, robot_path, activations, clock_hz, rle, vcd):
+    """Simulate GAIT on the Amaranth controller and check every PWM frame against the model.
+
+    Exits 1 naming the first differing frame and servo. Simulation runs at roughly 10-20 thousand
+    cycles a second: keep the clock scaled down (at 120 kHz an activation is 12000 cycles).
+    """
+    import time
+    from pathlib import Path
+
+    from gait_compiler import compile_sequence
+    from hdl import GaitController
+    from hdl.verify import verify
+
+    from ..gaits import load_gait
+
+    robot = load_robot_option(robot_path)
+    load_plan_option(robot, clock_hz)
+    sequence = load_gait(gait)
+    image = compile_sequence(sequence, rle=rle, source=gait)
+    controller = GaitController(robot, image, clock_hz)
+    gtkw = None if vcd is None else Path(vcd).with_suffix(".gtkw")
+    start = time.perf_counter()
+    result = verify(controller, activations, vcd=vcd, gtkw=gtkw)
+    seconds = time.perf_counter() - start
+    plan = controller.plan
+    click.echo(f"hdl-sim: {result.frames} frames x 12 servos match the model ({activations} activations, "
+               f"{'RLE' if rle else 'plain'} ROM, {result.cycles} cycles at {plan.clock_hz} Hz, "
+               f"{float(plan.step_us):g} us steps, {result.cycles / seconds:,.0f} cycles/s)")
+    if vcd is not None:
+        click.echo(f"wrote {vcd} and {gtkw}")
