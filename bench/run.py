@@ -3,6 +3,7 @@
 import time
 
 import numpy as np
+from bench_compiler import bench_compiler
 from bench_hdl import bench_hdl
 
 from sim.batch import total_movement
@@ -35,4 +36,5 @@ def bench_model():
 
 if __name__ == "__main__":
     bench_model()
+    bench_compiler()
     bench_hdl()
