@@ -2,8 +2,8 @@
 
 import click
 
-__all__ = ["activations_option", "clock_option", "gait_argument", "load_plan_option", "load_robot_option",
-           "robot_option"]
+__all__ = ["activation_time_option", "activations_option", "clock_option", "gait_argument", "load_plan_option",
+           "load_robot_option", "robot_option"]
 
 
 def robot_option(function):
@@ -36,12 +36,19 @@ def clock_option(default):
                         help="Clock frequency in Hz (pulse resolution = 12 cycles: 1 us at 12 MHz).")
 
 
-def load_plan_option(robot, clock_hz):
-    """The :class:`sim.servo.ServoPlan` for ``--clock``; a bad clock is bad input (exit 2)."""
+def activation_time_option(function):
+    """``--activation-ms MS``: how long each activation is held (a multiple of the 20 ms frame)."""
+    return click.option("--activation-ms", "activation_ms", type=click.IntRange(min=1), default=100,
+                        show_default=True, help="Time each activation is held, a multiple of 20 ms.")(function)
+
+
+def load_plan_option(robot, clock_hz, activation_ms=100):
+    """The :class:`sim.servo.ServoPlan` for ``--clock`` and ``--activation-ms``; bad values are bad input."""
     from sim.errors import InputError
     from sim.servo import servo_plan
 
     try:
-        return servo_plan(robot, clock_hz)
+        return servo_plan(robot, clock_hz, activation_us=activation_ms * 1000)
     except (TypeError, ValueError) as exc:
-        raise InputError("--clock", None, str(exc)) from None
+        option = "--activation-ms" if "activation_us" in str(exc) else "--clock"
+        raise InputError(option, None, str(exc)) from None

@@ -6,7 +6,7 @@ from amaranth.lib.wiring import Out
 
 from gait_compiler import RomImage
 from sim.robot import Robot
-from sim.servo import CYCLES_PER_STEP, SERVO_COUNT, servo_plan
+from sim.servo import ACTIVATION_US, CYCLES_PER_STEP, SERVO_COUNT, servo_plan
 
 from .sequencer import RawRom, Sequencer, check_words
 from .servo_bank import ServoBank, check_plan
@@ -16,7 +16,8 @@ __all__ = ["GaitController"]
 
 
 class GaitController(wiring.Component):
-    """Plays ``image`` on ``robot``'s twelve servos from a ``clock_hz`` clock (the ``sync`` domain).
+    """Plays ``image`` on ``robot``'s twelve servos from a ``clock_hz`` clock (the ``sync`` domain), each
+    activation held ``activation_us`` (100 ms by default, a whole number of 20 ms frames).
 
     Ports: ``pwm`` (12), servo ``s = 2 * leg + axis`` on bit ``s``, following activation bit ``11 - s``;
     with ``debug``, also ``activation`` (12), the activation being held, and ``address``, the ROM word it
@@ -24,7 +25,8 @@ class GaitController(wiring.Component):
     ``docs/hdl.md``; the exact numbers come from :func:`sim.servo.servo_plan` (``self.plan``).
     """
 
-    def __init__(self, robot, image, clock_hz, *, cycles_per_step=CYCLES_PER_STEP, debug=True):
+    def __init__(self, robot, image, clock_hz, *, cycles_per_step=CYCLES_PER_STEP, activation_us=ACTIVATION_US,
+                 debug=True):
         if not isinstance(robot, Robot):
             raise TypeError(f"robot must be a sim.robot.Robot, got {robot!r}")
         if not isinstance(image, RomImage | RawRom):
@@ -33,7 +35,7 @@ class GaitController(wiring.Component):
             raise TypeError(f"debug must be a bool, got {debug!r}")
         self.robot = robot
         self.image = image
-        self.plan = servo_plan(robot, clock_hz, cycles_per_step)
+        self.plan = servo_plan(robot, clock_hz, cycles_per_step, activation_us)
         self.debug = debug
         check_plan(self.plan)
         check_words(image.words, image.rle)

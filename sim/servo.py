@@ -204,13 +204,16 @@ def _calibration(leg_index, leg, axis, step, shift):
         shift=shift)
 
 
-def servo_plan(robot, clock_hz, cycles_per_step=CYCLES_PER_STEP, frames_per_activation=FRAMES_PER_ACTIVATION):
-    """Derive the :class:`ServoPlan` of ``robot`` at ``clock_hz`` (``ValueError`` if the clock is too
-    slow to resolve the shortest allowed pulse, ``PULSE_LIMITS_US[0]``, as at least one step)."""
+def servo_plan(robot, clock_hz, cycles_per_step=CYCLES_PER_STEP, activation_us=ACTIVATION_US):
+    """Derive the :class:`ServoPlan` of ``robot`` at ``clock_hz``, each activation held ``activation_us``
+    (a whole number of frames). ``ValueError`` if the clock is too slow to resolve the shortest allowed
+    pulse, ``PULSE_LIMITS_US[0]``, as at least one step."""
     if not isinstance(robot, Robot):
         raise TypeError(f"robot must be a sim.robot.Robot, got {robot!r}")
     _check_int("cycles_per_step", cycles_per_step, SERVO_COUNT)
-    _check_int("frames_per_activation", frames_per_activation, 1)
+    _check_int("activation_us", activation_us, FRAME_US)
+    if activation_us % FRAME_US:
+        raise ValueError(f"activation_us must be a multiple of the {FRAME_US} us frame, got {activation_us!r}")
     clock = _clock(clock_hz)
     step = step_us(clock, cycles_per_step)
     if step > PULSE_LIMITS_US[0]:
@@ -225,4 +228,4 @@ def servo_plan(robot, clock_hz, cycles_per_step=CYCLES_PER_STEP, frames_per_acti
     # The update engine compares against thresholds up to one past the top of the range.
     q_bits = max((s.q(s.throw) + 1).bit_length() for s in servos)
     return ServoPlan(clock_hz=clock, cycles_per_step=cycles_per_step, step_us=step, frame_steps=frame_steps,
-                     frames_per_activation=frames_per_activation, shift=shift, q_bits=q_bits, servos=servos)
+                     frames_per_activation=activation_us // FRAME_US, shift=shift, q_bits=q_bits, servos=servos)

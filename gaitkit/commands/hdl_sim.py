@@ -2,7 +2,15 @@
 
 import click
 
-from ..options import activations_option, clock_option, gait_argument, load_plan_option, load_robot_option, robot_option
+from ..options import (
+    activation_time_option,
+    activations_option,
+    clock_option,
+    gait_argument,
+    load_plan_option,
+    load_robot_option,
+    robot_option,
+)
 
 __all__ = ["command"]
 
@@ -11,11 +19,12 @@ __all__ = ["command"]
 @gait_argument
 @robot_option
 @activations_option(4)
+@activation_time_option
 @clock_option(120e3)
 @click.option("--rle", is_flag=True, help="Use the run-length ROM layout.")
 @click.option("--vcd", type=click.Path(dir_okay=False), default=None,
               help="Write the waveforms to this VCD file (and a GTKWave save file beside it, .gtkw).")
-def command(gait, robot_path, activations, clock_hz, rle, vcd):
+def command(gait, robot_path, activation_ms, activations, clock_hz, rle, vcd):
     """Simulate GAIT on the Amaranth controller and check every PWM frame against the model.
 
     Exits 1 naming the first differing frame and servo. Simulation runs at roughly 10-20 thousand
@@ -31,10 +40,10 @@ def command(gait, robot_path, activations, clock_hz, rle, vcd):
     from ..gaits import load_gait
 
     robot = load_robot_option(robot_path)
-    load_plan_option(robot, clock_hz)
+    load_plan_option(robot, clock_hz, activation_ms)
     sequence = load_gait(gait)
     image = compile_sequence(sequence, rle=rle, source=gait)
-    controller = GaitController(robot, image, clock_hz)
+    controller = GaitController(robot, image, clock_hz, activation_us=activation_ms * 1000)
     gtkw = None if vcd is None else Path(vcd).with_suffix(".gtkw")
     start = time.perf_counter()
     result = verify(controller, activations, vcd=vcd, gtkw=gtkw)

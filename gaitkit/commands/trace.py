@@ -4,7 +4,15 @@ import json
 
 import click
 
-from ..options import activations_option, clock_option, gait_argument, load_plan_option, load_robot_option, robot_option
+from ..options import (
+    activation_time_option,
+    activations_option,
+    clock_option,
+    gait_argument,
+    load_plan_option,
+    load_robot_option,
+    robot_option,
+)
 
 __all__ = ["command", "report"]
 
@@ -46,9 +54,10 @@ def report(robot, plan, gait_path, sequence, count):
 @gait_argument
 @robot_option
 @activations_option(10)
+@activation_time_option
 @clock_option(12e6)
 @click.option("--json", "as_json", is_flag=True, help="Print the trace as JSON.")
-def command(gait, robot_path, activations, clock_hz, as_json):
+def command(gait, robot_path, activation_ms, activations, clock_hz, as_json):
     """Print the pulse widths (us) the model predicts for every 20 ms PWM frame of GAIT.
 
     Frame 0 shows the start posture; activation k shows in frames 5k+1 .. 5k+5. Servo s = 2*leg + axis
@@ -58,7 +67,7 @@ def command(gait, robot_path, activations, clock_hz, as_json):
     from ..gaits import load_gait
 
     robot = load_robot_option(robot_path)
-    plan = load_plan_option(robot, clock_hz)
+    plan = load_plan_option(robot, clock_hz, activation_ms)
     sequence = load_gait(gait)
     result = report(robot, plan, gait, sequence, activations)
     if as_json:

@@ -2,7 +2,14 @@
 
 import click
 
-from ..options import clock_option, gait_argument, load_plan_option, load_robot_option, robot_option
+from ..options import (
+    activation_time_option,
+    clock_option,
+    gait_argument,
+    load_plan_option,
+    load_robot_option,
+    robot_option,
+)
 
 __all__ = ["command"]
 
@@ -10,11 +17,12 @@ __all__ = ["command"]
 @click.command("verilog")
 @gait_argument
 @robot_option
+@activation_time_option
 @clock_option(12e6)
 @click.option("--rle", is_flag=True, help="Use the run-length ROM layout.")
 @click.option("--no-debug", "no_debug", is_flag=True, help="Leave out the activation and address outputs.")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), required=True, help="Verilog file to write.")
-def command(gait, robot_path, clock_hz, rle, no_debug, output):
+def command(gait, robot_path, activation_ms, clock_hz, rle, no_debug, output):
     """Write GAIT's controller as Verilog: module gait_top(clk, rst, pwm[11:0], activation[11:0],
     address); see docs/hdl.md for the ports and the Verilator lint flags."""
     from gait_compiler import compile_sequence
@@ -26,9 +34,9 @@ def command(gait, robot_path, clock_hz, rle, no_debug, output):
     from ..gaits import load_gait
 
     robot = load_robot_option(robot_path)
-    load_plan_option(robot, clock_hz)
+    load_plan_option(robot, clock_hz, activation_ms)
     image = compile_sequence(load_gait(gait), rle=rle, source=gait)
-    controller = GaitController(robot, image, clock_hz, debug=not no_debug)
+    controller = GaitController(robot, image, clock_hz, activation_us=activation_ms * 1000, debug=not no_debug)
     provenance = {"gaitkit": __version__, "gait": str(gait), "robot_sha256": robot.digest,
                   "image_sha256": image.digest}
     text = to_verilog(controller, provenance)

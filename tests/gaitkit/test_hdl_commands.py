@@ -29,6 +29,16 @@ def test_trace_text_at_a_scaled_clock():
     assert "step 100 us" in result.stdout and len(result.stdout.splitlines()) == 2 + 6
 
 
+def test_trace_activation_time():
+    result = gaitkit("trace", GAITS / "tripod.json", "--activations", 2, "--activation-ms", 40, "--json")
+    assert result.returncode == 0, result.stderr
+    data = json.loads(result.stdout)
+    assert data["frames_per_activation"] == 2
+    assert [f["shows_activation"] for f in data["frames"]] == [None, 0, 0, 1, 1]
+    bad = gaitkit("trace", GAITS / "tripod.json", "--activation-ms", 30)
+    assert bad.returncode == 2 and bad.stderr.startswith("gaitkit: error: --activation-ms: ") and "30000" in bad.stderr
+
+
 def test_hdl_sim_passes_and_writes_a_vcd(tmp_path):
     vcd = tmp_path / "waves" / "tripod.vcd"
     result = gaitkit("hdl-sim", GAITS / "tripod.json", "--activations", 1, "--clock", 60e3, "--rle", "--vcd", vcd)

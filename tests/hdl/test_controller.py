@@ -39,7 +39,7 @@ def test_bundled_gaits(path, rle):
     assert result.frames == len(result.trace.widths)
 
 
-@pytest.mark.parametrize("seed", range(8))
+@pytest.mark.parametrize("seed", range(16))
 def test_random_gaits_on_random_robots(seed):
     rng = np.random.default_rng(1000 + seed)
     robot = random_robot(rng)
@@ -47,6 +47,15 @@ def test_random_gaits_on_random_robots(seed):
     image = compile_sequence(sequence, rle=bool(seed % 2))
     clock = int(rng.choice([60_000, 72_000, 96_000]))
     verify(GaitController(robot, image, clock), activations_for(sequence, 4))
+
+
+@pytest.mark.parametrize("activation_us", [20_000, 60_000])
+def test_other_activation_times(activation_us):
+    rng = np.random.default_rng(activation_us)
+    sequence = random_sequence(rng, max_tail=2, max_cycle=3)
+    dut = GaitController(random_robot(rng), compile_sequence(sequence, rle=True), CLOCK, activation_us=activation_us)
+    assert dut.plan.frames_per_activation == activation_us // 20_000
+    verify(dut, activations_for(sequence, 6))
 
 
 def test_fine_resolution():

@@ -97,3 +97,14 @@ def test_bad_arguments_name_the_value():
         servo_plan(robot, 12e6, cycles_per_step=11)
     with pytest.raises(TypeError, match=r"got 'robot'$"):
         servo_plan("robot", 12e6)
+
+
+def test_activation_time_is_whole_frames():
+    robot = default_robot()
+    assert servo_plan(robot, 12e6).frames_per_activation == FRAMES_PER_ACTIVATION
+    assert servo_plan(robot, 12e6, activation_us=40_000).frames_per_activation == 2
+    assert servo_plan(robot, 12e6, activation_us=40_000).activation_cycles == 480_000
+    with pytest.raises(ValueError, match=r"multiple of the 20000 us frame, got 30000$"):
+        servo_plan(robot, 12e6, activation_us=30_000)
+    with pytest.raises(ValueError, match=r"activation_us must be >= 20000, got 0$"):
+        servo_plan(robot, 12e6, activation_us=0)
