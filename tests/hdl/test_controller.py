@@ -11,6 +11,7 @@ from amaranth.sim import Simulator
 from gait_compiler import compile_sequence, play
 from hdl import GaitController, RawRom
 from hdl.harness import FrameMeasurer, Harness, simulate_controller
+from hdl.servo_bank import ENGINE_CYCLES
 from hdl.verify import compare, verify
 from sim.errors import MismatchError
 from sim.robot import default_robot
@@ -106,6 +107,28 @@ def test_reset_returns_to_the_start_posture():
     trace = golden_trace(robot, dut.plan, play(image, 2))
     for measurement in measured:
         compare(measurement, trace, dut.plan, play(image, 2))
+
+
+def test_first_frame_starts_after_the_start_posture_is_written():
+    image = compile_sequence(load_sequence(GAITS[0].parent / "tripod.json"))
+    dut = GaitController(default_robot(), image, CLOCK)
+    harness = Harness(dut)
+    edges = []
+
+    async def testbench(ctx):
+        for edge in range(1, 60):
+            await ctx.tick()
+            edges.append((edge, ctx.get(harness.cycles), ctx.get(dut.pwm), ctx.get(dut.activation)))
+
+    simulator = Simulator(harness)
+    simulator.add_clock(1 / CLOCK)
+    simulator.add_testbench(testbench)
+    simulator.run()
+    first = ENGINE_CYCLES + 1  # the 37th edge: docs/hdl.md
+    assert all(pwm == 0 and activation == 0 for edge, _, pwm, activation in edges if edge < first)
+    assert [(pwm, activation) for edge, _, pwm, activation in edges if first <= edge < first + 12] == \
+        [((1 << (n + 1)) - 1, 0x969) for n in range(12)]
+    assert all(edge == cycles for edge, cycles, _, _ in edges)
 
 
 def test_compare_names_the_first_differing_frame_and_servo():
