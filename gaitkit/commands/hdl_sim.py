@@ -27,7 +27,7 @@ __all__ = ["command"]
 def command(gait, robot_path, activation_ms, activations, clock_hz, rle, vcd):
     """Simulate GAIT on the Amaranth controller and check every PWM frame against the model.
 
-    Exits 1 naming the first differing frame and servo. Simulation runs at roughly 10-20 thousand
+    Exits 1 naming the first differing frame and servo. Simulation runs at roughly 20-30 thousand
     cycles a second: keep the clock scaled down (at 120 kHz an activation is 12000 cycles).
     """
     import time

@@ -74,6 +74,7 @@ def test_widths_stay_in_range_whatever_the_rom_holds(seed):
     words = tuple(int(w) for w in rng.integers(0, 1 << 16, size=int(rng.integers(2, 40))))
     dut = GaitController(robot, RawRom(words, rle=bool(seed % 2)), CLOCK)
     measurement = simulate_controller(dut, frame_count(4))
+    assert set(measurement.periods) == {dut.plan.frame_cycles}
     for frame in measurement.widths:
         for servo, width in zip(dut.plan.servos, frame, strict=True):
             assert width % dut.plan.cycles_per_step == 0
