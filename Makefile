@@ -6,7 +6,7 @@ GAITKIT := $(VENV)/bin/gaitkit
 STAMP := $(VENV)/.installed-stamp
 OUT ?= build/run
 
-.PHONY: run test lint bench clean bitstream-image
+.PHONY: run test lint bench verilog clean bitstream-image
 
 # One pip command for everything: the WebAssembly toolchains pin overlapping wasmtime ranges, and
 # installing them separately would rebuild their caches.
@@ -36,6 +36,10 @@ bitstream-image: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) bench/run.py
+
+# The controller for one gait on the bundled robot at 12 MHz (iCEBreaker/iCEstick): make verilog [GAIT=...]
+verilog: $(STAMP)
+	$(GAITKIT) verilog $(GAIT) --clock 12e6 -o build/gait_top.v
 
 clean:
 	rm -rf build .pytest_cache

@@ -20,6 +20,9 @@ COMMANDS = {
     "compare": ("gaitkit.commands.compare", "Print a distance table for several gaits on one robot."),
     "compile": ("gaitkit.commands.compile", "Compile a gait to the sequencer's ROM image."),
     "decode": ("gaitkit.commands.decode", "Print the activation stream a ROM image plays."),
+    "trace": ("gaitkit.commands.trace", "Print the model's predicted servo pulse widths per PWM frame."),
+    "hdl-sim": ("gaitkit.commands.hdl_sim", "Simulate the HDL controller and check it against the model."),
+    "verilog": ("gaitkit.commands.verilog", "Write a gait's controller as Verilog for synthesis."),
 }
 
 

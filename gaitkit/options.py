@@ -2,7 +2,8 @@
 
 import click
 
-__all__ = ["activations_option", "gait_argument", "load_robot_option", "robot_option"]
+__all__ = ["activation_time_option", "activations_option", "clock_option", "gait_argument", "load_plan_option",
+           "load_robot_option", "robot_option"]
 
 
 def robot_option(function):
@@ -27,3 +28,27 @@ def activations_option(default):
     """``--activations N`` with a given default."""
     return click.option("--activations", type=click.IntRange(min=1), default=default, show_default=True,
                         help="Number of activations to play (100 ms each).")
+
+
+def clock_option(default):
+    """``--clock HZ``: the controller's clock frequency; the pulse resolution is 12 cycles."""
+    return click.option("--clock", "clock_hz", type=float, default=default, show_default=True,
+                        help="Clock frequency in Hz (pulse resolution = 12 cycles: 1 us at 12 MHz).")
+
+
+def activation_time_option(function):
+    """``--activation-ms MS``: how long each activation is held (a multiple of the 20 ms frame)."""
+    return click.option("--activation-ms", "activation_ms", type=click.IntRange(min=1), default=100,
+                        show_default=True, help="Time each activation is held, a multiple of 20 ms.")(function)
+
+
+def load_plan_option(robot, clock_hz, activation_ms=100):
+    """The :class:`sim.servo.ServoPlan` for ``--clock`` and ``--activation-ms``; bad values are bad input."""
+    from sim.errors import InputError
+    from sim.servo import servo_plan
+
+    try:
+        return servo_plan(robot, clock_hz, activation_us=activation_ms * 1000)
+    except (TypeError, ValueError) as exc:
+        option = "--activation-ms" if "activation_us" in str(exc) else "--clock"
+        raise InputError(option, None, str(exc)) from None
