@@ -11,7 +11,7 @@ from functools import lru_cache
 import numpy as np
 
 from .activation import ACTIVATION_BITS, LEFT_LEGS, LEG_COUNT, RIGHT_LEGS
-from .model import SUBUNITS, TRIANGLES
+from .model import PAIRS, SUBUNITS
 
 __all__ = ["BatchResult", "evaluate", "expand", "total_movement"]
 
@@ -44,22 +44,6 @@ def _leg_arrays(robot):
     return {f: np.array([getattr(leg, f) for leg in robot.legs], dtype=np.int64) for f in fields}
 
 
-@lru_cache(maxsize=64)
-def _edge_coefficients(robot):
-    """For each leg pair (a, b): the CoM cross product is ``alpha * x_b + beta * x_a + gamma``.
-
-    Feet move only along x, so the cross product of edge a->b with the CoM is linear in the two x's.
-    """
-    px, py = robot.com_x, robot.com_y
-    coefficients = {}
-    for a in range(LEG_COUNT):
-        for b in range(a + 1, LEG_COUNT):
-            ya, yb = robot.legs[a].foot_y, robot.legs[b].foot_y
-            # (xb - xa)(py - ya) - (yb - ya)(px - xa)
-            coefficients[a, b] = (py - ya, -(py - ya) + (yb - ya), -(yb - ya) * px)
-    return coefficients
-
-
 def _positions(legs, vertical_bits, horizontal_bits, count):
     batch = vertical_bits.shape[0]
     up = np.broadcast_to(legs["start_up"], (batch, LEG_COUNT)).copy()
@@ -78,16 +62,31 @@ def _positions(legs, vertical_bits, horizontal_bits, count):
 
 
 def _balance(robot, grounded, feet_x):
-    edges = {}
-    for (a, b), (alpha, beta, gamma) in _edge_coefficients(robot).items():
-        edges[a, b] = alpha * feet_x[..., b] + beta * feet_x[..., a] + gamma
-    inside = np.zeros(grounded.shape[:-1], dtype=bool)
-    for a, b, c in TRIANGLES:
-        c1, c2, c3 = edges[a, b], edges[b, c], -edges[a, c]
-        no_negative = (c1 >= 0) & (c2 >= 0) & (c3 >= 0)
-        no_positive = (c1 <= 0) & (c2 <= 0) & (c3 <= 0)
-        inside |= grounded[..., a] & grounded[..., b] & grounded[..., c] & (no_negative | no_positive)
-    return inside & (grounded.sum(axis=-1) >= 3)
+    """:func:`sim.model.support_contains_com` for every sequence and activation at once."""
+    ys = [leg.foot_y for leg in robot.legs]
+    px, py, margin = robot.com_x, robot.com_y, robot.balance_margin
+    shape = grounded.shape[:-1]
+    noncollinear = np.zeros(shape, dtype=bool)
+    violated = np.zeros(shape, dtype=bool)
+    for a, b in PAIRS:
+        xa, xb, dy = feet_x[..., a], feet_x[..., b], ys[b] - ys[a]
+        dx = xb - xa
+        pair = grounded[..., a] & grounded[..., b] & ((dx != 0) | (dy != 0))
+        left = pair.copy()
+        right = pair.copy()
+        for k in range(LEG_COUNT):
+            if k in (a, b):
+                continue
+            side = dx * (ys[k] - ys[a]) - dy * (feet_x[..., k] - xa)
+            off = ~grounded[..., k]
+            left &= off | (side >= 0)
+            right &= off | (side <= 0)
+        noncollinear |= pair & ~(left & right)
+        com = dx * (py - ys[a]) - dy * (px - xa)
+        com = np.where(right, -com, com)
+        short = (com < 0) | (com * com < margin * margin * (dx * dx + dy * dy))
+        violated |= (left ^ right) & short
+    return (grounded.sum(axis=-1) >= 3) & noncollinear & ~violated
 
 
 def evaluate(robot, activations):

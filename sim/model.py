@@ -33,8 +33,8 @@ SUBUNITS = 60
 DISTANCE_ACTIVATIONS = 300
 #: ... and computes fitness over 100.
 FITNESS_ACTIVATIONS = 100
-#: The triangles of leg indices; the closed convex hull of a point set is the union of its triangles.
-TRIANGLES = tuple(combinations(range(LEG_COUNT), 3))
+#: Every pair of legs: the candidate edges of a support polygon.
+PAIRS = tuple(combinations(range(LEG_COUNT), 2))
 
 
 @dataclass(frozen=True)
@@ -65,24 +65,37 @@ def initial_state(robot):
 
 
 def support_contains_com(robot, feet_x, grounded):
-    """True if at least three feet are grounded and the closed convex hull of them holds the CoM.
+    """True if the grounded feet can hold the body: at least three of them, not all on one line, and the
+    centre of mass inside their support polygon, at least ``robot.balance_margin`` from every edge.
 
-    ``feet_x`` are the feet's current x positions; their y never changes.
+    ``feet_x`` are the feet's current x positions; their y never changes. Exact in integers: an edge is a
+    line through two grounded feet with every grounded foot on one (closed) side of it, and the CoM's
+    distance ``cross / |b - a|`` to it is compared squared.
     """
-    if sum(grounded) < 3:
+    legs = [i for i in range(LEG_COUNT) if grounded[i]]
+    if len(legs) < 3:
         return False
-    px, py = robot.com_x, robot.com_y
-    feet = [(feet_x[i], robot.legs[i].foot_y) for i in range(LEG_COUNT)]
-    for triangle in TRIANGLES:
-        if not all(grounded[i] for i in triangle):
+    feet = {i: (feet_x[i], robot.legs[i].foot_y) for i in legs}
+    px, py, margin = robot.com_x, robot.com_y, robot.balance_margin
+    collinear = True
+    for a, b in combinations(legs, 2):
+        (ax, ay), (bx, by) = feet[a], feet[b]
+        dx, dy = bx - ax, by - ay
+        if dx == 0 and dy == 0:
             continue
-        signs = []
-        for a, b in ((triangle[0], triangle[1]), (triangle[1], triangle[2]), (triangle[2], triangle[0])):
-            (ax, ay), (bx, by) = feet[a], feet[b]
-            signs.append((bx - ax) * (py - ay) - (by - ay) * (px - ax))
-        if all(s >= 0 for s in signs) or all(s <= 0 for s in signs):
-            return True
-    return False
+        sides = [dx * (ky - ay) - dy * (kx - ax) for kx, ky in feet.values()]
+        left, right = all(s >= 0 for s in sides), all(s <= 0 for s in sides)
+        if left and right:
+            continue
+        collinear = False
+        if not (left or right):
+            continue
+        com = dx * (py - ay) - dy * (px - ax)
+        if right:
+            com = -com
+        if com < 0 or com * com < margin * margin * (dx * dx + dy * dy):
+            return False
+    return not collinear
 
 
 def step(robot, state, activation):

@@ -36,7 +36,7 @@ _RATE_FIELDS = tuple(f"rate_{d}" for d in _RATE_DIRECTIONS)
 _ACTIVATION_FIELDS = tuple(f"activations_{d}" for d in _RATE_DIRECTIONS)
 _DEFAULTS_KEYS = frozenset(_LEG_INT_FIELDS + _RATE_FIELDS + _ACTIVATION_FIELDS)
 _LEG_KEYS = _DEFAULTS_KEYS | {"foot", "note"}
-_BODY_KEYS = frozenset({"com", "contact_tolerance", "balance_penalty", "asymmetry_weight"})
+_BODY_KEYS = frozenset({"com", "contact_tolerance", "balance_margin", "balance_penalty", "asymmetry_weight"})
 _TOP_KEYS = frozenset({"format", "name", "description", "body", "defaults", "legs"})
 
 
@@ -73,6 +73,7 @@ class Robot:
     com_x: int                  #: centre of mass, x
     com_y: int                  #: centre of mass, y
     contact_tolerance: int      #: feet this close to the lowest foot also bear load
+    balance_margin: int         #: the CoM must lie this far inside the support polygon
     balance_penalty: int        #: forward movement lost per out-of-balance activation
     asymmetry_weight: int       #: multiplier of the per-side thrust difference taken off
     legs: tuple                 #: six :class:`Leg`
@@ -130,6 +131,7 @@ def parse_robot(data, source="<robot>"):
     check.keys(body, _BODY_KEYS, "body.")
     com_x, com_y = check.point(body, "com", "body.")
     tolerance = check.integer(body, "contact_tolerance", "body.", minimum=0)
+    margin = check.integer(body, "balance_margin", "body.", minimum=0)
     penalty = check.integer(body, "balance_penalty", "body.", minimum=0)
     weight = check.integer(body, "asymmetry_weight", "body.", minimum=0)
 
@@ -143,7 +145,7 @@ def parse_robot(data, source="<robot>"):
     if len(legs_data) != LEG_COUNT:
         raise InputError(source, "legs", f"a hexapod needs exactly {LEG_COUNT} legs, got {len(legs_data)}")
     legs = tuple(check.leg(index, leg, defaults) for index, leg in enumerate(legs_data))
-    return Robot(name=name, com_x=com_x, com_y=com_y, contact_tolerance=tolerance,
+    return Robot(name=name, com_x=com_x, com_y=com_y, contact_tolerance=tolerance, balance_margin=margin,
                  balance_penalty=penalty, asymmetry_weight=weight, legs=legs, source=str(source),
                  digest=hashlib.sha256(repr(sorted(data.items())).encode()).hexdigest())
 

@@ -47,6 +47,7 @@ def random_robot_dict(rng):
         "format": 1,
         "name": "random",
         "body": {"com": [randint(-200, 200), randint(-150, 150)], "contact_tolerance": randint(0, 60),
+                 "balance_margin": randint(0, 120),
                  "balance_penalty": randint(0, 200), "asymmetry_weight": randint(0, 3)},
         "legs": legs,
     }

@@ -101,3 +101,50 @@ def test_contact_tolerance_grounds_nearly_lowest_feet(robot):
     import dataclasses
     rigid = dataclasses.replace(short, contact_tolerance=5)
     assert step(rigid, initial_state(rigid), 0x555).grounded == (False, True, True, True, True, True)
+
+
+def test_collinear_feet_never_balance_even_with_the_com_on_their_line(robot):
+    import dataclasses
+
+    from sim.model import support_contains_com
+
+    right_only = (True, False, True, False, True, False)
+    feet_x = [leg.foot_x for leg in robot.legs]
+    on_line = dataclasses.replace(robot, com_x=2000, com_y=-900, balance_margin=0)
+    assert not support_contains_com(on_line, feet_x, right_only)
+    inside = dataclasses.replace(robot, com_x=0, com_y=-900, balance_margin=0)
+    assert not support_contains_com(inside, feet_x, right_only)
+
+
+def test_balance_margin_is_a_distance_from_every_edge(robot):
+    import dataclasses
+
+    from sim.model import support_contains_com
+
+    # Feet 0, 1, 4, 5 stand on a 2400 x 1800 rectangle around the CoM: 900 from the side edges,
+    # 1050 from the rear edge and 1350 from the front edge, so the nearest edge is 900 away.
+    corners = (True, True, False, False, True, True)
+    feet_x = [leg.foot_x for leg in robot.legs]
+    assert support_contains_com(dataclasses.replace(robot, balance_margin=900), feet_x, corners)
+    assert not support_contains_com(dataclasses.replace(robot, balance_margin=901), feet_x, corners)
+    # Off-centre: the CoM 899 from the right edge fails a 900 margin.
+    shifted = dataclasses.replace(robot, com_y=-1, balance_margin=900)
+    assert not support_contains_com(shifted, feet_x, corners)
+
+
+def test_only_the_classic_tripod_alternation_walks_at_full_speed(robot):
+    from itertools import combinations
+
+    from sim.activation import activation_from_bits
+
+    def word(swing):
+        return activation_from_bits([int(i in swing) for i in range(6)], [int(i not in swing) for i in range(6)])
+
+    best = {}
+    for group in combinations(range(6), 3):
+        other = tuple(sorted(set(range(6)) - set(group)))
+        gait_ = ActivationSequence((), (word(set(group)),) * 3 + (word(set(other)),) * 3)
+        best[frozenset((group, other))] = distance(robot, gait_)
+    ranked = sorted(best.items(), key=lambda item: -item[1])
+    assert ranked[0][0] == frozenset(((0, 3, 4), (1, 2, 5)))
+    assert ranked[0][1] > ranked[1][1]
