@@ -18,6 +18,8 @@ EXIT_INTERRUPTED = 130
 COMMANDS = {
     "simulate": ("gaitkit.commands.simulate", "Run a gait on the leg-state model and print its distance."),
     "compare": ("gaitkit.commands.compare", "Print a distance table for several gaits on one robot."),
+    "show": ("gaitkit.commands.show", "Draw a gait's stance diagram and print its metrics and class."),
+    "report": ("gaitkit.commands.report", "Write an HTML report (with PNGs) of an evolve or experiment output."),
 }
 
 

@@ -1,0 +1,152 @@
+"""``gaitkit report``: one self-contained HTML page (plus the PNGs) for an evolve or experiment output."""
+
+from pathlib import Path
+
+import click
+
+__all__ = ["build_report", "command", "resolve_robot"]
+
+#: Recorded and recomputed distances may differ by rounding in the recording; more than this is reported.
+DISTANCE_SLACK_CM = 0.01
+
+
+def resolve_robot(record, recorded_in, robot_path):
+    """The robot a run was evolved on: ``--robot`` if given, else the bundled robot or the recorded source file
+    whose sha256 matches the record. Returns (robot, note or None)."""
+    from sim.errors import InputError
+    from sim.robot import default_robot, load_robot
+
+    if robot_path is not None:
+        robot = load_robot(robot_path)
+        if robot.digest != record["sha256"]:
+            return robot, (f"analysed on {robot_path} (sha256 {robot.digest[:12]}), not on the recorded robot "
+                           f"{record['name']!r} (sha256 {record['sha256'][:12]})")
+        return robot, None
+    default = default_robot()
+    if default.digest == record["sha256"]:
+        return default, None
+    for candidate in (Path(record["source"]), Path(recorded_in).parent / record["source"]):
+        if candidate.is_file():
+            robot = load_robot(candidate)
+            if robot.digest == record["sha256"]:
+                return robot, None
+    raise InputError(recorded_in, "robot.sha256", f"no robot file with this digest found for {record['name']!r} "
+                                                  f"({record['source']}); pass --robot FILE")
+
+
+def _runs(output):
+    from ..runs import Experiment
+
+    if isinstance(output, Experiment):
+        return [(f"population-{i}", run) for i, run in enumerate(output.runs, start=1)]
+    return [("run", output)]
+
+
+def build_report(output, robot, note, version):
+    """(file name -> PNG bytes, HTML text, warning lines) of the report for an :class:`~gaitkit.runs.Experiment` or
+    :class:`~gaitkit.runs.EvolveRun`, the gaits analysed on ``robot``."""
+    from sim.activation import LEG_LABELS
+
+    from ..render import html
+    from ..render.plots import fitness_chart, gait_chart, generations_chart
+    from ..render.terminal import diagram
+    from ..runs import Experiment
+    from .show import steady_analysis
+
+    runs = _runs(output)
+    experiment = isinstance(output, Experiment)
+    images = {}
+    images["fitness.png"] = fitness_chart([(label, run.stats["generation"], run.stats["best_fitness"],
+                                            run.stats["mean_fitness"]) for label, run in runs])
+    if experiment:
+        snapshots = list(output.snapshots)
+        mean = [output.mean_distance_cm[g] for g in snapshots]
+        physics = None if output.physics_distance_cm is None else [output.physics_distance_cm[g] for g in snapshots]
+    else:
+        snapshots = sorted(output.snapshots)
+        mean = [output.snapshots[g].distance_cm for g in snapshots]
+        physics = None
+    per_run = [(label, [run.snapshots[g].distance_cm if g in run.snapshots else None for g in snapshots])
+               for label, run in runs]
+    if snapshots:
+        images["figure4.png"] = generations_chart(snapshots, mean, per_run, physics)
+
+    blocks = [html.paragraph(f"Output directory: {output.path}"),
+              html.paragraph(f"Robot: {robot.name} ({robot.source}, sha256 {robot.digest}); "
+                             f"report by gaitkit {version}.")]
+    if note:
+        blocks.append(html.paragraph(note, "warning"))
+    rows, gait_blocks, warnings = [], [], []
+    recorded = output.populations if experiment else [None]
+    for (label, run), entry in zip(runs, recorded, strict=True):
+        analysis = steady_analysis(robot, run.best.sequence, run.best.path)
+        title = f"{label}: {analysis.classification}, {analysis.distance_cm:.1f} cm in 300 activations"
+        name = f"gait-{label}.png"
+        images[name] = gait_chart(analysis, title)
+        gait_blocks += [html.heading(f"{label}: best gait (generation {run.best.generation})", 3),
+                        html.image(images[name], title), html.preformatted(diagram(analysis)),
+                        html.paragraph("Class evidence: " + " | ".join(analysis.evidence))]
+        if abs(analysis.distance_cm - run.best.distance_cm) > DISTANCE_SLACK_CM:
+            warnings.append(f"{label}: recorded distance {run.best.distance_cm:.2f} cm, the model gives "
+                            f"{analysis.distance_cm:.2f} cm on this robot")
+        recorded_tripod = "-" if entry is None else ("yes" if entry["tripod"] else "no")
+        if entry is not None and entry["tripod"] != analysis.tripod:
+            warnings.append(f"{label}: recorded tripod={entry['tripod']}, the analysis says {analysis.classification}")
+        margin = "-" if analysis.min_margin_mm is None else round(analysis.min_margin_mm, 1)
+        stride = "-" if analysis.stride_period is None else f"{analysis.stride_period:g}"
+        rows.append([label, run.best.seed, run.best.generation, run.best.fitness, round(run.best.distance_cm, 2),
+                     round(analysis.distance_cm, 2), analysis.classification, recorded_tripod, stride,
+                     *(round(d, 2) for d in analysis.duty), analysis.min_legs_in_stance, margin])
+
+    blocks.append(html.heading("Summary"))
+    blocks.append(html.table(["run", "seed", "generation", "fitness", "distance cm (recorded)", "distance cm (model)",
+                              "class", "tripod (recorded)", "stride", *(f"duty {x}" for x in LEG_LABELS),
+                              "min stance", "min margin mm"], rows))
+    blocks += [html.paragraph(w, "warning") for w in warnings]
+    blocks.append(html.heading("Fitness over generations"))
+    blocks.append(html.image(images["fitness.png"], "best and mean fitness per population"))
+    blocks.append(html.heading("Distance at the snapshot generations (Figure 4)"))
+    if snapshots:
+        blocks.append(html.image(images["figure4.png"], "distance in 300 activations at the snapshot generations"))
+        header = ["generation", "mean cm", *(label for label, _ in per_run)] + (["physics cm"] if physics else [])
+        table_rows = []
+        for i, generation in enumerate(snapshots):
+            cells = [generation, round(mean[i], 2), *("-" if v[i] is None else round(v[i], 2) for _, v in per_run)]
+            table_rows.append(cells + ([round(physics[i], 2)] if physics else []))
+        blocks.append(html.table(header, table_rows))
+        if physics is None:
+            blocks.append(html.paragraph("No physics distances recorded (experiment.json has no physics_distance_cm)."))
+    else:
+        blocks.append(html.paragraph("No snapshots recorded."))
+    blocks.append(html.heading("Best gaits"))
+    blocks += gait_blocks
+    kind = "experiment" if experiment else "evolve run"
+    return images, html.page(f"gaitkit report: {kind} {output.path.name}", blocks), warnings
+
+
+@click.command("report")
+@click.argument("directory", type=click.Path(file_okay=True))
+@click.option("--robot", "robot_path", type=click.Path(dir_okay=False), default=None,
+              help="Analyse on this robot TOML (default: the recorded robot, found by its sha256).")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
+              help="Where to write report.html and the PNGs (default: DIRECTORY/report).")
+def command(directory, robot_path, out_dir):
+    """Write DIRECTORY/report/report.html (self-contained, images embedded) and its PNGs for an evolve or
+    experiment output directory, and print the page's path."""
+    from sim.files import write_atomic
+
+    from .. import __version__
+    from ..runs import Experiment, load_output
+
+    output = load_output(directory)
+    record_file = output.path / ("experiment.json" if isinstance(output, Experiment) else "best.json")
+    record = output.robot if isinstance(output, Experiment) else output.best.robot
+    robot, note = resolve_robot(record, record_file, robot_path)
+    images, page, warnings = build_report(output, robot, note, __version__)
+    target = Path(out_dir) if out_dir else output.path / "report"
+    for name, data in images.items():
+        write_atomic(target / name, data)
+    write_atomic(target / "report.html", page)  # last: a report.html on disk means a complete report
+    for line in ([note] if note else []) + warnings:
+        click.echo(f"warning: {line}", err=True)
+    click.echo(str(target / "report.html"))

@@ -1,0 +1,111 @@
+"""Matplotlib figures (Agg, no pyplot): gait charts, fitness curves and the paper's Figure 4.
+
+Every function returns the image's bytes; matplotlib is imported inside them so importing this module is cheap.
+"""
+
+from sim.activation import LEG_COUNT, LEG_LABELS
+
+__all__ = ["FORMATS", "fitness_chart", "gait_chart", "generations_chart"]
+
+FORMATS = ("png", "svg")
+_STANCE_COLOUR = "#2b6cb0"
+_SWING_COLOUR = "#edf2f7"
+
+
+def _figure(width, height):
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=(width, height), dpi=100, layout="constrained")
+
+
+def _encode(figure, fmt):
+    """The figure as PNG or SVG bytes, without timestamps so the same figure gives the same bytes."""
+    import io
+
+    import matplotlib
+
+    if fmt not in FORMATS:
+        raise ValueError(f"format must be one of {FORMATS}, got {fmt!r}")
+    buffer = io.BytesIO()
+    metadata = {"Date": None} if fmt == "svg" else {"Software": None}
+    with matplotlib.rc_context({"svg.hashsalt": "gaitkit", "svg.fonttype": "path"}):
+        figure.savefig(buffer, format=fmt, metadata=metadata)
+    return buffer.getvalue()
+
+
+def gait_chart(analysis, title, fmt="png", cycles=2):
+    """Stance bars per leg over ``cycles`` steady-state cycles, with a legend; ``title`` on top."""
+    from matplotlib.patches import Patch
+
+    figure = _figure(8, 3.2)
+    axes = figure.add_subplot()
+    span = analysis.period * cycles
+    for row, leg in enumerate(range(LEG_COUNT)):
+        y = LEG_COUNT - 1 - row
+        axes.broken_barh([(0, span)], (y - 0.4, 0.8), facecolors=_SWING_COLOUR, edgecolor="#a0aec0", linewidth=0.5)
+        bars = [(c * analysis.period + t, 1) for c in range(cycles) for t in range(analysis.period)
+                if analysis.stance[leg][t]]
+        axes.broken_barh(bars, (y - 0.4, 0.8), facecolors=_STANCE_COLOUR)
+    for c in range(1, cycles):
+        axes.axvline(c * analysis.period, color="#e53e3e", linewidth=1, linestyle="--")
+    axes.set_yticks(range(LEG_COUNT), [f"{leg} {LEG_LABELS[leg]}" for leg in reversed(range(LEG_COUNT))])
+    axes.set_xlim(0, span)
+    axes.set_ylim(-0.6, LEG_COUNT - 0.4)
+    axes.set_xlabel(f"activation (steady-state cycle of {analysis.period}, shown {cycles} times)")
+    axes.set_title(title, fontsize=10)
+    axes.legend(handles=[Patch(color=_STANCE_COLOUR, label="stance"),
+                         Patch(facecolor=_SWING_COLOUR, edgecolor="#a0aec0", label="swing")],
+                loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False)
+    return _encode(figure, fmt)
+
+
+def fitness_chart(runs, fmt="png"):
+    """Best (solid) and mean (dashed) fitness over generations; ``runs`` is [(label, generations, best, mean)],
+    fitness in the model's subunits (drawn as centimetres in the 100 fitness activations)."""
+    from sim.model import subunits_to_cm
+
+    figure = _figure(8, 4)
+    axes = figure.add_subplot()
+    colours = _colours(len(runs))
+    for (label, generations, best, mean), colour in zip(runs, colours, strict=True):
+        axes.plot(generations, [subunits_to_cm(f) for f in best], color=colour, linewidth=1.5, label=f"{label} best")
+        axes.plot(generations, [subunits_to_cm(f) for f in mean], color=colour, linewidth=1, linestyle="--",
+                  label=f"{label} mean")
+    axes.set_xlabel("generation")
+    axes.set_ylabel("fitness: cm moved in 100 activations")
+    axes.set_title("Best and mean fitness per population", fontsize=10)
+    axes.grid(alpha=0.3)
+    axes.legend(fontsize=7, ncol=2, loc="lower right")
+    return _encode(figure, fmt)
+
+
+def generations_chart(snapshots, mean, per_run, physics=None, fmt="png"):
+    """The paper's Figure 4: distance in 300 activations at the snapshot generations, averaged over the runs.
+
+    ``mean`` holds one value per snapshot; ``per_run`` is [(label, values)] drawn as faint points (``None`` for
+    a missing one); ``physics``, if given, is a second mean curve (the physics stand-in's distances).
+    """
+    figure = _figure(6, 4)
+    axes = figure.add_subplot()
+    positions = range(len(snapshots))
+    for (label, values), colour in zip(per_run, _colours(len(per_run)), strict=True):
+        points = [(x, v) for x, v in zip(positions, values, strict=True) if v is not None]
+        axes.plot([p[0] for p in points], [p[1] for p in points], "o", color=colour, alpha=0.5, markersize=4,
+                  label=label)
+    axes.plot(list(positions), mean, "s-", color="black", linewidth=2, label="model, mean")
+    if physics is not None:
+        axes.plot(list(positions), physics, "D-", color="#dd6b20", linewidth=2, label="physics, mean")
+    axes.set_xticks(list(positions), [str(g) for g in snapshots])
+    axes.set_xlabel("generations completed")
+    axes.set_ylabel("cm moved in 300 activations")
+    axes.set_title(f"Average performance of {len(per_run)} population(s) (paper's Figure 4)", fontsize=10)
+    axes.grid(alpha=0.3)
+    axes.legend(fontsize=7)
+    return _encode(figure, fmt)
+
+
+def _colours(count):
+    from matplotlib import colormaps
+
+    cmap = colormaps["tab10"]
+    return [cmap(i % 10) for i in range(count)]

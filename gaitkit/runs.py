@@ -1,0 +1,207 @@
+"""Reading the output directories of ``gaitkit evolve`` and ``gaitkit experiment``, validated field by field.
+
+An evolve directory holds ``best.json`` (format ``gaitkit-evolve-result``), ``snapshots/gen-NNNNNN.json`` in the
+same format, and ``stats.csv``. An experiment directory holds ``experiment.json`` (format ``gaitkit-experiment``)
+and one evolve directory per population, ``population-1/`` ... ``docs/analysis.md`` lists the fields read.
+"""
+
+import csv
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+from sim.errors import InputError
+from sim.sequence import ActivationSequence
+
+from .gaits import read_json
+
+__all__ = ["EVOLVE_FORMAT", "EXPERIMENT_FORMAT", "STATS_HEADER", "EvolveRun", "Experiment", "Result", "load_output"]
+
+EVOLVE_FORMAT = "gaitkit-evolve-result"
+EXPERIMENT_FORMAT = "gaitkit-experiment"
+STATS_HEADER = ("generation", "best_fitness", "mean_fitness", "min_fitness", "best_distance_cm")
+_SNAPSHOT_NAME = re.compile(r"gen-(\d+)\.json")
+
+
+@dataclass(frozen=True)
+class Result:
+    """One ``best.json`` or snapshot: a gait the CGA found and what it recorded about it."""
+
+    path: Path
+    sequence: ActivationSequence
+    fitness: int
+    distance_cm: float
+    generation: int
+    seed: int
+    robot: dict         #: {"name", "source", "sha256"} of the robot it was evolved on
+
+
+@dataclass(frozen=True)
+class EvolveRun:
+    """One population's evolution: the best gait, the snapshot gaits and the per-generation statistics."""
+
+    path: Path
+    best: Result
+    snapshots: dict     #: generation -> :class:`Result`
+    stats: dict         #: column of ``stats.csv`` -> list of values, in generation order
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """Several populations evolved on one robot, with the distances at the snapshot generations."""
+
+    path: Path
+    snapshots: tuple            #: snapshot generations
+    mean_distance_cm: dict      #: generation -> mean over the populations (as recorded)
+    physics_distance_cm: dict   #: generation -> mean physics distance, or None when not recorded
+    populations: tuple          #: dicts: seed, final_distance_cm, tripod (as recorded)
+    runs: tuple                 #: :class:`EvolveRun` per population
+    robot: dict
+
+
+def load_output(path):
+    """An :class:`Experiment` from an experiment directory, or an :class:`EvolveRun` from an evolve directory."""
+    path = Path(path)
+    if not path.exists():
+        raise InputError(path, None, "no such directory")
+    if not path.is_dir():
+        raise InputError(path, None, "not a directory (expected an evolve or experiment output directory)")
+    if (path / "experiment.json").is_file():
+        return _load_experiment(path)
+    if (path / "best.json").is_file():
+        return load_evolve(path)
+    raise InputError(path, None, "not an evolve or experiment output directory: no best.json or experiment.json")
+
+
+def load_evolve(path):
+    """An :class:`EvolveRun` from an evolve directory."""
+    path = Path(path)
+    best = _load_result(path / "best.json")
+    snapshots = {}
+    folder = path / "snapshots"
+    if folder.is_dir():
+        for file in sorted(folder.iterdir()):
+            match = _SNAPSHOT_NAME.fullmatch(file.name)
+            if match:
+                result = _load_result(file)
+                if result.generation != int(match.group(1)):
+                    raise InputError(file, "generation", f"does not match the file name, got {result.generation}")
+                snapshots[result.generation] = result
+    return EvolveRun(path, best, snapshots, _load_stats(path / "stats.csv"))
+
+
+def _load_result(file):
+    data = read_json(file)
+    if not isinstance(data, dict):
+        raise InputError(file, None, "expected a JSON object")
+    if data.get("format") != EVOLVE_FORMAT:
+        raise InputError(file, "format", f"expected {EVOLVE_FORMAT!r}, got {data.get('format')!r}")
+    if data.get("version") != 1:
+        raise InputError(file, "version", f"unsupported version, expected 1, got {data.get('version')!r}")
+    if "expanded" not in data:
+        raise InputError(file, "expanded", "missing field")
+    sequence = ActivationSequence.from_marked(data["expanded"], str(file), "expanded")
+    return Result(file, sequence, _integer(data, "fitness", file), _number(data, "distance_cm", file),
+                  _integer(data, "generation", file), _integer(data, "seed", file), _robot(data, file))
+
+
+def _load_stats(file):
+    try:
+        with file.open(newline="", encoding="utf-8") as handle:
+            rows = list(csv.reader(handle))
+    except OSError as exc:
+        raise InputError(file, None, f"cannot read: {exc.strerror or exc}") from None
+    if not rows or tuple(rows[0]) != STATS_HEADER:
+        raise InputError(file, "header", f"expected {','.join(STATS_HEADER)}, got {','.join(rows[0]) if rows else ''}")
+    columns = {name: [] for name in STATS_HEADER}
+    for number, row in enumerate(rows[1:], start=2):
+        if len(row) != len(STATS_HEADER):
+            raise InputError(file, f"line {number}", f"expected {len(STATS_HEADER)} values, got {len(row)}")
+        for name, text in zip(STATS_HEADER, row, strict=True):
+            try:
+                value = int(text) if name in ("generation",) else float(text)
+            except ValueError:
+                raise InputError(file, f"line {number}: {name}", f"not a number: {text!r}") from None
+            if not math.isfinite(value):
+                raise InputError(file, f"line {number}: {name}", f"not a finite number: {text!r}")
+            columns[name].append(value)
+    if not columns["generation"]:
+        raise InputError(file, None, "no generations recorded")
+    if columns["generation"] != sorted(set(columns["generation"])):
+        raise InputError(file, "generation", "generations must increase")
+    return columns
+
+
+def _load_experiment(path):
+    file = path / "experiment.json"
+    data = read_json(file)
+    if not isinstance(data, dict):
+        raise InputError(file, None, "expected a JSON object")
+    if data.get("format") != EXPERIMENT_FORMAT:
+        raise InputError(file, "format", f"expected {EXPERIMENT_FORMAT!r}, got {data.get('format')!r}")
+    snapshots = data.get("snapshots")
+    if not isinstance(snapshots, list) or not snapshots or not all(_is_int(g) and g >= 0 for g in snapshots):
+        raise InputError(file, "snapshots", "must be a non-empty list of generation numbers")
+    mean = _per_snapshot(data, "mean_distance_cm", snapshots, file, required=True)
+    physics = _per_snapshot(data, "physics_distance_cm", snapshots, file, required=False)
+    populations = data.get("populations")
+    if not isinstance(populations, list) or not populations:
+        raise InputError(file, "populations", "must be a non-empty list")
+    for index, entry in enumerate(populations):
+        field = f"populations[{index}]"
+        if not isinstance(entry, dict):
+            raise InputError(file, field, "expected an object")
+        _integer(entry, "seed", file, field)
+        _number(entry, "final_distance_cm", file, field)
+        if not isinstance(entry.get("tripod"), bool):
+            raise InputError(file, f"{field}.tripod", "must be true or false")
+    runs = []
+    for index in range(1, len(populations) + 1):
+        folder = path / f"population-{index}"
+        if not (folder / "best.json").is_file():
+            raise InputError(folder, None, "missing population directory (no best.json)")
+        runs.append(load_evolve(folder))
+    return Experiment(path, tuple(snapshots), mean, physics, tuple(populations), tuple(runs), _robot(data, file))
+
+
+def _per_snapshot(data, key, snapshots, file, required):
+    if key not in data:
+        if required:
+            raise InputError(file, key, "missing field")
+        return None
+    table = data[key]
+    if not isinstance(table, dict):
+        raise InputError(file, key, "must be an object keyed by generation")
+    values = {}
+    for generation in snapshots:
+        value = table.get(str(generation))
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise InputError(file, f"{key}.{generation}", f"must be a number, got {value!r}")
+        values[generation] = float(value)
+    return values
+
+
+def _robot(data, file):
+    robot = data.get("robot")
+    if not isinstance(robot, dict) or not all(isinstance(robot.get(k), str) for k in ("name", "source", "sha256")):
+        raise InputError(file, "robot", "must be an object with string fields name, source and sha256")
+    return robot
+
+
+def _is_int(value):
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _integer(data, key, file, prefix=None):
+    value = data.get(key)
+    if not _is_int(value):
+        raise InputError(file, f"{prefix}.{key}" if prefix else key, f"must be an integer, got {value!r}")
+    return value
+
+
+def _number(data, key, file, prefix=None):
+    value = data.get(key)
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise InputError(file, f"{prefix}.{key}" if prefix else key, f"must be a number, got {value!r}")
+    return float(value)

@@ -1,0 +1,85 @@
+"""Evolve and experiment output directories in the CGA's format, made by a tiny real evolution on the model.
+
+Every number in them is computed (fitness, distances, statistics), none typed in: a truncation-selection
+search with bit-flip mutation over ``[tail, -1, cycle]`` sequences, evaluated by :mod:`sim.batch`.
+"""
+
+import csv
+import io
+import json
+
+import numpy as np
+
+from sim.analysis import is_tripod
+from sim.batch import expand, total_movement
+from sim.model import DISTANCE_ACTIVATIONS, FITNESS_ACTIVATIONS, subunits_to_cm
+from sim.sequence import ActivationSequence
+
+__all__ = ["write_evolve_dir", "write_experiment_dir"]
+
+STATS_HEADER = ["generation", "best_fitness", "mean_fitness", "min_fitness", "best_distance_cm"]
+
+
+def _robot_record(robot):
+    return {"name": robot.name, "source": robot.source, "sha256": robot.digest}
+
+
+def _result(robot, sequence, fitness, generation, seed, config):
+    distance = int(total_movement(robot, expand([sequence], DISTANCE_ACTIVATIONS))[0])
+    return {
+        "format": "gaitkit-evolve-result", "version": 1,
+        "chromosome": {"tail": list(sequence.tail), "genes": [[a, 1] for a in sequence.cycle]},
+        "expanded": sequence.marked(), "fitness": int(fitness), "distance_cm": subunits_to_cm(distance),
+        "generation": generation, "seed": seed, "config": config, "robot": _robot_record(robot),
+        "gaitkit_version": "test",
+    }
+
+
+def write_evolve_dir(path, robot, seed, generations=30, snapshots=(5, 10, 30), size=16, cycle=6):
+    """Evolve for ``generations`` and write ``best.json``, ``snapshots/`` and ``stats.csv`` into ``path``."""
+    rng = np.random.default_rng(seed)
+    config = {"population": size, "generations": generations, "cycle": cycle}
+    population = rng.integers(0, 4096, size=(size, 1 + cycle))
+    table = io.StringIO()
+    writer = csv.writer(table, lineterminator="\n")
+    writer.writerow(STATS_HEADER)
+    (path / "snapshots").mkdir(parents=True)
+    for generation in range(1, generations + 1):
+        sequences = [ActivationSequence((int(row[0]),), tuple(int(a) for a in row[1:])) for row in population]
+        fitness = total_movement(robot, expand(sequences, FITNESS_ACTIVATIONS))
+        order = np.argsort(-fitness, kind="stable")
+        best = sequences[order[0]]
+        result = _result(robot, best, fitness[order[0]], generation, seed, config)
+        writer.writerow([generation, int(fitness.max()), float(fitness.mean()), int(fitness.min()),
+                         result["distance_cm"]])
+        if generation in snapshots:
+            (path / "snapshots" / f"gen-{generation:06d}.json").write_text(json.dumps(result))
+        parents = population[order[: size // 2]]
+        children = parents.copy()
+        flips = rng.random((*children.shape, 12)) < 0.04
+        children ^= (flips * (1 << np.arange(12))).sum(axis=-1)
+        population = np.concatenate([parents, children])
+    (path / "best.json").write_text(json.dumps(result))
+    (path / "stats.csv").write_text(table.getvalue())
+    return result
+
+
+def write_experiment_dir(path, robot, seeds=(1, 2, 3), generations=30, snapshots=(5, 10, 30), physics=False):
+    """Evolve one population per seed into ``population-N/`` and write ``experiment.json``."""
+    populations, distances = [], {g: [] for g in snapshots}
+    for index, seed in enumerate(seeds, start=1):
+        folder = path / f"population-{index}"
+        best = write_evolve_dir(folder, robot, seed, generations, snapshots)
+        for g in snapshots:
+            distances[g].append(json.loads((folder / "snapshots" / f"gen-{g:06d}.json").read_text())["distance_cm"])
+        sequence = ActivationSequence.from_marked(best["expanded"])
+        populations.append({"seed": seed, "final_distance_cm": best["distance_cm"],
+                            "tripod": is_tripod(robot, sequence)})
+    data = {"format": "gaitkit-experiment", "snapshots": list(snapshots),
+            "mean_distance_cm": {str(g): float(np.mean(v)) for g, v in distances.items()},
+            "populations": populations, "robot": _robot_record(robot)}
+    if physics:
+        # A stand-in for the physics helper's numbers: the model's, scaled, so the hook is exercised.
+        data["physics_distance_cm"] = {str(g): 0.8 * float(np.mean(v)) for g, v in distances.items()}
+    (path / "experiment.json").write_text(json.dumps(data))
+    return data

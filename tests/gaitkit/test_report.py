@@ -1,0 +1,127 @@
+"""``gaitkit report`` end to end on evolve and experiment directories made by a tiny real evolution."""
+
+import json
+import subprocess
+import sys
+from html.parser import HTMLParser
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sim.robot import default_robot
+from tests.gaitkit.render.test_html import external_references
+from tests.gaitkit.run_fixtures import write_evolve_dir, write_experiment_dir
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def gaitkit(*args):
+    return subprocess.run([sys.executable, "-m", "gaitkit", *map(str, args)], capture_output=True, text=True,
+                          cwd=ROOT, timeout=120)
+
+
+@pytest.fixture(scope="module")
+def experiment(tmp_path_factory):
+    path = tmp_path_factory.mktemp("experiment")
+    write_experiment_dir(path, default_robot(), physics=True)
+    return path
+
+
+class Images(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.images = []
+
+    def handle_starttag(self, tag, attrs):
+        if tag == "img":
+            self.images.append(dict(attrs)["src"])
+
+
+def test_experiment_report(experiment, tmp_path):
+    from PIL import Image
+
+    out = tmp_path / "rep"
+    result = gaitkit("report", experiment, "--out", out)
+    assert result.returncode == 0, result.stderr
+    page = out / "report.html"
+    assert result.stdout.strip() == str(page)
+    text = page.read_text()
+    assert external_references(text) == []
+    parser = Images()
+    parser.feed(text)
+    assert len(parser.images) == 2 + 3 and all(src.startswith("data:image/png;base64,") for src in parser.images)
+    for name in ("fitness.png", "figure4.png", "gait-population-1.png", "gait-population-3.png"):
+        image = np.asarray(Image.open(out / name).convert("RGB"))
+        assert image.shape[0] >= 300 and image.shape[1] >= 600 and image.std() > 10
+    recorded = json.loads((experiment / "experiment.json").read_text())
+    for generation in recorded["snapshots"]:
+        assert f"<td>{round(recorded['mean_distance_cm'][str(generation)], 2)}</td>" in text
+    assert "physics cm" in text and "duty R1" in text
+    assert "warning" not in result.stderr
+
+
+def test_evolve_report_default_location(tmp_path):
+    run = tmp_path / "run"
+    best = write_evolve_dir(run, default_robot(), seed=5, generations=12, snapshots=(4, 12))
+    result = gaitkit("report", run)
+    assert result.returncode == 0, result.stderr
+    text = (run / "report" / "report.html").read_text()
+    assert f"<td>{round(best['distance_cm'], 2)}</td>" in text and "No physics distances recorded" in text
+    assert "figure4.png" not in text and (run / "report" / "gait-run.png").is_file()
+
+
+def test_report_flags_recorded_numbers_the_model_disagrees_with(tmp_path):
+    run = tmp_path / "run"
+    write_evolve_dir(run, default_robot(), seed=6, generations=3, snapshots=(3,))
+    data = json.loads((run / "best.json").read_text())
+    data["distance_cm"] += 50
+    (run / "best.json").write_text(json.dumps(data))
+    result = gaitkit("report", run)
+    assert result.returncode == 0 and "warning: run: recorded distance" in result.stderr
+
+
+@pytest.mark.parametrize("damage, message", [
+    (lambda d: (d / "best.json").unlink(), "not an evolve or experiment output directory"),
+    (lambda d: (d / "stats.csv").write_text("gen,best\n1,2\n"), "stats.csv: header"),
+    (lambda d: (d / "best.json").write_text('{"format": "x"}'), "best.json: format"),
+    (lambda d: (d / "best.json").write_text("{"), "best.json: not valid JSON"),
+    (lambda d: _edit(d / "best.json", expanded=[1, 2]), "best.json: expanded"),
+    (lambda d: _edit(d / "best.json", robot={"name": "x", "source": "x.toml", "sha256": "0" * 64}), "--robot"),
+])
+def test_bad_evolve_dir_one_line_exit_2(tmp_path, damage, message):
+    run = tmp_path / "run"
+    write_evolve_dir(run, default_robot(), seed=7, generations=3, snapshots=(3,))
+    damage(run)
+    result = gaitkit("report", run)
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.count("\n") == 1 and message in result.stderr and "Traceback" not in result.stderr
+    assert not (run / "report").exists()
+
+
+def _edit(path, **changes):
+    data = json.loads(path.read_text())
+    data.update(changes)
+    path.write_text(json.dumps(data))
+
+
+def test_bad_experiment_dirs(tmp_path, experiment):
+    missing = gaitkit("report", tmp_path / "nope")
+    assert missing.returncode == 2 and "no such directory" in missing.stderr
+    empty = gaitkit("report", tmp_path)
+    assert empty.returncode == 2 and "not an evolve or experiment" in empty.stderr
+    broken = tmp_path / "broken"
+    broken.mkdir()
+    data = json.loads((experiment / "experiment.json").read_text())
+    (broken / "experiment.json").write_text(json.dumps(data))
+    result = gaitkit("report", broken)
+    assert result.returncode == 2 and "population-1" in result.stderr and result.stderr.count("\n") == 1
+
+
+def test_unknown_robot_with_robot_option(tmp_path):
+    run = tmp_path / "run"
+    write_evolve_dir(run, default_robot(), seed=8, generations=3, snapshots=(3,))
+    _edit(run / "best.json", robot={"name": "x", "source": "x.toml", "sha256": "0" * 64})
+    result = gaitkit("report", run, "--robot", ROOT / "robots" / "servobot.toml")
+    assert result.returncode == 0, result.stderr
+    assert "not on the recorded robot" in result.stderr

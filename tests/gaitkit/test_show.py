@@ -1,0 +1,62 @@
+"""``gaitkit show`` end to end: diagram, metrics, class, pictures, bad input."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[2]
+GAITS = ROOT / "examples" / "gaits"
+
+
+def gaitkit(*args):
+    return subprocess.run([sys.executable, "-m", "gaitkit", *map(str, args)], capture_output=True, text=True,
+                          cwd=ROOT, timeout=120)
+
+
+def test_show_tripod_with_pictures(tmp_path):
+    from PIL import Image
+
+    png, svg = tmp_path / "out" / "tripod.png", tmp_path / "tripod.svg"
+    result = gaitkit("show", GAITS / "tripod.json", "--png", png, "--svg", svg)
+    assert result.returncode == 0, result.stderr
+    out = result.stdout
+    for leg, label in enumerate(("R1", "L1", "R2", "L2", "R3", "L3")):
+        assert f"leg {leg} {label}" in out
+    assert "legend: # stance" in out and "class: tripod" in out
+    assert "min legs in stance: 3" in out and "distance: 300.00 cm" in out
+    image = np.asarray(Image.open(png).convert("RGB"))
+    assert image.shape == (320, 800, 3) and image.std() > 10
+    assert svg.read_text().lstrip().startswith("<?xml") and "<svg" in svg.read_text()
+
+
+def test_show_wave_and_robot_option():
+    result = gaitkit("show", GAITS / "wave.json", "--robot", ROOT / "robots" / "servobot.toml")
+    assert result.returncode == 0, result.stderr
+    assert "class: wave/metachronal" in result.stdout and "min legs in stance: 5" in result.stdout
+
+
+def test_show_bad_gait_one_line_exit_2(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"expanded": [1, 2]}')
+    result = gaitkit("show", bad, "--png", tmp_path / "x.png")
+    assert result.returncode == 2
+    assert result.stderr.count("\n") == 1 and str(bad) in result.stderr and "Traceback" not in result.stderr
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_show_missing_gait_exit_2(tmp_path):
+    result = gaitkit("show", tmp_path / "nope.json")
+    assert result.returncode == 2 and "nope.json" in result.stderr and result.stderr.count("\n") == 1
+
+
+def test_help_does_not_import_matplotlib():
+    code = ("import sys; from gaitkit.cli import main\n"
+            "try:\n    main(['--help'])\nexcept SystemExit:\n    pass\n"
+            "print([m for m in ('matplotlib', 'numpy') if m in sys.modules], file=sys.stderr)")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=60)
+    assert "show" in result.stdout and "report" in result.stdout
+    assert result.stderr.strip().splitlines()[-1] == "[]"
+
+
