@@ -51,7 +51,8 @@ def test_gait_chart_rejects_unknown_format(tripod):
 
 def test_fitness_and_generation_charts():
     generations = list(range(1, 11))
-    fitness = pixels(fitness_chart([("a", generations, [g * 600 for g in generations], [g * 300 for g in generations])]))
+    best, mean = [g * 600 for g in generations], [g * 300 for g in generations]
+    fitness = pixels(fitness_chart([("a", generations, best, mean)]))
     assert fitness.shape == (400, 800, 3) and fitness.std() > 10
     figure4 = pixels(generations_chart([100, 200, 500], [10.0, 20.0, 40.0], [("a", [10.0, None, 40.0])],
                                        physics=[8.0, 15.0, 30.0]))
