@@ -17,6 +17,9 @@ $(STAMP): pyproject.toml
 
 run: $(STAMP)
 	$(GAITKIT) compare examples/gaits/*.json
+	@# The report of the evolve output in $(OUT); the evolve step before it comes with the cga branch.
+	@if [ -e $(OUT)/best.json ] || [ -e $(OUT)/experiment.json ]; then $(GAITKIT) report $(OUT); \
+	else echo "make run: no evolve output in $(OUT) to report on (no evolve step yet)"; fi
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
