@@ -5,6 +5,14 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
+
+import sim.analysis
+from gaitkit.commands.show import steady_analysis
+from sim.errors import InputError
+from sim.robot import default_robot
+from sim.sequence import load_sequence
+from tests.gaitkit.run_fixtures import write_evolve_dir
 
 ROOT = Path(__file__).resolve().parents[2]
 GAITS = ROOT / "examples" / "gaits"
@@ -63,9 +71,6 @@ def test_help_does_not_import_matplotlib():
 
 
 def test_show_accepts_an_evolve_result(tmp_path):
-    from sim.robot import default_robot
-    from tests.gaitkit.run_fixtures import write_evolve_dir
-
     best = write_evolve_dir(tmp_path / "run", default_robot(), seed=4, generations=3, snapshots=(3,))
     result = gaitkit("show", tmp_path / "run" / "best.json")
     assert result.returncode == 0, result.stderr
@@ -73,14 +78,6 @@ def test_show_accepts_an_evolve_result(tmp_path):
 
 
 def test_a_gait_that_never_settles_is_bad_input(monkeypatch):
-    import pytest
-
-    import sim.analysis
-    from gaitkit.commands.show import steady_analysis
-    from sim.errors import InputError
-    from sim.robot import default_robot
-    from sim.sequence import load_sequence
-
     def never(robot, sequence):
         raise sim.analysis.NotPeriodicError("did not repeat within 3 cycle repetitions")
 
