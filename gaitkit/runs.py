@@ -35,6 +35,7 @@ class Result:
     generation: int
     seed: int
     robot: dict         #: {"name", "source", "sha256"} of the robot it was evolved on
+    physics_distance_cm: float = None  #: the physics stand-in's distance, when recorded (optional key)
 
 
 @dataclass(frozen=True)
@@ -102,8 +103,9 @@ def _load_result(file):
     if "expanded" not in data:
         raise InputError(file, "expanded", "missing field")
     sequence = ActivationSequence.from_marked(data["expanded"], str(file), "expanded")
+    physics = _number(data, "physics_distance_cm", file) if "physics_distance_cm" in data else None
     return Result(file, sequence, _integer(data, "fitness", file), _number(data, "distance_cm", file),
-                  _integer(data, "generation", file), _integer(data, "seed", file), _robot(data, file))
+                  _integer(data, "generation", file), _integer(data, "seed", file), _robot(data, file), physics)
 
 
 def _load_stats(file):

@@ -48,7 +48,7 @@ def build_report(output, robot, note, version):
     from sim.activation import LEG_LABELS
 
     from ..render import html
-    from ..render.plots import fitness_chart, gait_chart, generations_chart
+    from ..render.plots import fitness_chart, gait_chart, generations_chart, scatter_chart
     from ..render.terminal import diagram
     from ..runs import Experiment
     from .show import steady_analysis
@@ -118,10 +118,29 @@ def build_report(output, robot, note, version):
             blocks.append(html.paragraph("No physics distances recorded (experiment.json has no physics_distance_cm)."))
     else:
         blocks.append(html.paragraph("No snapshots recorded."))
+    pairs = [(label, result.distance_cm, result.physics_distance_cm) for label, run in runs
+             for result in {run.best.generation: run.best, **run.snapshots}.values()
+             if result.physics_distance_cm is not None]
+    if pairs:
+        correlation = _correlation([m for _, m, _ in pairs], [p for _, _, p in pairs])
+        images["figure5.png"] = scatter_chart(pairs, correlation)
+        blocks.append(html.heading("Model vs physics (Figure 5)"))
+        blocks.append(html.image(images["figure5.png"], "model against physics distance"))
+        blocks.append(html.paragraph(f"{len(pairs)} gaits with a recorded physics distance; correlation "
+                                     + ("undefined" if correlation is None else f"{correlation:.3f}") + "."))
     blocks.append(html.heading("Best gaits"))
     blocks += gait_blocks
     kind = "experiment" if experiment else "evolve run"
     return images, html.page(f"gaitkit report: {kind} {output.path.name}", blocks), warnings
+
+
+def _correlation(xs, ys):
+    """Pearson's r, or None when either side does not vary."""
+    import numpy as np
+
+    if len(xs) < 2 or np.std(xs) == 0 or np.std(ys) == 0:
+        return None
+    return float(np.corrcoef(xs, ys)[0, 1])
 
 
 @click.command("report")

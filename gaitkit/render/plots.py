@@ -5,7 +5,7 @@ Every function returns the image's bytes; matplotlib is imported inside them so 
 
 from sim.activation import LEG_COUNT, LEG_LABELS
 
-__all__ = ["FORMATS", "fitness_chart", "gait_chart", "generations_chart"]
+__all__ = ["FORMATS", "fitness_chart", "gait_chart", "generations_chart", "scatter_chart"]
 
 FORMATS = ("png", "svg")
 _STANCE_COLOUR = "#2b6cb0"
@@ -99,6 +99,27 @@ def generations_chart(snapshots, mean, per_run, physics=None, fmt="png"):
     axes.set_xlabel("generations completed")
     axes.set_ylabel("cm moved in 300 activations")
     axes.set_title(f"Average performance of {len(per_run)} population(s) (paper's Figure 4)", fontsize=10)
+    axes.grid(alpha=0.3)
+    axes.legend(fontsize=7)
+    return _encode(figure, fmt)
+
+
+def scatter_chart(points, correlation, fmt="png"):
+    """The paper's Figure 5: model against physics distance, one point per recorded gait; ``points`` is
+    [(label, model_cm, physics_cm)], coloured by label."""
+    figure = _figure(5, 5)
+    axes = figure.add_subplot()
+    labels = sorted({label for label, _, _ in points})
+    for label, colour in zip(labels, _colours(len(labels)), strict=True):
+        mine = [(m, p) for lab, m, p in points if lab == label]
+        axes.plot([m for m, _ in mine], [p for _, p in mine], "o", color=colour, label=label)
+    values = [v for _, m, p in points for v in (m, p)]
+    low, high = min(values), max(values)
+    axes.plot([low, high], [low, high], color="#a0aec0", linewidth=1, linestyle=":", label="equal")
+    axes.set_xlabel("model: cm in 300 activations")
+    axes.set_ylabel("physics: cm in 300 activations")
+    axes.set_title("Distance, model vs physics" + ("" if correlation is None else f" (r = {correlation:.2f})"),
+                   fontsize=10)
     axes.grid(alpha=0.3)
     axes.legend(fontsize=7)
     return _encode(figure, fmt)

@@ -35,8 +35,18 @@ def _result(robot, sequence, fitness, generation, seed, config):
     }
 
 
-def write_evolve_dir(path, robot, seed, generations=30, snapshots=(5, 10, 30), size=16, cycle=6):
-    """Evolve for ``generations`` and write ``best.json``, ``snapshots/`` and ``stats.csv`` into ``path``."""
+def _unpenalised_cm(robot, sequence):
+    import dataclasses
+
+    lenient = dataclasses.replace(robot, balance_penalty=0)
+    return subunits_to_cm(int(total_movement(lenient, expand([sequence], DISTANCE_ACTIVATIONS))[0]))
+
+
+def write_evolve_dir(path, robot, seed, generations=30, snapshots=(5, 10, 30), size=16, cycle=6, physics=False):
+    """Evolve for ``generations`` and write ``best.json``, ``snapshots/`` and ``stats.csv`` into ``path``.
+
+    With ``physics``, the results carry a ``physics_distance_cm``: a stand-in computed from the model (its
+    distance with every balance penalty removed), so that the report's physics hooks are exercised."""
     rng = np.random.default_rng(seed)
     config = {"population": size, "generations": generations, "cycle": cycle}
     population = rng.integers(0, 4096, size=(size, 1 + cycle))
@@ -50,6 +60,8 @@ def write_evolve_dir(path, robot, seed, generations=30, snapshots=(5, 10, 30), s
         order = np.argsort(-fitness, kind="stable")
         best = sequences[order[0]]
         result = _result(robot, best, fitness[order[0]], generation, seed, config)
+        if physics:
+            result["physics_distance_cm"] = _unpenalised_cm(robot, best)
         writer.writerow([generation, int(fitness.max()), float(fitness.mean()), int(fitness.min()),
                          result["distance_cm"]])
         if generation in snapshots:
@@ -66,12 +78,14 @@ def write_evolve_dir(path, robot, seed, generations=30, snapshots=(5, 10, 30), s
 
 def write_experiment_dir(path, robot, seeds=(1, 2, 3), generations=30, snapshots=(5, 10, 30), physics=False):
     """Evolve one population per seed into ``population-N/`` and write ``experiment.json``."""
-    populations, distances = [], {g: [] for g in snapshots}
+    populations, distances, physical = [], {g: [] for g in snapshots}, {g: [] for g in snapshots}
     for index, seed in enumerate(seeds, start=1):
         folder = path / f"population-{index}"
-        best = write_evolve_dir(folder, robot, seed, generations, snapshots)
+        best = write_evolve_dir(folder, robot, seed, generations, snapshots, physics=physics)
         for g in snapshots:
-            distances[g].append(json.loads((folder / "snapshots" / f"gen-{g:06d}.json").read_text())["distance_cm"])
+            snapshot = json.loads((folder / "snapshots" / f"gen-{g:06d}.json").read_text())
+            distances[g].append(snapshot["distance_cm"])
+            physical[g].append(snapshot.get("physics_distance_cm"))
         sequence = ActivationSequence.from_marked(best["expanded"])
         populations.append({"seed": seed, "final_distance_cm": best["distance_cm"],
                             "tripod": is_tripod(robot, sequence)})
@@ -79,7 +93,6 @@ def write_experiment_dir(path, robot, seeds=(1, 2, 3), generations=30, snapshots
             "mean_distance_cm": {str(g): float(np.mean(v)) for g, v in distances.items()},
             "populations": populations, "robot": _robot_record(robot)}
     if physics:
-        # A stand-in for the physics helper's numbers: the model's, scaled, so the hook is exercised.
-        data["physics_distance_cm"] = {str(g): 0.8 * float(np.mean(v)) for g, v in distances.items()}
+        data["physics_distance_cm"] = {str(g): float(np.mean(v)) for g, v in physical.items()}
     (path / "experiment.json").write_text(json.dumps(data))
     return data

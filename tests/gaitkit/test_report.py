@@ -50,14 +50,14 @@ def test_experiment_report(experiment, tmp_path):
     assert external_references(text) == []
     parser = Images()
     parser.feed(text)
-    assert len(parser.images) == 2 + 3 and all(src.startswith("data:image/png;base64,") for src in parser.images)
-    for name in ("fitness.png", "figure4.png", "gait-population-1.png", "gait-population-3.png"):
+    assert len(parser.images) == 3 + 3 and all(src.startswith("data:image/png;base64,") for src in parser.images)
+    for name in ("fitness.png", "figure4.png", "figure5.png", "gait-population-1.png", "gait-population-3.png"):
         image = np.asarray(Image.open(out / name).convert("RGB"))
-        assert image.shape[0] >= 300 and image.shape[1] >= 600 and image.std() > 10
+        assert image.shape[0] >= 300 and image.shape[1] >= 500 and image.std() > 10
     recorded = json.loads((experiment / "experiment.json").read_text())
     for generation in recorded["snapshots"]:
         assert f"<td>{round(recorded['mean_distance_cm'][str(generation)], 2)}</td>" in text
-    assert "physics cm" in text and "duty R1" in text
+    assert "physics cm" in text and "duty R1" in text and "Model vs physics" in text
     assert "warning" not in result.stderr
 
 
@@ -68,7 +68,8 @@ def test_evolve_report_default_location(tmp_path):
     assert result.returncode == 0, result.stderr
     text = (run / "report" / "report.html").read_text()
     assert f"<td>{round(best['distance_cm'], 2)}</td>" in text and "No physics distances recorded" in text
-    assert "figure4.png" not in text and (run / "report" / "gait-run.png").is_file()
+    assert "Model vs physics" not in text and not (run / "report" / "figure5.png").exists()
+    assert (run / "report" / "gait-run.png").is_file() and (run / "report" / "figure4.png").is_file()
 
 
 def test_report_flags_recorded_numbers_the_model_disagrees_with(tmp_path):
