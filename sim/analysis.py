@@ -19,6 +19,7 @@ from .model import DISTANCE_ACTIVATIONS, initial_state, simulate, step, subunits
 
 __all__ = [
     "CLASSES",
+    "DEFAULT_TOLERANCE",
     "TRIPOD_GROUPS",
     "GaitAnalysis",
     "NotPeriodicError",

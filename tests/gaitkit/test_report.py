@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from gaitkit.cli import main
 from sim.robot import default_robot
 from tests.gaitkit.render.test_html import external_references
 from tests.gaitkit.run_fixtures import write_evolve_dir, write_experiment_dir
@@ -90,13 +91,16 @@ def test_report_flags_recorded_numbers_the_model_disagrees_with(tmp_path):
     (lambda d: _edit(d / "best.json", expanded=[1, 2]), "best.json: expanded"),
     (lambda d: _edit(d / "best.json", robot={"name": "x", "source": "x.toml", "sha256": "0" * 64}), "--robot"),
 ])
-def test_bad_evolve_dir_one_line_exit_2(tmp_path, damage, message):
+def test_bad_evolve_dir_one_line_exit_2(tmp_path, capsys, damage, message):
+    # In-process through the CLI's entry point (the exception-to-exit-code mapping), to spare start-ups.
     run = tmp_path / "run"
     write_evolve_dir(run, default_robot(), seed=7, generations=3, snapshots=(3,))
     damage(run)
-    result = gaitkit("report", run)
-    assert result.returncode == 2, result.stderr
-    assert result.stderr.count("\n") == 1 and message in result.stderr and "Traceback" not in result.stderr
+    with pytest.raises(SystemExit) as exit_info:
+        main(["report", str(run)])
+    stderr = capsys.readouterr().err
+    assert exit_info.value.code == 2, stderr
+    assert stderr.count("\n") == 1 and message in stderr and "Traceback" not in stderr
     assert not (run / "report").exists()
 
 
