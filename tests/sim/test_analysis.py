@@ -184,3 +184,44 @@ def test_classify_on_a_stance_matrix():
     kind, evidence = classify([tuple(r) for r in one_late])
     assert kind != "tripod" and any("R3" in line for line in evidence)
     assert classify([tuple(r) for r in one_late], tolerance=0.2)[0] == "tripod"
+
+
+def test_random_gaits_class_is_invariant(robot):
+    # On the default robot a full vertical throw takes one activation, so the stance pattern is a function of
+    # the activations alone and rotating the cycle rotates it exactly.
+    rng = np.random.default_rng(11)
+    classes = set()
+    for _ in range(60):
+        sequence = ActivationSequence((), tuple(int(a) for a in rng.integers(0, 4096, size=int(rng.integers(1, 16)))))
+        result = analyse(robot, sequence)
+        classes.add(result.classification)
+        shift = int(rng.integers(0, len(sequence.cycle)))
+        turned = analyse(robot, rotated(sequence, shift))
+        assert turned.classification == result.classification
+        assert turned.duty == result.duty and turned.min_legs_in_stance == result.min_legs_in_stance
+        mirrored = analyse(robot, sequence.mirrored())
+        assert mirrored.classification == result.classification
+        assert mirrored.duty == tuple(result.duty[leg ^ 1] for leg in range(LEG_COUNT))
+    assert "other" in classes
+
+
+FAMILIES = {
+    "tripod": ([{0, 3, 4}, {1, 2, 5}], "tripod"),
+    "tetrapod": ([{3, 4}, {1, 2}, {0, 5}], "ripple/tetrapod"),
+    "wave": ([{4}, {2}, {0}, {5}, {3}, {1}], "wave/metachronal"),
+}
+
+
+@pytest.mark.parametrize("family", FAMILIES)
+def test_families_with_random_timing(robot, family):
+    # Each swing lasts the same random number of activations, with random all-legs-down pauses between swings.
+    schedule, expected = FAMILIES[family]
+    rng = np.random.default_rng(len(family))
+    for _ in range(10):
+        swing = int(rng.integers(1, 4))
+        pause = int(rng.integers(0, 2))
+        phases = [group for g in schedule for group in [g] * swing + [set()] * pause]
+        sequence = swing_gait(phases, repeat=1, tail=tuple(int(a) for a in rng.integers(0, 4096, 2)))
+        result = analyse(robot, sequence)
+        assert result.classification == expected, (phases, result.evidence)
+        assert result.duty == pytest.approx((1 - swing / len(phases),) * 6)
