@@ -293,6 +293,10 @@ def classify(stance, tolerance=DEFAULT_TOLERANCE):
                         f"(within {tolerance:g} of a stride)")
         return "tripod", evidence
     evidence.append("not a tripod: " + reasons[0])
+    triples = _alternating_triples(stance, phase, tolerance)
+    if triples:
+        evidence.append(f"two groups of three alternate ({{{_names(triples[0])}}} and {{{_names(triples[1])}}}), "
+                        f"but not the tripods {{{_names(TRIPOD_GROUPS[0])}}} and {{{_names(TRIPOD_GROUPS[1])}}}")
 
     swing = max(LEG_COUNT - sum(stance[leg][t] for leg in range(LEG_COUNT)) for t in range(period))
     advances = []
@@ -333,6 +337,19 @@ def _tripod_test(phase, lift, tolerance):
                 reasons.append(f"{LEG_LABELS[leg]} lifts off at phase {lift[leg]:.2f}, not "
                                f"{(lift[0] + offset) % 1:.2f}")
     return not reasons, reasons
+
+
+def _alternating_triples(stance, phase, tolerance):
+    """The two groups if the legs form two groups of three identical timelines half a stride apart, else None."""
+    groups = {}
+    for leg in range(LEG_COUNT):
+        groups.setdefault(stance[leg], []).append(leg)
+    if sorted(len(g) for g in groups.values()) != [3, 3]:
+        return None
+    first, second = sorted(groups.values())
+    if _circular_distance(phase[first[0]], phase[second[0]] + 0.5) > tolerance:
+        return None
+    return tuple(first), tuple(second)
 
 
 def _groups_line(stance):

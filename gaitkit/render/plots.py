@@ -60,22 +60,22 @@ def gait_chart(analysis, title, fmt="png", cycles=2):
 
 
 def fitness_chart(runs, fmt="png"):
-    """Best (solid) and mean (dashed) fitness over generations; ``runs`` is [(label, generations, best, mean)],
+    """Best fitness (top) and mean fitness (bottom) over generations; ``runs`` is [(label, generations, best, mean)],
     fitness in the model's subunits (drawn as centimetres in the 100 fitness activations)."""
     from sim.model import subunits_to_cm
 
-    figure = _figure(8, 4)
-    axes = figure.add_subplot()
-    colours = _colours(len(runs))
-    for (label, generations, best, mean), colour in zip(runs, colours, strict=True):
-        axes.plot(generations, [subunits_to_cm(f) for f in best], color=colour, linewidth=1.5, label=f"{label} best")
-        axes.plot(generations, [subunits_to_cm(f) for f in mean], color=colour, linewidth=1, linestyle="--",
-                  label=f"{label} mean")
-    axes.set_xlabel("generation")
-    axes.set_ylabel("fitness: cm moved in 100 activations")
-    axes.set_title("Best and mean fitness per population", fontsize=10)
-    axes.grid(alpha=0.3)
-    axes.legend(fontsize=7, ncol=2, loc="lower right")
+    figure = _figure(8, 6)
+    top, bottom = figure.subplots(2, 1, sharex=True)
+    for (label, generations, best, mean), colour in zip(runs, _colours(len(runs)), strict=True):
+        top.plot(generations, [subunits_to_cm(f) for f in best], color=colour, linewidth=1.5, label=label)
+        bottom.plot(generations, [subunits_to_cm(f) for f in mean], color=colour, linewidth=0.8, label=label)
+    top.set_title("Best and mean fitness per population", fontsize=10)
+    top.set_ylabel("best: cm in 100 activations")
+    bottom.set_ylabel("mean: cm in 100 activations")
+    bottom.set_xlabel("generation")
+    for axes in (top, bottom):
+        axes.grid(alpha=0.3)
+    top.legend(fontsize=7, loc="lower right")
     return _encode(figure, fmt)
 
 
@@ -88,8 +88,10 @@ def generations_chart(snapshots, mean, per_run, physics=None, fmt="png"):
     figure = _figure(6, 4)
     axes = figure.add_subplot()
     positions = range(len(snapshots))
-    for (label, values), colour in zip(per_run, _colours(len(per_run)), strict=True):
-        points = [(x, v) for x, v in zip(positions, values, strict=True) if v is not None]
+    for index, ((label, values), colour) in enumerate(zip(per_run, _colours(len(per_run)), strict=True)):
+        # Populations side by side around each generation, so equal distances do not hide one another.
+        offset = 0.05 * (index - (len(per_run) - 1) / 2)
+        points = [(x + offset, v) for x, v in zip(positions, values, strict=True) if v is not None]
         axes.plot([p[0] for p in points], [p[1] for p in points], "o", color=colour, alpha=0.5, markersize=4,
                   label=label)
     axes.plot(list(positions), mean, "s-", color="black", linewidth=2, label="model, mean")

@@ -56,6 +56,8 @@ OTHER_TETRAPOD = swing_gait([{4, 1}, {2, 5}, {0, 3}], repeat=2)
 WAVE = swing_gait([{4}, {2}, {0}, {5}, {3}, {1}], repeat=1)
 BACKWARD_WAVE = swing_gait([{0}, {2}, {4}, {1}, {3}, {5}], repeat=1)
 BILATERAL = swing_gait([{4, 5}, {2, 3}, {0, 1}])
+#: Full speed on the default robot (its asymmetry test compares per-side means), found by the CGA: not a tripod.
+OTHER_TRIPLES = swing_gait([{1, 3, 4}, {0, 2, 5}], repeat=2)
 IRREGULAR = swing_gait([{0}, {1, 2}, {0, 5}, {3, 4}, {0}, {1, 3}], repeat=1)
 
 CASES = {
@@ -75,6 +77,7 @@ CASES = {
     "backward-wave": (BACKWARD_WAVE, "other"),
     "bilateral": (BILATERAL, "other"),
     "irregular": (IRREGULAR, "other"),
+    "other-triples": (OTHER_TRIPLES, "other"),
 }
 
 
@@ -95,6 +98,13 @@ def test_classifier_ignores_rotation_and_mirroring(robot, name):
     variants += [rotated(sequence.mirrored(), len(sequence.cycle) // 2)]
     for variant in variants:
         assert analyse(robot, variant).classification == expected, variant
+
+
+def test_other_alternating_triples_are_named(robot):
+    result = analyse(robot, OTHER_TRIPLES)
+    assert result.distance_cm == analyse(robot, TRIPOD).distance_cm
+    assert any("two groups of three alternate ({R1,R2,L3} and {L1,L2,R3})" in line for line in result.evidence)
+    assert not any("alternate" in line for line in analyse(robot, gait("ripple")).evidence)
 
 
 def test_tripod_metrics(robot):

@@ -53,7 +53,7 @@ def test_fitness_and_generation_charts():
     generations = list(range(1, 11))
     best, mean = [g * 600 for g in generations], [g * 300 for g in generations]
     fitness = pixels(fitness_chart([("a", generations, best, mean)]))
-    assert fitness.shape == (400, 800, 3) and fitness.std() > 10
+    assert fitness.shape == (600, 800, 3) and fitness.std() > 10
     figure4 = pixels(generations_chart([100, 200, 500], [10.0, 20.0, 40.0], [("a", [10.0, None, 40.0])],
                                        physics=[8.0, 15.0, 30.0]))
     assert figure4.shape == (400, 600, 3) and figure4.std() > 10
