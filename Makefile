@@ -17,9 +17,10 @@ $(STAMP): pyproject.toml
 
 run: $(STAMP)
 	$(GAITKIT) compare examples/gaits/*.json
-	@# The report of the evolve output in $(OUT); the evolve step before it comes with the cga branch.
-	@if [ -e $(OUT)/best.json ] || [ -e $(OUT)/experiment.json ]; then $(GAITKIT) report $(OUT); \
-	else echo "make run: no evolve output in $(OUT) to report on (no evolve step yet)"; fi
+	@# The report of the evolve output; the evolve step before it (into $(OUT)/evolve) comes with the cga branch,
+	@# and then this becomes plain `$(GAITKIT) report $(OUT)/evolve`.
+	@if [ -e $(OUT)/evolve/best.json ]; then $(GAITKIT) report $(OUT)/evolve; \
+	else echo "make run: no evolve output in $(OUT)/evolve to report on (no evolve step yet)"; fi
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
