@@ -49,7 +49,7 @@ def build_report(output, robot, note, version):
 
     from ..render import html
     from ..render.plots import fitness_chart, gait_chart, generations_chart, scatter_chart
-    from ..render.terminal import diagram
+    from ..render.terminal import diagram, metrics
     from ..runs import Experiment
     from .show import steady_analysis
 
@@ -84,8 +84,7 @@ def build_report(output, robot, note, version):
         name = f"gait-{label}.png"
         images[name] = gait_chart(analysis, title)
         gait_blocks += [html.heading(f"{label}: best gait (generation {run.best.generation})", 3),
-                        html.image(images[name], title), html.preformatted(diagram(analysis)),
-                        html.paragraph("Class evidence: " + " | ".join(analysis.evidence))]
+                        html.image(images[name], title), html.preformatted(diagram(analysis) + metrics(analysis))]
         if abs(analysis.distance_cm - run.best.distance_cm) > DISTANCE_SLACK_CM:
             warnings.append(f"{label}: recorded distance {run.best.distance_cm:.2f} cm, the model gives "
                             f"{analysis.distance_cm:.2f} cm on this robot")
