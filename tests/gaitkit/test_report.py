@@ -131,3 +131,14 @@ def test_unknown_robot_with_robot_option(tmp_path):
     result = gaitkit("report", run, "--robot", ROOT / "robots" / "servobot.toml")
     assert result.returncode == 0, result.stderr
     assert "not on the recorded robot" in result.stderr
+
+
+def test_evolve_dir_without_snapshots(tmp_path, capsys):
+    run = tmp_path / "run"
+    write_evolve_dir(run, default_robot(), seed=9, generations=2, snapshots=())
+    with pytest.raises(SystemExit) as exit_info:
+        main(["report", str(run), "--out", str(tmp_path / "out")])
+    assert exit_info.value.code == 0
+    assert capsys.readouterr().out.strip() == str(tmp_path / "out" / "report.html")
+    assert "No snapshots recorded." in (tmp_path / "out" / "report.html").read_text()
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["fitness.png", "gait-run.png", "report.html"]
