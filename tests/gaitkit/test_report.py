@@ -1,10 +1,7 @@
 """``gaitkit report`` end to end on evolve and experiment directories made by a tiny real evolution."""
 
 import json
-import subprocess
-import sys
 from html.parser import HTMLParser
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,13 +10,7 @@ from gaitkit.cli import main
 from sim.robot import default_robot
 from tests.gaitkit.render.test_html import external_references
 from tests.gaitkit.run_fixtures import write_evolve_dir, write_experiment_dir
-
-ROOT = Path(__file__).resolve().parents[2]
-
-
-def gaitkit(*args):
-    return subprocess.run([sys.executable, "-m", "gaitkit", *map(str, args)], capture_output=True, text=True,
-                          cwd=ROOT, timeout=120)
+from tests.gaitkit.test_cli import ROOT, gaitkit
 
 
 @pytest.fixture(scope="module")

@@ -2,7 +2,6 @@
 
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,14 +12,7 @@ from sim.errors import InputError
 from sim.robot import default_robot
 from sim.sequence import load_sequence
 from tests.gaitkit.run_fixtures import write_evolve_dir
-
-ROOT = Path(__file__).resolve().parents[2]
-GAITS = ROOT / "examples" / "gaits"
-
-
-def gaitkit(*args):
-    return subprocess.run([sys.executable, "-m", "gaitkit", *map(str, args)], capture_output=True, text=True,
-                          cwd=ROOT, timeout=120)
+from tests.gaitkit.test_cli import GAITS, ROOT, gaitkit
 
 
 def test_show_tripod_with_pictures(tmp_path):
