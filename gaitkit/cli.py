@@ -19,7 +19,7 @@ COMMANDS = {
     "simulate": ("gaitkit.commands.simulate", "Run a gait on the leg-state model and print its distance."),
     "compare": ("gaitkit.commands.compare", "Print a distance table for several gaits on one robot."),
     "show": ("gaitkit.commands.show", "Draw a gait's stance diagram and print its metrics and class."),
-    "report": ("gaitkit.commands.report", "Write an HTML report (with PNGs) of an evolve or experiment output."),
+    "report": ("gaitkit.commands.report", "Write an HTML report of an evolve or experiment directory."),
     "compile": ("gaitkit.commands.compile", "Compile a gait to the sequencer's ROM image."),
     "decode": ("gaitkit.commands.decode", "Print the activation stream a ROM image plays."),
 }
