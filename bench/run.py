@@ -3,6 +3,7 @@
 import time
 
 import numpy as np
+from bench_analysis import bench_analysis
 from bench_compiler import bench_compiler
 from bench_hdl import bench_hdl
 
@@ -36,5 +37,6 @@ def bench_model():
 
 if __name__ == "__main__":
     bench_model()
+    bench_analysis()
     bench_compiler()
     bench_hdl()
