@@ -102,7 +102,8 @@ def test_classifier_ignores_rotation_and_mirroring(robot, name):
 
 def test_other_alternating_triples_are_named(robot):
     result = analyse(robot, OTHER_TRIPLES)
-    assert result.distance_cm == analyse(robot, TRIPOD).distance_cm
+    # The balance margin keeps these triples from walking as far as the tripod (docs/model.md).
+    assert result.distance_cm < analyse(robot, TRIPOD).distance_cm
     assert any("two groups of three alternate ({R1,R2,L3} and {L1,L2,R3})" in line for line in result.evidence)
     assert not any("alternate" in line for line in analyse(robot, gait("ripple")).evidence)
 
@@ -161,7 +162,8 @@ def test_steady_state_skips_the_transient(robot):
 
 
 def test_margin_agrees_with_the_model_balance():
-    # The model's balance test on random robots, random foot positions and random sets of three or more feet.
+    # The model's balance test (CoM at least balance_margin inside) on random robots, random foot
+    # positions and random sets of three or more feet.
     rng = np.random.default_rng(3)
     outcomes = set()
     for _ in range(300):
@@ -172,7 +174,7 @@ def test_margin_agrees_with_the_model_balance():
             continue
         margin = stability_margin(bot, feet_x, grounded)
         balanced = support_contains_com(bot, feet_x, grounded)
-        assert (margin >= 0) == balanced, (bot, feet_x, grounded, margin)
+        assert (margin >= bot.balance_margin) == balanced, (bot, feet_x, grounded, margin)
         outcomes.add(balanced)
     assert outcomes == {True, False}
 
