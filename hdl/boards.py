@@ -1,0 +1,178 @@
+"""Board targets: which amaranth-boards platform, which pins carry the 12 servos, the reset and the heartbeat.
+
+Each board is a declarative :class:`Board` record, like amaranth-boards' own platforms: the servo pins are
+``(connector, number, pin)`` triples on the board's PMOD (and, where one PMOD is not enough, header)
+connectors, added to the platform with ``platform.add_resources``. Servo ``s`` is bit ``s`` of the
+controller's ``pwm`` output, ``s = 2 * leg + axis`` (axis 0 vertical, 1 horizontal). PMOD pins 5, 6, 11
+and 12 are power and never used.
+"""
+
+from dataclasses import dataclass
+
+from amaranth.build import Attrs, Pins, Resource
+from amaranth.hdl import Module, Signal
+from amaranth.lib import io, wiring
+from amaranth_boards.icebreaker import ICEBreakerPlatform
+from amaranth_boards.icestick import ICEStickPlatform
+
+__all__ = ["BOARDS", "SERVO_COUNT", "Board", "BoardTop", "Heartbeat", "board_by_name", "make_platform", "pinout",
+           "pinout_markdown"]
+
+SERVO_COUNT = 12
+_PMOD_SIGNAL_PINS = (1, 2, 3, 4, 7, 8, 9, 10)
+_AXES = ("vertical", "horizontal")
+_LEG_LABELS = ("R1", "L1", "R2", "L2", "R3", "L3")
+
+
+class ICEBreakerServoPlatform(ICEBreakerPlatform):
+    """The iCEBreaker with its user button (BTN_N) as the reset, ORed with the power-on reset."""
+
+    default_rst = "button"
+
+
+class ICEStickServoPlatform(ICEStickPlatform):
+    """The iCEstick: it has no button, so only the platform's power-on reset resets the controller."""
+
+
+@dataclass(frozen=True)
+class Board:
+    """One board target: its platform and where the servos, the reset and the heartbeat LED are."""
+
+    name: str                   #: the ``--board`` name
+    title: str                  #: human name, with the FPGA
+    platform: type              #: the amaranth-boards platform class (subclassed for the reset)
+    servo_pins: tuple           #: 12 ``(connector, number, pin)`` triples, servo order
+    heartbeat: tuple            #: ``(resource, number)`` of the heartbeat LED
+    reset: str                  #: where the reset comes from, for the docs
+    programmer: tuple           #: programmer commands tried in order, e.g. ``("iceprog",)``
+
+    def __post_init__(self):
+        if len(self.servo_pins) != SERVO_COUNT:
+            raise ValueError(f"a board needs {SERVO_COUNT} servo pins, got {len(self.servo_pins)}")
+        if len(set(self.servo_pins)) != SERVO_COUNT:
+            raise ValueError(f"servo pins must be distinct, got {self.servo_pins!r}")
+        for connector, _, pin in self.servo_pins:
+            if connector == "pmod" and pin not in _PMOD_SIGNAL_PINS:
+                raise ValueError(f"PMOD pins 5, 6, 11 and 12 are power, got pin {pin}")
+
+    @property
+    def clock_hz(self):
+        """The board's default clock frequency in Hz (12 MHz on both iCE40 boards)."""
+        return int(self.platform().default_clk_frequency)
+
+    def servo_resources(self):
+        """One single-pin output ``Resource("servo", s)`` per servo."""
+        return [Resource("servo", s, Pins(str(pin), dir="o", conn=(connector, number)),
+                         Attrs(IO_STANDARD="SB_LVCMOS"))
+                for s, (connector, number, pin) in enumerate(self.servo_pins)]
+
+
+def _pmod(number, pins=_PMOD_SIGNAL_PINS):
+    return tuple(("pmod", number, pin) for pin in pins)
+
+
+BOARDS = {
+    "icebreaker": Board(
+        name="icebreaker", title="1BitSquared iCEBreaker (iCE40UP5K-SG48)", platform=ICEBreakerServoPlatform,
+        servo_pins=_pmod(0) + _pmod(1, (1, 2, 3, 4)),
+        heartbeat=("led_g", 0), reset="user button BTN_N (pin 10), ORed with the power-on reset",
+        programmer=("iceprog", "openFPGALoader")),
+    "icestick": Board(
+        name="icestick", title="Lattice iCEstick (iCE40HX1K-TQ144)", platform=ICEStickServoPlatform,
+        servo_pins=_pmod(0) + tuple(("j", 3, pin) for pin in (3, 4, 5, 6)),
+        heartbeat=("led", 4), reset="power-on reset only (the board has no button)",
+        programmer=("iceprog", "openFPGALoader")),
+}
+
+
+def board_by_name(name):
+    """The :class:`Board` called ``name``; ``ValueError`` naming the known boards otherwise."""
+    try:
+        return BOARDS[name]
+    except KeyError:
+        raise ValueError(f"unknown board (known: {', '.join(sorted(BOARDS))}), got {name!r}") from None
+
+
+def make_platform(board):
+    """A fresh platform instance for ``board`` with the servo resources added."""
+    platform = board.platform()
+    platform.add_resources(board.servo_resources())
+    return platform
+
+
+def pinout(board):
+    """The servo pinout as rows: servo, leg, label, axis, connector, connector pin, FPGA package pin."""
+    platform = board.platform()
+    rows = []
+    for servo, (connector, number, pin) in enumerate(board.servo_pins):
+        leg, axis = divmod(servo, 2)
+        rows.append({
+            "servo": servo, "leg": leg, "label": _LEG_LABELS[leg], "axis": _AXES[axis],
+            "connector": f"{connector} {number}", "pin": pin,
+            "fpga_pin": platform.connectors[connector, number].mapping[str(pin)],
+        })
+    return rows
+
+
+def pinout_markdown(board):
+    """The pinout table of ``board`` as Markdown (docs/fpga.md holds these, a test keeps them in step)."""
+    lines = ["| servo | leg | axis | connector | pin | FPGA pin |", "|---|---|---|---|---|---|"]
+    for row in pinout(board):
+        lines.append(f"| {row['servo']} | {row['leg']} ({row['label']}) | {row['axis']} | {row['connector']} "
+                     f"| {row['pin']} | {row['fpga_pin']} |")
+    return "\n".join(lines)
+
+
+class Heartbeat(wiring.Component):
+    """A blinking LED: the top bit of a free-running counter, about 0.7 Hz at 12 MHz.
+
+    Ports: ``led`` (Out 1).
+    """
+
+    led: wiring.Out(1)
+
+    def __init__(self, clock_hz):
+        if not isinstance(clock_hz, int) or clock_hz <= 0:
+            raise ValueError(f"clock_hz must be a positive integer, got {clock_hz!r}")
+        self.clock_hz = clock_hz
+        super().__init__()
+
+    def elaborate(self, platform):
+        m = Module()
+        # The top bit of an n-bit counter toggles every 2**(n-1) cycles: n = bit_length(clock_hz) gives
+        # a period between 1 and 2 seconds.
+        width = max(2, self.clock_hz.bit_length())
+        counter = Signal(width)
+        m.d.sync += counter.eq(counter + 1)
+        m.d.comb += self.led.eq(counter[-1])
+        return m
+
+
+class BoardTop(wiring.Component):
+    """The board-level top: the controller, its 12 ``pwm`` bits on the servo pins and a heartbeat LED.
+
+    ``controller`` is any component with a ``pwm`` output of 12 bits in the ``sync`` domain; the platform
+    makes that domain from the board clock, its power-on reset and (where the board has one) the reset
+    button.
+    """
+
+    def __init__(self, board, controller):
+        if not isinstance(board, Board):
+            raise TypeError(f"board must be a Board, got {board!r}")
+        if "pwm" not in controller.signature.members or len(controller.pwm) != SERVO_COUNT:
+            raise ValueError(f"controller needs a {SERVO_COUNT}-bit pwm output, got {controller!r}")
+        self.board = board
+        self.controller = controller
+        super().__init__({})
+
+    def elaborate(self, platform):
+        m = Module()
+        m.submodules.controller = self.controller
+        for servo in range(SERVO_COUNT):
+            m.submodules[f"servo_{servo}"] = pin = io.Buffer("o", platform.request("servo", servo, dir="-"))
+            m.d.comb += pin.o.eq(self.controller.pwm[servo])
+        m.submodules.heartbeat = heartbeat = Heartbeat(int(platform.default_clk_frequency))
+        led = platform.request(*self.board.heartbeat, dir="-")
+        m.submodules.heartbeat_led = led_buffer = io.Buffer("o", led)
+        m.d.comb += led_buffer.o.eq(heartbeat.led)
+        return m

@@ -1,0 +1,115 @@
+"""Full-rate verification: the CXXRTL pulse trace of the controller against the golden per-frame trace.
+
+Frame ``k``'s pulse of servo ``s`` is the ``k``-th complete pulse measured on ``pwm[s]`` after reset. Every
+servo must produce one pulse per frame, its rising edges exactly one frame period apart, and each pulse's
+width (in clock cycles) must equal the golden width times the cycles per PWM step.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim.errors import MismatchError
+
+__all__ = ["FrameTiming", "VerifyResult", "compare_frames", "servo_name"]
+
+_LEG_LABELS = ("R1", "L1", "R2", "L2", "R3", "L3")
+
+
+def servo_name(servo):
+    """``"servo 3 (leg 1 L1, horizontal)"``: servo ``s = 2 * leg + axis``."""
+    leg, axis = divmod(servo, 2)
+    label = _LEG_LABELS[leg] if leg < len(_LEG_LABELS) else "?"
+    return f"servo {servo} (leg {leg} {label}, {('vertical', 'horizontal')[axis]})"
+
+
+@dataclass(frozen=True)
+class FrameTiming:
+    """The clock-cycle timing of the PWM frames and activations."""
+
+    clock_hz: int
+    frame_cycles: int               #: one PWM frame (20 ms)
+    frames_per_activation: int      #: frames in one activation (100 ms / 20 ms = 5)
+    cycles_per_step: int            #: one PWM step (1 us)
+
+    def __post_init__(self):
+        for name in ("clock_hz", "frame_cycles", "frames_per_activation", "cycles_per_step"):
+            value = getattr(self, name)
+            if not isinstance(value, int) or value <= 0:
+                raise ValueError(f"{name} must be a positive integer, got {value!r}")
+
+    @property
+    def activation_cycles(self):
+        return self.frame_cycles * self.frames_per_activation
+
+    @property
+    def step_us(self):
+        return self.cycles_per_step * 1e6 / self.clock_hz
+
+    def frame_time(self, frame):
+        """``"frame 37 (activation 7, t = 740.0 ms)"``."""
+        ms = frame * self.frame_cycles * 1e3 / self.clock_hz
+        return f"frame {frame} (activation {frame // self.frames_per_activation}, t = {ms:.1f} ms)"
+
+
+@dataclass(frozen=True)
+class VerifyResult:
+    """A passed full-rate comparison."""
+
+    frames: int
+    activations: int
+    cycles: int
+    seconds: float                  #: simulation wall time
+    clock_hz: int
+
+    @property
+    def cycles_per_second(self):
+        return self.cycles / self.seconds
+
+    @property
+    def realtime_ratio(self):
+        """Simulated time over wall time: above 1 is faster than the real board."""
+        return self.cycles_per_second / self.clock_hz
+
+
+def compare_frames(trace, expected, timing):
+    """Compare a :class:`hdl.cxxrtl.PulseTrace` with ``expected[frame][servo]`` (widths in PWM steps).
+
+    Returns a :class:`VerifyResult`; raises :class:`sim.errors.MismatchError` naming the first differing
+    frame and servo (earliest in time, then lowest servo) otherwise.
+    """
+    expected = np.asarray(expected, dtype=np.int64)
+    if expected.ndim != 2 or expected.shape[1] != len(trace.widths):
+        raise ValueError(f"expected must be (frames, {len(trace.widths)}), got shape {expected.shape}")
+    frames, servos = expected.shape
+    problems = []  # (frame, servo, message): the earliest one is reported
+    for servo in range(servos):
+        rises, widths = trace.rises[servo], trace.widths[servo]
+        count = min(len(rises), frames)
+        if count and rises[0] >= timing.frame_cycles:
+            problems.append((0, servo, f"{servo_name(servo)}: first pulse only at cycle {rises[0]}, "
+                                       f"after the first frame ({timing.frame_cycles} cycles)"))
+        late = np.nonzero(rises[:count] - rises[0] != np.arange(count) * timing.frame_cycles)[0] if count else []
+        if len(late):
+            k = int(late[0])
+            problems.append((k, servo, f"{timing.frame_time(k)}, {servo_name(servo)}: pulse starts at cycle "
+                                       f"{rises[k]}, not {rises[0] + k * timing.frame_cycles} (period "
+                                       f"{timing.frame_cycles} cycles)"))
+        want = expected[:count, servo] * timing.cycles_per_step
+        wrong = np.nonzero(widths[:count] != want)[0]
+        if len(wrong):
+            k = int(wrong[0])
+            problems.append((k, servo, f"{timing.frame_time(k)}, {servo_name(servo)}: HDL pulse "
+                                       f"{_us(widths[k], timing)}, model {_us(want[k], timing)}"))
+        if count < frames:
+            problems.append((count, servo, f"{timing.frame_time(count)}, {servo_name(servo)}: no pulse (only "
+                                           f"{count} of {frames} frames measured)"))
+    if problems:
+        frame, servo, message = min(problems, key=lambda p: (p[0], p[1]))
+        raise MismatchError(f"full-rate mismatch at {message}")
+    return VerifyResult(frames, frames // timing.frames_per_activation, trace.cycles, trace.seconds,
+                        timing.clock_hz)
+
+
+def _us(cycles, timing):
+    return f"{cycles * 1e6 / timing.clock_hz:g} us ({int(cycles)} cycles)"
