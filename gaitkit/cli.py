@@ -8,16 +8,19 @@ import click
 
 from . import __version__
 
-__all__ = ["EXIT_BAD_INPUT", "EXIT_MISMATCH", "main"]
+__all__ = ["EXIT_BAD_INPUT", "EXIT_MISMATCH", "EXIT_TOOL_FAILED", "main"]
 
 EXIT_MISMATCH = 1
 EXIT_BAD_INPUT = 2
+EXIT_TOOL_FAILED = 3
 EXIT_INTERRUPTED = 130
 
 #: name -> (module, one-line help). Modules import numpy, amaranth and friends; ``--help`` must not.
 COMMANDS = {
     "simulate": ("gaitkit.commands.simulate", "Run a gait on the leg-state model and print its distance."),
     "compare": ("gaitkit.commands.compare", "Print a distance table for several gaits on one robot."),
+    "build": ("gaitkit.commands.build", "Build a bitstream for a real board (iCEBreaker, iCEstick) and report it."),
+    "verify": ("gaitkit.commands.verify", "Verify the controller at the real clock in CXXRTL against the model."),
 }
 
 
@@ -54,6 +57,10 @@ def _exit_code(exc):
         return EXIT_BAD_INPUT, exc.line()
     if isinstance(exc, MismatchError):
         return EXIT_MISMATCH, str(exc)
+    # A ToolchainError can only come from an imported hdl.toolchain: don't import it (and Amaranth) otherwise.
+    toolchain = sys.modules.get("hdl.toolchain")
+    if toolchain is not None and isinstance(exc, toolchain.ToolchainError):
+        return EXIT_TOOL_FAILED, str(exc)
     return None
 
 

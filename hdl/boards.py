@@ -45,6 +45,7 @@ class Board:
     heartbeat: tuple            #: ``(resource, number)`` of the heartbeat LED
     reset: str                  #: where the reset comes from, for the docs
     programmer: tuple           #: programmer commands tried in order, e.g. ``("iceprog",)``
+    connector_labels: tuple = ()  #: ``((connector, number), silkscreen label)`` pairs, for the docs
 
     def __post_init__(self):
         if len(self.servo_pins) != SERVO_COUNT:
@@ -76,12 +77,14 @@ BOARDS = {
         name="icebreaker", title="1BitSquared iCEBreaker (iCE40UP5K-SG48)", platform=ICEBreakerServoPlatform,
         servo_pins=_pmod(0) + _pmod(1, (1, 2, 3, 4)),
         heartbeat=("led_g", 0), reset="user button BTN_N (pin 10), ORed with the power-on reset",
-        programmer=("iceprog", "openFPGALoader")),
+        programmer=("iceprog", "openFPGALoader"),
+        connector_labels=((("pmod", 0), "PMOD1A"), (("pmod", 1), "PMOD1B"))),
     "icestick": Board(
         name="icestick", title="Lattice iCEstick (iCE40HX1K-TQ144)", platform=ICEStickServoPlatform,
         servo_pins=_pmod(0) + tuple(("j", 3, pin) for pin in (3, 4, 5, 6)),
         heartbeat=("led", 4), reset="power-on reset only (the board has no button)",
-        programmer=("iceprog", "openFPGALoader")),
+        programmer=("iceprog", "openFPGALoader"),
+        connector_labels=((("pmod", 0), "J2 (PMOD)"), (("j", 3), "J3"))),
 }
 
 
@@ -103,12 +106,13 @@ def make_platform(board):
 def pinout(board):
     """The servo pinout as rows: servo, leg, label, axis, connector, connector pin, FPGA package pin."""
     platform = board.platform()
+    labels = dict(board.connector_labels)
     rows = []
     for servo, (connector, number, pin) in enumerate(board.servo_pins):
         leg, axis = divmod(servo, 2)
         rows.append({
             "servo": servo, "leg": leg, "label": _LEG_LABELS[leg], "axis": _AXES[axis],
-            "connector": f"{connector} {number}", "pin": pin,
+            "connector": labels.get((connector, number), f"{connector} {number}"), "pin": pin,
             "fpga_pin": platform.connectors[connector, number].mapping[str(pin)],
         })
     return rows

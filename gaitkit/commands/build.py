@@ -1,0 +1,77 @@
+"""``gaitkit build``: a bitstream for a real board, with the gait in block RAM, and its resource report."""
+
+import json
+
+import click
+
+from ..options import gait_argument, load_robot_option, robot_option
+
+__all__ = ["BOARD_NAMES", "command"]
+
+#: The ``--board`` choices (``hdl.boards.BOARDS``; kept here so that ``--help`` needs no Amaranth import).
+BOARD_NAMES = ("icebreaker", "icestick")
+
+
+def build_report(gait_path, robot, sequence, image, board, result, version):
+    """The build's JSON report: resources, bitstream, and every input's provenance."""
+    import hashlib
+    from importlib.metadata import version as package_version
+    from pathlib import Path
+
+    from hdl.toolchain import TOOLS
+
+    packages = sorted({"amaranth", "amaranth-boards", *(package for _, package in TOOLS.values())})
+    return {
+        "gaitkit": version,
+        "board": board.name,
+        "board_title": board.title,
+        "clock_hz": board.clock_hz,
+        "gait": {"path": str(gait_path), "sha256": hashlib.sha256(Path(gait_path).read_bytes()).hexdigest(),
+                 "tail": len(sequence.tail), "cycle": len(sequence.cycle)},
+        "robot": {"name": robot.name, "source": robot.source, "sha256": robot.digest},
+        "rom": {"words": len(image.words), "rle": bool(image.rle)},
+        "bitstream": {"path": str(result.bitstream), "sha256": result.sha256,
+                      "bytes": result.bitstream.stat().st_size},
+        "resources": result.report.to_dict(),
+        "tools": {package: package_version(package) for package in packages},
+    }
+
+
+@click.command("build")
+@gait_argument
+@robot_option
+@click.option("--board", type=click.Choice(BOARD_NAMES), required=True, help="The board to build for.")
+@click.option("-o", "--output", "out_dir", type=click.Path(file_okay=False), required=True,
+              help="Output folder: NAME.bin, report.json, and build/ with every intermediate file and log.")
+@click.option("--program", is_flag=True, help="Program the board afterwards (iceprog or openFPGALoader).")
+def command(gait, robot_path, board, out_dir, program):
+    """Build a bitstream playing GAIT on a real board with the YoWASP toolchain from PyPI, and print its
+    resource report (also written to OUT/report.json)."""
+    from pathlib import Path
+
+    from gait_compiler import compile_sequence
+    from hdl.bitstream import build_bitstream
+    from hdl.bitstream import program as program_board
+    from hdl.boards import board_by_name
+    from hdl.top import GaitController
+    from sim.files import write_atomic
+
+    from .. import __version__
+    from ..gaits import load_gait
+
+    robot = load_robot_option(robot_path)
+    sequence = load_gait(gait)
+    image = compile_sequence(sequence)
+    target = board_by_name(board)
+    controller = GaitController(robot, image, target.clock_hz, debug=False)
+    click.echo(f"building {gait} for the {target.title} ...", err=True)
+    result = build_bitstream(target, controller, out_dir)
+    report = build_report(gait, robot, sequence, image, target, result, __version__)
+    write_atomic(Path(out_dir) / "report.json", json.dumps(report, indent=2) + "\n")
+    for line in result.report.lines():
+        click.echo(line)
+    click.echo(f"bitstream    {result.bitstream} (sha256 {result.sha256[:16]}...)")
+    click.echo(f"report       {Path(out_dir) / 'report.json'}")
+    if program:
+        command_run = program_board(target, result.bitstream)
+        click.echo(f"programmed   {' '.join(command_run)}")
