@@ -21,6 +21,8 @@ COMMANDS = {
     "compare": ("gaitkit.commands.compare", "Print a distance table for several gaits on one robot."),
     "build": ("gaitkit.commands.build", "Build a bitstream for a real board (iCEBreaker, iCEstick) and report it."),
     "verify": ("gaitkit.commands.verify", "Verify the controller at the real clock in CXXRTL against the model."),
+    "compile": ("gaitkit.commands.compile", "Compile a gait to the sequencer's ROM image."),
+    "decode": ("gaitkit.commands.decode", "Print the activation stream a ROM image plays."),
 }
 
 
