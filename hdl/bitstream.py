@@ -65,12 +65,13 @@ def build_bitstream(board, controller, out_dir, name="gaitkit"):
 
 
 def find_programmer(board, env=None):
-    """The argument list (without the bitstream) of the first programmer for ``board`` that is installed,
-    or None. ``$ICEPROG`` overrides the ``iceprog`` command, as in amaranth-boards."""
+    """The argument list (without the bitstream) of the first programmer for ``board`` found on
+    ``env["PATH"]`` (default: this process's environment), or None. ``$ICEPROG`` overrides the
+    ``iceprog`` command, as in amaranth-boards."""
     env = os.environ if env is None else env
     for command in board.programmer:
         executable = env.get("ICEPROG", command) if command == "iceprog" else command
-        path = shutil.which(executable)
+        path = shutil.which(executable, path=env.get("PATH", os.defpath))
         if path is None:
             continue
         if command == "openFPGALoader":

@@ -128,32 +128,36 @@ def pinout_markdown(board):
 
 
 class Heartbeat(wiring.Component):
-    """A blinking LED: the top bit of a free-running counter, about 0.7 Hz at 12 MHz.
+    """A blinking LED that shows the PWM frames are running: it counts the rising edges of one servo's
+    pulses (50 per second) and shows the counter's top bit, a blink about every 1.3 s.
 
-    Ports: ``led`` (Out 1).
+    Ports: ``pulse`` (In 1), ``led`` (Out 1). Six flip-flops and a few LUTs, where a free-running
+    one-second counter would take some 24 logic cells of a 300-cell budget.
     """
 
+    pulse: wiring.In(1)
     led: wiring.Out(1)
 
-    def __init__(self, clock_hz):
-        if not isinstance(clock_hz, int) or clock_hz <= 0:
-            raise ValueError(f"clock_hz must be a positive integer, got {clock_hz!r}")
-        self.clock_hz = clock_hz
+    def __init__(self, bits=6):
+        if not isinstance(bits, int) or bits < 1:
+            raise ValueError(f"bits must be a positive integer, got {bits!r}")
+        self.bits = bits
         super().__init__()
 
     def elaborate(self, platform):
         m = Module()
-        # The top bit of an n-bit counter toggles every 2**(n-1) cycles: n = bit_length(clock_hz) gives
-        # a period between 1 and 2 seconds.
-        width = max(2, self.clock_hz.bit_length())
-        counter = Signal(width)
-        m.d.sync += counter.eq(counter + 1)
-        m.d.comb += self.led.eq(counter[-1])
+        last = Signal()
+        count = Signal(self.bits)
+        m.d.sync += last.eq(self.pulse)
+        with m.If(self.pulse & ~last):
+            m.d.sync += count.eq(count + 1)
+        m.d.comb += self.led.eq(count[-1])
         return m
 
 
 class BoardTop(wiring.Component):
-    """The board-level top: the controller, its 12 ``pwm`` bits on the servo pins and a heartbeat LED.
+    """The board-level top: the controller, its 12 ``pwm`` bits on the servo pins, and a heartbeat LED
+    driven by servo 0's frames.
 
     ``controller`` is any component with a ``pwm`` output of 12 bits in the ``sync`` domain; the platform
     makes that domain from the board clock, its power-on reset and (where the board has one) the reset
@@ -175,7 +179,8 @@ class BoardTop(wiring.Component):
         for servo in range(SERVO_COUNT):
             m.submodules[f"servo_{servo}"] = pin = io.Buffer("o", platform.request("servo", servo, dir="-"))
             m.d.comb += pin.o.eq(self.controller.pwm[servo])
-        m.submodules.heartbeat = heartbeat = Heartbeat(int(platform.default_clk_frequency))
+        m.submodules.heartbeat = heartbeat = Heartbeat()
+        m.d.comb += heartbeat.pulse.eq(self.controller.pwm[0])
         led = platform.request(*self.board.heartbeat, dir="-")
         m.submodules.heartbeat_led = led_buffer = io.Buffer("o", led)
         m.d.comb += led_buffer.o.eq(heartbeat.led)

@@ -9,6 +9,7 @@ prints only the pulses, once, at the end.
 
 import os
 import re
+import resource
 import shutil
 import subprocess
 import time
@@ -76,9 +77,11 @@ class PulseTrace:
     rises: tuple                            #: per servo, numpy array of rising-edge cycles
     widths: tuple                           #: per servo, numpy array of pulse widths in cycles
     seconds: float = field(default=0.0)     #: wall time of the simulation run
+    cpu_seconds: float = field(default=0.0)  #: CPU time of the simulation run (load-independent)
 
     @property
     def cycles_per_second(self):
+        """Simulated cycles per second of wall time."""
         return self.cycles / self.seconds if self.seconds else float("inf")
 
 
@@ -103,10 +106,12 @@ class CxxrtlSimulator:
             raise ValueError(f"cycles must be a positive integer, got {cycles!r}")
         if not isinstance(reset_cycles, int) or reset_cycles < 1:
             raise ValueError(f"reset_cycles must be a positive integer, got {reset_cycles!r}")
+        cpu_start = resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime
         start = time.perf_counter()
         result = subprocess.run([str(self.executable), str(cycles), str(reset_cycles)], capture_output=True,
                                 text=True, check=False)
         seconds = time.perf_counter() - start
+        cpu_seconds = resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime - cpu_start
         if result.returncode != 0:
             raise ToolchainError(f"{self.executable} failed (exit {result.returncode}): {result.stderr.strip()}")
         lines = result.stdout.splitlines()
@@ -118,7 +123,7 @@ class CxxrtlSimulator:
             rows = table[table[:, 0] == servo]
             rises.append(rows[:, 1])
             widths.append(rows[:, 2])
-        return PulseTrace(cycles, tuple(rises), tuple(widths), seconds)
+        return PulseTrace(cycles, tuple(rises), tuple(widths), seconds, cpu_seconds)
 
 
 def compile_simulator(component, work_dir, name="top"):

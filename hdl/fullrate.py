@@ -47,9 +47,9 @@ class FrameTiming:
         return self.cycles_per_step * 1e6 / self.clock_hz
 
     def frame_time(self, frame):
-        """``"frame 37 (activation 7, t = 740.0 ms)"``."""
+        """``"frame 37 (t = 740.0 ms, during activation 7)"``."""
         ms = frame * self.frame_cycles * 1e3 / self.clock_hz
-        return f"frame {frame} (activation {frame // self.frames_per_activation}, t = {ms:.1f} ms)"
+        return f"frame {frame} (t = {ms:.1f} ms, during activation {frame // self.frames_per_activation})"
 
 
 @dataclass(frozen=True)
@@ -60,11 +60,18 @@ class VerifyResult:
     activations: int
     cycles: int
     seconds: float                  #: simulation wall time
+    cpu_seconds: float              #: simulation CPU time (what an idle machine's wall time would be)
     clock_hz: int
 
     @property
     def cycles_per_second(self):
+        """Simulated cycles per second of wall time."""
         return self.cycles / self.seconds
+
+    @property
+    def cycles_per_cpu_second(self):
+        """Simulated cycles per second of CPU time."""
+        return self.cycles / self.cpu_seconds if self.cpu_seconds else float("inf")
 
     @property
     def realtime_ratio(self):
@@ -108,7 +115,7 @@ def compare_frames(trace, expected, timing):
         frame, servo, message = min(problems, key=lambda p: (p[0], p[1]))
         raise MismatchError(f"full-rate mismatch at {message}")
     return VerifyResult(frames, frames // timing.frames_per_activation, trace.cycles, trace.seconds,
-                        timing.clock_hz)
+                        trace.cpu_seconds, timing.clock_hz)
 
 
 def _us(cycles, timing):

@@ -11,8 +11,8 @@ import re
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-__all__ = ["ReportError", "ResourceReport", "parse_nextpnr_log", "parse_nextpnr_report", "parse_yosys_stat",
-           "read_report"]
+__all__ = ["ModuleCells", "ReportError", "ResourceReport", "module_breakdown", "parse_module_stat",
+           "parse_nextpnr_log", "parse_nextpnr_report", "parse_yosys_stat", "read_report"]
 
 _FLIP_FLOP = re.compile(r"^SB_DFF[A-Z]*$")
 _LOG_UTILISATION = re.compile(r"^Info:\s+(\w+):\s+(\d+)/\s*(\d+)\s+\d+%\s*$")
@@ -157,3 +157,53 @@ def read_report(build_dir, name, board, device):
         lut4=cells.get("SB_LUT4", 0), carries=cells.get("SB_CARRY", 0),
         block_rams=ram, block_rams_available=ram_of, io_pins=pins, io_pins_available=pins_of,
         fmax_mhz=round(achieved, 2), clock_mhz=round(constraint, 3), clock=clock)
+
+
+@dataclass(frozen=True)
+class ModuleCells:
+    """One module's own iCE40 cells (its submodules not included), from an unflattened synthesis."""
+
+    module: str
+    lut4: int
+    carries: int
+    flip_flops: int
+    block_rams: int
+
+    @property
+    def total(self):
+        return self.lut4 + self.carries + self.flip_flops
+
+
+def parse_module_stat(path):
+    """Per-module :class:`ModuleCells` from a Yosys ``stat -json`` of an unflattened design, biggest first."""
+    data = _load_json(path)
+    try:
+        modules = data["modules"]
+        rows = []
+        for name, stat in modules.items():
+            cells = stat.get("num_cells_by_type", {})
+            rows.append(ModuleCells(
+                module=name.lstrip("\\"), lut4=int(cells.get("SB_LUT4", 0)), carries=int(cells.get("SB_CARRY", 0)),
+                flip_flops=sum(int(n) for kind, n in cells.items() if _FLIP_FLOP.match(kind)),
+                block_rams=sum(int(n) for kind, n in cells.items() if kind.startswith("SB_RAM40"))))
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
+        raise ReportError(f"{path}: not a Yosys stat -json report (missing or bad {exc})") from None
+    return sorted(rows, key=lambda row: -row.total)
+
+
+def module_breakdown(component, work_dir, family="hx", name="top"):
+    """Synthesise ``component`` for the iCE40 ``family`` (``synth_ice40 -device``: ``hx``, ``lp`` or ``u``)
+    without flattening and return each module's :class:`ModuleCells`, biggest first: where the cells go."""
+    if family not in ("hx", "lp", "u"):
+        raise ValueError(f"family must be hx, lp or u, got {family!r}")
+    from amaranth.back import verilog
+
+    from .toolchain import run_tool
+
+    work_dir = Path(work_dir)
+    work_dir.mkdir(parents=True, exist_ok=True)
+    (work_dir / f"{name}.v").write_text(verilog.convert(component, name=name), encoding="utf-8")
+    run_tool("yosys", ["-q", "-p", f"read_verilog {name}.v; synth_ice40 -device {family} -noflatten -top {name}; "
+                                   f"tee -q -o {name}.modules.json stat -json"],
+             cwd=work_dir, log_path=work_dir / "breakdown.log")
+    return parse_module_stat(work_dir / f"{name}.modules.json")

@@ -73,7 +73,9 @@ def command(gait, robot_path, full_rate_mode, activations, clock_hz, keep_dir, a
         "cycles": result.cycles,
         "compile_seconds": round(simulator.compile_seconds, 3),
         "simulation_seconds": round(result.seconds, 3),
+        "simulation_cpu_seconds": round(result.cpu_seconds, 3),
         "cycles_per_second": round(result.cycles_per_second),
+        "cycles_per_cpu_second": round(result.cycles_per_cpu_second),
         "realtime_ratio": round(result.realtime_ratio, 3),
         "match": True,
     }
@@ -85,4 +87,5 @@ def command(gait, robot_path, full_rate_mode, activations, clock_hz, keep_dir, a
                f"{robot_seconds:.1f} s of robot time at {clock_hz / 1e6:g} MHz) equal the golden trace")
     rate = result.cycles_per_second / 1e6
     click.echo(f"simulation: {result.cycles:,} cycles in {result.seconds:.2f} s = {rate:.1f} M "
-               f"cycles/s, {result.realtime_ratio:.2f}x real time (compile {simulator.compile_seconds:.1f} s)")
+               f"cycles/s, {result.realtime_ratio:.2f}x real time; CPU {result.cpu_seconds:.2f} s = "
+               f"{result.cycles_per_cpu_second / 1e6:.1f} M cycles/s (compile {simulator.compile_seconds:.1f} s)")

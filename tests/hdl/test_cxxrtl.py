@@ -43,7 +43,7 @@ def test_matching_trace_passes(clean_trace):
 
 
 def test_glitch_is_named(glitch_trace):
-    with pytest.raises(MismatchError, match=r"frame 7 \(activation 1, t = 140.0 ms\), servo 5 \(leg 2 R2, "
+    with pytest.raises(MismatchError, match=r"frame 7 \(t = 140.0 ms, during activation 1\), servo 5 \(leg 2 R2, "
                                             r"horizontal\): HDL pulse .*model "):
         compare_frames(glitch_trace, standin_widths(FRAMES), TIMING)
 

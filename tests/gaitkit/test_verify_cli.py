@@ -1,0 +1,74 @@
+"""``gaitkit verify --full-rate``: the controller's Verilog in CXXRTL at the real 12 MHz clock, against the
+golden trace. The tests play 10 activations (51 frames, 1 s of robot time); ``make bench`` plays 300."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import sim.trace
+from gaitkit.cli import main
+
+ROOT = Path(__file__).resolve().parents[2]
+GAITS = ROOT / "examples" / "gaits"
+
+
+def gaitkit(*args):
+    return subprocess.run([sys.executable, "-m", "gaitkit", *map(str, args)], capture_output=True, text=True,
+                          cwd=ROOT, timeout=600)
+
+
+@pytest.mark.parametrize(("gait", "robot"), [("tripod.json", None), ("wave.json", "servobot.toml")])
+def test_full_rate_matches_the_golden_trace(gait, robot, tmp_path):
+    extra = ["--robot", ROOT / "robots" / robot] if robot else []
+    result = gaitkit("verify", GAITS / gait, "--full-rate", "--activations", 10, "--json", "--keep", tmp_path,
+                     *extra)
+    assert result.returncode == 0, result.stderr
+    report = json.loads(result.stdout)
+    assert report["match"] is True
+    assert (report["activations"], report["frames"]) == (10, 51)
+    assert report["cycles"] == 51 * 240_000 + 1000
+    assert report["cycles_per_second"] > 0 and report["realtime_ratio"] > 0
+    assert (tmp_path / "top.v").is_file() and (tmp_path / "design.cc").is_file()
+
+
+def test_full_rate_text_report():
+    result = gaitkit("verify", GAITS / "tripod.json", "--full-rate", "--activations", 2)
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.strip().splitlines()
+    assert lines[0].startswith("full-rate OK: 11 frames x 12 servos (2 activations")
+    assert "cycles/s" in lines[1] and "x real time" in lines[1]
+
+
+def test_mismatch_names_the_frame_and_exits_1(monkeypatch, capsys):
+    """A golden trace that differs in one frame must be caught by the whole CLI path, naming that frame."""
+    real = sim.trace.golden_trace
+
+    def perturbed(robot, plan, activations):
+        trace = real(robot, plan, activations)
+        widths = [list(frame) for frame in trace.widths]
+        widths[23][7] += 1
+        return sim.trace.Trace(trace.activations, tuple(map(tuple, widths)), trace.step_us)
+
+    monkeypatch.setattr(sim.trace, "golden_trace", perturbed)
+    with pytest.raises(SystemExit) as exit_info:
+        main(["verify", str(GAITS / "tripod.json"), "--full-rate", "--activations", "6"])
+    assert exit_info.value.code == 1
+    message = capsys.readouterr().err.strip()
+    assert message.startswith("gaitkit: error: full-rate mismatch at frame 23 (t = 460.0 ms, during activation 4), "
+                              "servo 7 (leg 3 L2, horizontal): HDL pulse")
+
+
+def test_needs_full_rate():
+    result = gaitkit("verify", GAITS / "tripod.json")
+    assert result.returncode == 2 and "--full-rate" in result.stderr
+
+
+def test_bad_robot_is_one_line(tmp_path):
+    robot = tmp_path / "robot.toml"
+    robot.write_text("format = 1\n")
+    result = gaitkit("verify", GAITS / "tripod.json", "--full-rate", "--robot", robot)
+    assert result.returncode == 2
+    assert len(result.stderr.strip().splitlines()) == 1 and str(robot) in result.stderr
