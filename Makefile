@@ -6,7 +6,7 @@ GAITKIT := $(VENV)/bin/gaitkit
 STAMP := $(VENV)/.installed-stamp
 OUT ?= build/run
 
-.PHONY: run test lint bench clean bitstream-image
+.PHONY: run test lint bench clean bitstream-image bitstream verify-full-rate
 
 # One pip command for everything: the WebAssembly toolchains pin overlapping wasmtime ranges, and
 # installing them separately would rebuild their caches.
@@ -33,6 +33,20 @@ bitstream-image: $(STAMP)
 	@for format in hex bin ihex json; do \
 		$(GAITKIT) compile $(GAIT) -o $(IMAGE_DIR)/gait.$$format $(IMAGE_FLAGS) || exit $$?; \
 	done
+
+# A bitstream for a real board with the YoWASP toolchain from PyPI:
+#   make bitstream GAIT=best.json BOARD=icebreaker [ROBOT=robots/x.toml] [PROGRAM=1]
+BOARD ?= icebreaker
+BITSTREAM_DIR ?= build/bitstream-$(BOARD)
+ROBOT_FLAG = $(if $(ROBOT),--robot $(ROBOT))
+bitstream: $(STAMP)
+	$(GAITKIT) build $(GAIT) $(ROBOT_FLAG) --board $(BOARD) -o $(BITSTREAM_DIR) $(if $(filter 1 yes true,$(PROGRAM)),--program)
+
+# The controller's Verilog at the real 12 MHz clock in CXXRTL against the golden trace:
+#   make verify-full-rate GAIT=best.json [ACTIVATIONS=300] [ROBOT=...]
+ACTIVATIONS ?= 300
+verify-full-rate: $(STAMP)
+	$(GAITKIT) verify $(GAIT) $(ROBOT_FLAG) --full-rate --activations $(ACTIVATIONS)
 
 bench: $(STAMP)
 	$(PY) bench/run.py

@@ -4,6 +4,7 @@ import time
 
 import numpy as np
 from bench_compiler import bench_compiler
+from bench_fpga import bench_fpga
 
 from sim.batch import total_movement
 from sim.model import simulate
@@ -36,3 +37,4 @@ def bench_model():
 if __name__ == "__main__":
     bench_model()
     bench_compiler()
+    bench_fpga()
