@@ -15,13 +15,14 @@ from amaranth.lib import io, wiring
 from amaranth_boards.icebreaker import ICEBreakerPlatform
 from amaranth_boards.icestick import ICEStickPlatform
 
+from sim.activation import LEG_LABELS
+
 __all__ = ["BOARDS", "SERVO_COUNT", "Board", "BoardTop", "Heartbeat", "board_by_name", "make_platform", "pinout",
            "pinout_markdown"]
 
 SERVO_COUNT = 12
 _PMOD_SIGNAL_PINS = (1, 2, 3, 4, 7, 8, 9, 10)
 _AXES = ("vertical", "horizontal")
-_LEG_LABELS = ("R1", "L1", "R2", "L2", "R3", "L3")
 
 
 class ICEBreakerServoPlatform(ICEBreakerPlatform):
@@ -111,7 +112,7 @@ def pinout(board):
     for servo, (connector, number, pin) in enumerate(board.servo_pins):
         leg, axis = divmod(servo, 2)
         rows.append({
-            "servo": servo, "leg": leg, "label": _LEG_LABELS[leg], "axis": _AXES[axis],
+            "servo": servo, "leg": leg, "label": LEG_LABELS[leg], "axis": _AXES[axis],
             "connector": labels.get((connector, number), f"{connector} {number}"), "pin": pin,
             "fpga_pin": platform.connectors[connector, number].mapping[str(pin)],
         })

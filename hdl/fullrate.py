@@ -9,17 +9,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sim.activation import LEG_LABELS
 from sim.errors import MismatchError
 
 __all__ = ["FrameTiming", "VerifyResult", "compare_frames", "servo_name"]
 
-_LEG_LABELS = ("R1", "L1", "R2", "L2", "R3", "L3")
 
 
 def servo_name(servo):
     """``"servo 3 (leg 1 L1, horizontal)"``: servo ``s = 2 * leg + axis``."""
     leg, axis = divmod(servo, 2)
-    label = _LEG_LABELS[leg] if leg < len(_LEG_LABELS) else "?"
+    label = LEG_LABELS[leg] if leg < len(LEG_LABELS) else "?"
     return f"servo {servo} (leg {leg} {label}, {('vertical', 'horizontal')[axis]})"
 
 
