@@ -5,6 +5,7 @@ import time
 import numpy as np
 from bench_compiler import bench_compiler
 from bench_fpga import bench_fpga
+from bench_hdl import bench_hdl
 
 from sim.batch import total_movement
 from sim.model import simulate
@@ -37,4 +38,5 @@ def bench_model():
 if __name__ == "__main__":
     bench_model()
     bench_compiler()
+    bench_hdl()
     bench_fpga()

@@ -23,6 +23,9 @@ COMMANDS = {
     "verify": ("gaitkit.commands.verify", "Verify the controller at the real clock in CXXRTL against the model."),
     "compile": ("gaitkit.commands.compile", "Compile a gait to the sequencer's ROM image."),
     "decode": ("gaitkit.commands.decode", "Print the activation stream a ROM image plays."),
+    "trace": ("gaitkit.commands.trace", "Print the model's predicted servo pulse widths per PWM frame."),
+    "hdl-sim": ("gaitkit.commands.hdl_sim", "Simulate the HDL controller and check it against the model."),
+    "verilog": ("gaitkit.commands.verilog", "Write a gait's controller as Verilog for synthesis."),
 }
 
 
