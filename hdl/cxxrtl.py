@@ -39,18 +39,21 @@ int main(int argc, char **argv) {
     top.p_clk.set<bool>(true); top.step(); top.p_clk.set<bool>(false); top.step();
   }
   RESET_SET(false);
-  top.step();
   std::vector<uint64_t> rise(WIDTH, 0);
   std::vector<bool> high(WIDTH, false);
   std::vector<uint64_t> out;
   out.reserve(1 << 16);
-  // Cycle 0 is the state as reset is released (a pwm bit already high rises there); cycle c > 0 the
-  // state after the c-th rising clock edge that follows, sampled once the falling half-cycle has settled
-  // the logic fed by the flip-flops (one step() after an edge leaves such outputs a cycle behind).
+  // One eval() per cycle: with the clock high, eval() computes every output from the state before the
+  // edge (cycle c) and the flip-flops' next state; commit() then makes that state cycle c + 1. Cycle 0
+  // is the state as reset is released (a pwm bit already high rises there).
   uint64_t prev = 0;
   for (uint64_t c = 0; c < cycles; c++) {
-    if (c) { top.p_clk.set<bool>(true); top.step(); top.p_clk.set<bool>(false); top.step(); }
+    top.p_clk.set<bool>(true);
+    bool converged = top.eval();
     const uint64_t now = top.p_pwm.get<uint64_t>();
+    while (top.commit() && !converged) converged = top.eval();
+    top.p_clk.set<bool>(false);
+    top.commit();
     uint64_t changed = now ^ prev;
     while (changed) {
       const int s = __builtin_ctzll(changed);
