@@ -32,20 +32,23 @@ class BuildResult:
     sha256: str             #: of the bitstream
 
 
-def build_bitstream(board, controller, out_dir, name="gaitkit"):
+def build_bitstream(board, controller, out_dir, name="gaitkit", seed=1):
     """Synthesise, place, route and pack ``controller`` for ``board``; returns a :class:`BuildResult`.
 
     ``controller`` is a component with a 12-bit ``pwm`` output in the ``sync`` domain (see
-    :class:`hdl.boards.BoardTop`). Raises :class:`hdl.toolchain.ToolchainError` if a tool fails.
+    :class:`hdl.boards.BoardTop`); ``seed`` is nextpnr's placement seed (the same inputs and seed give the
+    same bitstream). Raises :class:`hdl.toolchain.ToolchainError` if a tool fails.
     """
     if not isinstance(board, Board):
         raise TypeError(f"board must be a Board, got {board!r}")
+    if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
     out_dir = Path(out_dir)
     build_dir = out_dir / "build"
     platform = make_platform(board)
     plan = platform.prepare(
         BoardTop(board, controller), name,
-        nextpnr_opts=f"--report {name}.nextpnr.json",
+        nextpnr_opts=f"--seed {seed} --report {name}.nextpnr.json",
         script_after_synth=f"tee -q -o {name}.stat.json stat -json",
         debug_verilog=True)
     plan.extract(build_dir)

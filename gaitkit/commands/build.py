@@ -43,8 +43,10 @@ def build_report(gait_path, robot, sequence, image, board, result, version):
 @click.option("--board", type=click.Choice(BOARD_NAMES), required=True, help="The board to build for.")
 @click.option("-o", "--output", "out_dir", type=click.Path(file_okay=False), required=True,
               help="Output folder: NAME.bin, report.json, and build/ with every intermediate file and log.")
+@click.option("--seed", type=click.IntRange(min=0), default=1, show_default=True,
+              help="nextpnr's placement seed (Fmax varies a little with it; the same seed, the same bitstream).")
 @click.option("--program", is_flag=True, help="Program the board afterwards (iceprog or openFPGALoader).")
-def command(gait, robot_path, board, out_dir, program):
+def command(gait, robot_path, board, out_dir, seed, program):
     """Build a bitstream playing GAIT on a real board with the YoWASP toolchain from PyPI, and print its
     resource report (also written to OUT/report.json)."""
     from pathlib import Path
@@ -65,8 +67,9 @@ def command(gait, robot_path, board, out_dir, program):
     target = board_by_name(board)
     controller = GaitController(robot, image, target.clock_hz, debug=False)
     click.echo(f"building {gait} for the {target.title} ...", err=True)
-    result = build_bitstream(target, controller, out_dir)
+    result = build_bitstream(target, controller, out_dir, seed=seed)
     report = build_report(gait, robot, sequence, image, target, result, __version__)
+    report["nextpnr_seed"] = seed
     write_atomic(Path(out_dir) / "report.json", json.dumps(report, indent=2) + "\n")
     for line in result.report.lines():
         click.echo(line)
