@@ -79,6 +79,8 @@ def test_yowasp_tools_were_used(built):
     assert result.returncode == 0, result.stderr
     script = (out / "build" / "build_gaitkit.sh").read_text()
     assert '"$YOSYS"' in script and '"$NEXTPNR_ICE40"' in script
+    assert "--seed 1 " in script
+    assert json.loads((out / "report.json").read_text())["nextpnr_seed"] == 1
     assert "yowasp" in (out / "build" / "gaitkit.rpt").read_text().lower()
 
 
@@ -103,6 +105,9 @@ def test_bad_gait_is_one_line(tmp_path):
     assert not (tmp_path / "out").exists()
 
 
-def test_unknown_board_is_a_usage_error(tmp_path):
-    result = gaitkit("build", TRIPOD, "--board", "ulx3s", "-o", tmp_path / "out")
-    assert result.returncode == 2 and "ulx3s" in result.stderr
+@pytest.mark.parametrize(("args", "word"), [(["--board", "ulx3s"], "ulx3s"),
+                                           (["--board", "icestick", "--seed", "-1"], "--seed")])
+def test_bad_options_are_usage_errors(tmp_path, args, word):
+    result = gaitkit("build", TRIPOD, *args, "-o", tmp_path / "out")
+    assert result.returncode == 2 and word in result.stderr
+    assert not (tmp_path / "out").exists()
