@@ -22,9 +22,9 @@ def _verdict(ok):
 
 def bench_fpga():
     from gait_compiler import compile_sequence
-    from gaitkit.commands.verify import full_rate
     from hdl.bitstream import build_bitstream
     from hdl.boards import BOARDS
+    from hdl.fullrate import verify_full_rate
     from hdl.report import module_breakdown
     from hdl.top import GaitController
     from sim.robot import default_robot
@@ -55,7 +55,7 @@ def bench_fpga():
             print(f"fpga/module    {row.module:16} {row.lut4:4d} LUT4 {row.carries:4d} carry {row.flip_flops:4d} FF "
                   f"{row.block_rams:2d} BRAM  (unflattened synth_ice40, before packing)")
         start = time.perf_counter()
-        result, simulator = full_rate(robot, sequence, VERIFY_ACTIVATIONS, 12_000_000, Path(work) / "cxxrtl")
+        result, simulator = verify_full_rate(robot, sequence, VERIFY_ACTIVATIONS, Path(work) / "cxxrtl")
         total = time.perf_counter() - start
     robot_seconds = result.cycles / result.clock_hz
     print(f"fpga/verify    {result.cycles_per_second / 1e6:12.1f} M cycles/s wall = {result.realtime_ratio:.2f} x real "

@@ -12,7 +12,10 @@ import numpy as np
 from sim.activation import LEG_LABELS
 from sim.errors import MismatchError
 
-__all__ = ["FrameTiming", "VerifyResult", "compare_frames", "servo_name"]
+__all__ = ["FrameTiming", "VerifyResult", "compare_frames", "servo_name", "verify_full_rate"]
+
+#: Cycles simulated past the last compared frame, so that its pulses have surely ended.
+MARGIN_CYCLES = 1000
 
 
 
@@ -120,3 +123,28 @@ def compare_frames(trace, expected, timing):
 
 def _us(cycles, timing):
     return f"{cycles * 1e6 / timing.clock_hz:g} us ({int(cycles)} cycles)"
+
+
+def verify_full_rate(robot, sequence, activations, work_dir, clock_hz=12_000_000):
+    """Play ``activations`` activations of ``sequence`` (a :class:`sim.sequence.ActivationSequence`) on a
+    :class:`hdl.top.GaitController` for ``robot`` at ``clock_hz`` in CXXRTL (built in ``work_dir``) and
+    compare every frame with :func:`sim.trace.golden_trace`.
+
+    Returns ``(VerifyResult, CxxrtlSimulator)``; raises :class:`sim.errors.MismatchError` on the first
+    difference.
+    """
+    from gait_compiler import compile_sequence
+    from sim.trace import frame_count, golden_trace
+
+    from .cxxrtl import compile_simulator
+    from .top import GaitController
+
+    controller = GaitController(robot, compile_sequence(sequence), clock_hz, debug=False)
+    plan = controller.plan
+    timing = FrameTiming(clock_hz, plan.frame_steps * plan.cycles_per_step, plan.frames_per_activation,
+                         plan.cycles_per_step)
+    trace = golden_trace(robot, plan, sequence.activations(activations))
+    frames = frame_count(activations, plan.frames_per_activation)
+    simulator = compile_simulator(controller, work_dir)
+    pulses = simulator.run(frames * timing.frame_cycles + MARGIN_CYCLES)
+    return compare_frames(pulses, trace.widths[:frames], timing), simulator

@@ -9,32 +9,6 @@ from ..options import activations_option, gait_argument, load_robot_option, robo
 
 __all__ = ["command"]
 
-#: Cycles simulated past the last compared frame, so that its pulses have surely ended.
-_MARGIN_CYCLES = 1000
-
-
-def full_rate(robot, sequence, activations, clock_hz, work_dir):
-    """Simulate ``activations`` activations of ``sequence`` at ``clock_hz`` and compare every frame.
-
-    Returns ``(VerifyResult, simulator)``; raises :class:`sim.errors.MismatchError` on the first difference.
-    """
-    from gait_compiler import compile_sequence
-    from hdl.cxxrtl import compile_simulator
-    from hdl.fullrate import FrameTiming, compare_frames
-    from hdl.top import GaitController
-    from sim.trace import frame_count, golden_trace
-
-    controller = GaitController(robot, compile_sequence(sequence), clock_hz, debug=False)
-    plan = controller.plan
-    timing = FrameTiming(clock_hz, plan.frame_steps * plan.cycles_per_step, plan.frames_per_activation,
-                         plan.cycles_per_step)
-    trace = golden_trace(robot, plan, sequence.activations(activations))
-    frames = frame_count(activations, plan.frames_per_activation)
-    simulator = compile_simulator(controller, work_dir)
-    pulses = simulator.run(frames * timing.frame_cycles + _MARGIN_CYCLES)
-    return compare_frames(pulses, trace.widths[:frames], timing), simulator
-
-
 @click.command("verify")
 @gait_argument
 @robot_option
@@ -52,6 +26,8 @@ def command(gait, robot_path, full_rate_mode, activations, clock_hz, keep_dir, a
     the real clock, must equal the scalar model's golden trace. Exit 1 names the first differing frame."""
     import tempfile
 
+    from hdl.fullrate import verify_full_rate
+
     from ..gaits import load_gait
 
     if not full_rate_mode:
@@ -59,10 +35,10 @@ def command(gait, robot_path, full_rate_mode, activations, clock_hz, keep_dir, a
     robot = load_robot_option(robot_path)
     sequence = load_gait(gait)
     if keep_dir is not None:
-        result, simulator = full_rate(robot, sequence, activations, clock_hz, keep_dir)
+        result, simulator = verify_full_rate(robot, sequence, activations, keep_dir, clock_hz)
     else:
         with tempfile.TemporaryDirectory(prefix="gaitkit-cxxrtl-") as work_dir:
-            result, simulator = full_rate(robot, sequence, activations, clock_hz, work_dir)
+            result, simulator = verify_full_rate(robot, sequence, activations, work_dir, clock_hz)
     report = {
         "gait": str(gait),
         "robot": {"name": robot.name, "source": robot.source, "sha256": robot.digest},

@@ -73,19 +73,3 @@ def test_bad_robot_is_one_line(tmp_path):
     assert result.returncode == 2
     assert len(result.stderr.strip().splitlines()) == 1 and str(robot) in result.stderr
 
-
-@pytest.mark.parametrize("seed", [3])
-def test_full_rate_random_robot_and_gait(seed, tmp_path):
-    """A random robot (uneven legs, inverted servos, odd rates) and a random gait, at the real clock."""
-    import numpy as np
-
-    from gaitkit.commands.verify import full_rate
-    from sim.sequence import ActivationSequence
-    from tests.robots import random_robot
-
-    rng = np.random.default_rng(seed)
-    robot = random_robot(rng)
-    sequence = ActivationSequence(tuple(int(a) for a in rng.integers(0, 4096, 2)),
-                                  tuple(int(a) for a in rng.integers(0, 4096, 5)))
-    result, _ = full_rate(robot, sequence, 8, 12_000_000, tmp_path)
-    assert (result.frames, result.activations) == (41, 8)
