@@ -11,6 +11,7 @@ from amaranth.sim import Simulator
 from gait_compiler import compile_sequence, play
 from hdl import GaitController, RawRom
 from hdl.harness import FrameMeasurer, Harness, simulate_controller
+from hdl.servo_bank import ENGINE_CYCLES
 from hdl.verify import compare, verify
 from sim.errors import MismatchError
 from sim.robot import default_robot
@@ -39,7 +40,7 @@ def test_bundled_gaits(path, rle):
     assert result.frames == len(result.trace.widths)
 
 
-@pytest.mark.parametrize("seed", range(8))
+@pytest.mark.parametrize("seed", range(16))
 def test_random_gaits_on_random_robots(seed):
     rng = np.random.default_rng(1000 + seed)
     robot = random_robot(rng)
@@ -47,6 +48,15 @@ def test_random_gaits_on_random_robots(seed):
     image = compile_sequence(sequence, rle=bool(seed % 2))
     clock = int(rng.choice([60_000, 72_000, 96_000]))
     verify(GaitController(robot, image, clock), activations_for(sequence, 4))
+
+
+@pytest.mark.parametrize("activation_us", [20_000, 60_000])
+def test_other_activation_times(activation_us):
+    rng = np.random.default_rng(activation_us)
+    sequence = random_sequence(rng, max_tail=2, max_cycle=3)
+    dut = GaitController(random_robot(rng), compile_sequence(sequence, rle=True), CLOCK, activation_us=activation_us)
+    assert dut.plan.frames_per_activation == activation_us // 20_000
+    verify(dut, activations_for(sequence, 6))
 
 
 def test_fine_resolution():
@@ -64,6 +74,7 @@ def test_widths_stay_in_range_whatever_the_rom_holds(seed):
     words = tuple(int(w) for w in rng.integers(0, 1 << 16, size=int(rng.integers(2, 40))))
     dut = GaitController(robot, RawRom(words, rle=bool(seed % 2)), CLOCK)
     measurement = simulate_controller(dut, frame_count(4))
+    assert set(measurement.periods) == {dut.plan.frame_cycles}
     for frame in measurement.widths:
         for servo, width in zip(dut.plan.servos, frame, strict=True):
             assert width % dut.plan.cycles_per_step == 0
@@ -97,6 +108,28 @@ def test_reset_returns_to_the_start_posture():
     trace = golden_trace(robot, dut.plan, play(image, 2))
     for measurement in measured:
         compare(measurement, trace, dut.plan, play(image, 2))
+
+
+def test_first_frame_starts_after_the_start_posture_is_written():
+    image = compile_sequence(load_sequence(GAITS[0].parent / "tripod.json"))
+    dut = GaitController(default_robot(), image, CLOCK)
+    harness = Harness(dut)
+    edges = []
+
+    async def testbench(ctx):
+        for edge in range(1, 60):
+            await ctx.tick()
+            edges.append((edge, ctx.get(harness.cycles), ctx.get(dut.pwm), ctx.get(dut.activation)))
+
+    simulator = Simulator(harness)
+    simulator.add_clock(1 / CLOCK)
+    simulator.add_testbench(testbench)
+    simulator.run()
+    first = ENGINE_CYCLES + 1  # the 37th edge: docs/hdl.md
+    assert all(pwm == 0 and activation == 0 for edge, _, pwm, activation in edges if edge < first)
+    assert [(pwm, activation) for edge, _, pwm, activation in edges if first <= edge < first + 12] == \
+        [((1 << (n + 1)) - 1, 0x969) for n in range(12)]
+    assert all(edge == cycles for edge, cycles, _, _ in edges)
 
 
 def test_compare_names_the_first_differing_frame_and_servo():
