@@ -1,8 +1,9 @@
 """Full-rate verification: the CXXRTL pulse trace of the controller against the golden per-frame trace.
 
 Frame ``k``'s pulse of servo ``s`` is the ``k``-th complete pulse measured on ``pwm[s]`` after reset. Every
-servo must produce one pulse per frame, its rising edges exactly one frame period apart, and each pulse's
-width (in clock cycles) must equal the golden width times the cycles per PWM step.
+servo must produce one pulse per frame, the first at the documented cycle after reset and the others exactly
+one frame period apart, and each pulse's width (in clock cycles) must equal the golden width times the
+cycles per PWM step.
 """
 
 from dataclasses import dataclass
@@ -34,12 +35,15 @@ class FrameTiming:
     frame_cycles: int               #: one PWM frame (20 ms)
     frames_per_activation: int      #: frames in one activation (100 ms / 20 ms = 5)
     cycles_per_step: int            #: one PWM step (1 us)
+    first_rise: tuple | None = None  #: per servo, the cycle after reset at which frame 0's pulse rises, if fixed
 
     def __post_init__(self):
         for name in ("clock_hz", "frame_cycles", "frames_per_activation", "cycles_per_step"):
             value = getattr(self, name)
             if not isinstance(value, int) or value <= 0:
                 raise ValueError(f"{name} must be a positive integer, got {value!r}")
+        if self.first_rise is not None and not all(isinstance(c, int) and c >= 0 for c in self.first_rise):
+            raise ValueError(f"first_rise must be None or non-negative integers, got {self.first_rise!r}")
 
     @property
     def activation_cycles(self):
@@ -99,6 +103,9 @@ def compare_frames(trace, expected, timing):
         if count and rises[0] >= timing.frame_cycles:
             problems.append((0, servo, f"{servo_name(servo)}: first pulse only at cycle {rises[0]}, "
                                        f"after the first frame ({timing.frame_cycles} cycles)"))
+        elif count and timing.first_rise is not None and rises[0] != timing.first_rise[servo]:
+            problems.append((0, servo, f"{timing.frame_time(0)}, {servo_name(servo)}: first pulse rises at cycle "
+                                       f"{rises[0]} after reset, not {timing.first_rise[servo]}"))
         late = np.nonzero(rises[:count] - rises[0] != np.arange(count) * timing.frame_cycles)[0] if count else []
         if len(late):
             k = int(late[0])
@@ -137,12 +144,15 @@ def verify_full_rate(robot, sequence, activations, work_dir, clock_hz=12_000_000
     from sim.trace import frame_count, golden_trace
 
     from .cxxrtl import compile_simulator
+    from .servo_bank import ENGINE_CYCLES
     from .top import GaitController
 
     controller = GaitController(robot, compile_sequence(sequence), clock_hz, debug=False)
     plan = controller.plan
-    timing = FrameTiming(clock_hz, plan.frame_steps * plan.cycles_per_step, plan.frames_per_activation,
-                         plan.cycles_per_step)
+    # docs/hdl.md: frame 0 starts at the (ENGINE_CYCLES + 1)-th clock edge after reset, once the servo
+    # bank has written the start posture, and the shared comparator updates pwm[c] in cycle c of a step.
+    timing = FrameTiming(clock_hz, plan.frame_cycles, plan.frames_per_activation, plan.cycles_per_step,
+                         first_rise=tuple(ENGINE_CYCLES + 1 + servo for servo in range(len(controller.pwm))))
     trace = golden_trace(robot, plan, sequence.activations(activations))
     frames = frame_count(activations, plan.frames_per_activation)
     simulator = compile_simulator(controller, work_dir)

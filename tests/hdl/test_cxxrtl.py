@@ -67,6 +67,13 @@ def test_wrong_period_is_a_mismatch(clean_trace):
         compare_frames(clean_trace, standin_widths(FRAMES), timing)
 
 
+def test_first_rise_is_checked(clean_trace):
+    compare_frames(clean_trace, standin_widths(FRAMES), FrameTiming(CLOCK_HZ, FRAME_US * 12, 5, 12, (0,) * 12))
+    late = (0,) * 4 + (1,) + (0,) * 7
+    with pytest.raises(MismatchError, match=r"frame 0 .*servo 4 .*first pulse rises at cycle 0 after reset, not 1$"):
+        compare_frames(clean_trace, standin_widths(FRAMES), FrameTiming(CLOCK_HZ, FRAME_US * 12, 5, 12, late))
+
+
 def test_bad_arguments(clean_trace, tmp_path):
     with pytest.raises(ValueError, match=r"shape \(3,\)$"):
         compare_frames(clean_trace, [1, 2, 3], TIMING)
