@@ -51,6 +51,10 @@ def bench_fpga():
             print(f"fpga/{name:10}{report.fmax_mhz:8.2f} MHz Fmax = {report.fmax_ratio:.2f} x 12 MHz  (target >= "
                   f"{FMAX_RATIO:g}x: {_verdict(report.fmax_ratio >= FMAX_RATIO)}); build {seconds:.1f} s")
         controller = GaitController(robot, image, 12_000_000, debug=False)
+        rtlil = build_bitstream(BOARDS["icestick"], controller, Path(work) / "rtlil", via_verilog=False).report
+        print(f"fpga/icestick {rtlil.logic_cells:5d} cells, {rtlil.flip_flops} flip-flops, {rtlil.lut4} LUT4, "
+              f"{rtlil.block_rams} block RAMs when the platform elaborates the controller to RTLIL itself "
+              "(the build synthesises its Verilog)")
         for row in module_breakdown(controller, Path(work) / "breakdown"):
             print(f"fpga/module    {row.module:16} {row.lut4:4d} LUT4 {row.carries:4d} carry {row.flip_flops:4d} FF "
                   f"{row.block_rams:2d} BRAM  (unflattened synth_ice40, before packing)")

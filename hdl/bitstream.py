@@ -32,12 +32,14 @@ class BuildResult:
     sha256: str             #: of the bitstream
 
 
-def build_bitstream(board, controller, out_dir, name="gaitkit", seed=1):
+def build_bitstream(board, controller, out_dir, name="gaitkit", seed=1, via_verilog=True):
     """Synthesise, place, route and pack ``controller`` for ``board``; returns a :class:`BuildResult`.
 
     ``controller`` is a component with a 12-bit ``pwm`` output in the ``sync`` domain (see
     :class:`hdl.boards.BoardTop`); ``seed`` is nextpnr's placement seed (the same inputs and seed give the
-    same bitstream). Raises :class:`hdl.toolchain.ToolchainError` if a tool fails.
+    same bitstream). With ``via_verilog`` (the default) the controller is converted to Verilog first and
+    that text is synthesised, the same text ``gaitkit verify --full-rate`` simulates; otherwise the
+    platform elaborates it straight to RTLIL. Raises :class:`hdl.toolchain.ToolchainError` if a tool fails.
     """
     if not isinstance(board, Board):
         raise TypeError(f"board must be a Board, got {board!r}")
@@ -46,8 +48,14 @@ def build_bitstream(board, controller, out_dir, name="gaitkit", seed=1):
     out_dir = Path(out_dir)
     build_dir = out_dir / "build"
     platform = make_platform(board)
+    if via_verilog:
+        from amaranth.back import verilog
+
+        top = BoardTop(board, controller, verilog=verilog.convert(controller, name="gait_controller"))
+    else:
+        top = BoardTop(board, controller)
     plan = platform.prepare(
-        BoardTop(board, controller), name,
+        top, name,
         nextpnr_opts=f"--seed {seed} --report {name}.nextpnr.json",
         script_after_synth=f"tee -q -o {name}.stat.json stat -json",
         debug_verilog=True)

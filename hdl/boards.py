@@ -10,7 +10,7 @@ and 12 are power and never used.
 from dataclasses import dataclass
 
 from amaranth.build import Attrs, Pins, Resource
-from amaranth.hdl import Module, Signal
+from amaranth.hdl import ClockSignal, Instance, Module, ResetSignal, Signal
 from amaranth.lib import io, wiring
 from amaranth_boards.icebreaker import ICEBreakerPlatform
 from amaranth_boards.icestick import ICEStickPlatform
@@ -162,26 +162,39 @@ class BoardTop(wiring.Component):
 
     ``controller`` is any component with a ``pwm`` output of 12 bits in the ``sync`` domain; the platform
     makes that domain from the board clock, its power-on reset and (where the board has one) the reset
-    button.
+    button. With ``verilog`` (a string: the controller as a Verilog module ``verilog_name`` with ports
+    ``clk``, ``rst`` and ``pwm``, e.g. from :func:`amaranth.back.verilog.convert`), the build synthesises that
+    text instead of elaborating the controller again: the same text :mod:`hdl.cxxrtl` simulates.
     """
 
-    def __init__(self, board, controller):
+    def __init__(self, board, controller, *, verilog=None, verilog_name="gait_controller"):
         if not isinstance(board, Board):
             raise TypeError(f"board must be a Board, got {board!r}")
         if "pwm" not in controller.signature.members or len(controller.pwm) != SERVO_COUNT:
             raise ValueError(f"controller needs a {SERVO_COUNT}-bit pwm output, got {controller!r}")
+        if verilog is not None and f"module {verilog_name}(" not in verilog:
+            raise ValueError(f"verilog must define module {verilog_name}, got {verilog[:60]!r}")
         self.board = board
         self.controller = controller
+        self.verilog = verilog
+        self.verilog_name = verilog_name
         super().__init__({})
 
     def elaborate(self, platform):
         m = Module()
-        m.submodules.controller = self.controller
+        if self.verilog is None:
+            m.submodules.controller = self.controller
+            pwm = self.controller.pwm
+        else:
+            platform.add_file(f"{self.verilog_name}.v", self.verilog)
+            pwm = Signal(SERVO_COUNT)
+            m.submodules.controller = Instance(self.verilog_name, i_clk=ClockSignal("sync"),
+                                               i_rst=ResetSignal("sync"), o_pwm=pwm)
         for servo in range(SERVO_COUNT):
             m.submodules[f"servo_{servo}"] = pin = io.Buffer("o", platform.request("servo", servo, dir="-"))
-            m.d.comb += pin.o.eq(self.controller.pwm[servo])
+            m.d.comb += pin.o.eq(pwm[servo])
         m.submodules.heartbeat = heartbeat = Heartbeat()
-        m.d.comb += heartbeat.pulse.eq(self.controller.pwm[0])
+        m.d.comb += heartbeat.pulse.eq(pwm[0])
         led = platform.request(*self.board.heartbeat, dir="-")
         m.submodules.heartbeat_led = led_buffer = io.Buffer("o", led)
         m.d.comb += led_buffer.o.eq(heartbeat.led)

@@ -132,8 +132,10 @@ def _us(cycles, timing):
     return f"{cycles * 1e6 / timing.clock_hz:g} us ({int(cycles)} cycles)"
 
 
-def verify_full_rate(robot, sequence, activations, work_dir, clock_hz=12_000_000):
-    """Play ``activations`` activations of ``sequence`` (a :class:`sim.sequence.ActivationSequence`) on a
+def verify_full_rate(robot, sequence, activations, work_dir, clock_hz=12_000_000, *, rle=False,
+                     source="<sequence>"):
+    """Play ``activations`` activations of ``sequence`` (a :class:`sim.sequence.ActivationSequence`,
+    compiled to a ROM image, run-length with ``rle``; ``source`` names it in errors) on a
     :class:`hdl.top.GaitController` for ``robot`` at ``clock_hz`` in CXXRTL (built in ``work_dir``) and
     compare every frame with :func:`sim.trace.golden_trace`.
 
@@ -147,7 +149,7 @@ def verify_full_rate(robot, sequence, activations, work_dir, clock_hz=12_000_000
     from .servo_bank import ENGINE_CYCLES
     from .top import GaitController
 
-    controller = GaitController(robot, compile_sequence(sequence), clock_hz, debug=False)
+    controller = GaitController(robot, compile_sequence(sequence, rle=rle, source=source), clock_hz, debug=False)
     plan = controller.plan
     # docs/hdl.md: frame 0 starts at the (ENGINE_CYCLES + 1)-th clock edge after reset, once the servo
     # bank has written the start posture, and the shared comparator updates pwm[c] in cycle c of a step.

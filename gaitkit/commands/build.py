@@ -43,10 +43,11 @@ def build_report(gait_path, robot, sequence, image, board, result, version):
 @click.option("--board", type=click.Choice(BOARD_NAMES), required=True, help="The board to build for.")
 @click.option("-o", "--output", "out_dir", type=click.Path(file_okay=False), required=True,
               help="Output folder: NAME.bin, report.json, and build/ with every intermediate file and log.")
+@click.option("--rle", is_flag=True, help="Use the run-length ROM layout.")
 @click.option("--seed", type=click.IntRange(min=0), default=1, show_default=True,
               help="nextpnr's placement seed (Fmax varies a little with it; the same seed, the same bitstream).")
 @click.option("--program", is_flag=True, help="Program the board afterwards (iceprog or openFPGALoader).")
-def command(gait, robot_path, board, out_dir, seed, program):
+def command(gait, robot_path, board, out_dir, rle, seed, program):
     """Build a bitstream playing GAIT on a real board with the YoWASP toolchain from PyPI, and print its
     resource report (also written to OUT/report.json)."""
     from pathlib import Path
@@ -63,7 +64,7 @@ def command(gait, robot_path, board, out_dir, seed, program):
 
     robot = load_robot_option(robot_path)
     sequence = load_gait(gait)
-    image = compile_sequence(sequence)
+    image = compile_sequence(sequence, rle=rle, source=gait)
     target = board_by_name(board)
     controller = GaitController(robot, image, target.clock_hz, debug=False)
     click.echo(f"building {gait} for the {target.title} ...", err=True)

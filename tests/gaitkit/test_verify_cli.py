@@ -20,14 +20,14 @@ def gaitkit(*args):
                           cwd=ROOT, timeout=600)
 
 
-@pytest.mark.parametrize(("gait", "robot"), [("tripod.json", None), ("wave.json", "servobot.toml")])
-def test_full_rate_matches_the_golden_trace(gait, robot, tmp_path):
-    extra = ["--robot", ROOT / "robots" / robot] if robot else []
+@pytest.mark.parametrize(("gait", "robot", "rle"), [("tripod.json", None, False), ("wave.json", "servobot.toml", True)])
+def test_full_rate_matches_the_golden_trace(gait, robot, rle, tmp_path):
+    extra = (["--robot", ROOT / "robots" / robot] if robot else []) + (["--rle"] if rle else [])
     result = gaitkit("verify", GAITS / gait, "--full-rate", "--activations", 10, "--json", "--keep", tmp_path,
                      *extra)
     assert result.returncode == 0, result.stderr
     report = json.loads(result.stdout)
-    assert report["match"] is True
+    assert report["match"] is True and report["rom"] == ("rle" if rle else "plain")
     assert (report["activations"], report["frames"]) == (10, 51)
     assert report["cycles"] == 51 * 240_000 + 1000
     assert report["cycles_per_second"] > 0 and report["realtime_ratio"] > 0

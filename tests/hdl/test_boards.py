@@ -48,6 +48,11 @@ def test_constraints_put_servos_on_their_pins(name, servo, fpga_pin):
     assert ("set_io button_0__io 10" in pcf) == (name == "icebreaker")
 
 
+def test_board_top_checks_its_verilog():
+    with pytest.raises(ValueError, match="must define module gait_controller"):
+        BoardTop(BOARDS["icestick"], StandIn(12_000_000), verilog="module other(clk);\nendmodule\n")
+
+
 def test_board_checks_its_pins():
     good = BOARDS["icestick"]
     with pytest.raises(ValueError, match="power, got pin 5"):
