@@ -30,6 +30,7 @@ class BuildResult:
     build_dir: Path
     report: object          #: :class:`hdl.report.ResourceReport`
     sha256: str             #: of the bitstream
+    verilog_sha256: str     #: of the controller's Verilog synthesised ("" when elaborated to RTLIL)
 
 
 def build_bitstream(board, controller, out_dir, name="gaitkit", seed=1, via_verilog=True):
@@ -37,8 +38,9 @@ def build_bitstream(board, controller, out_dir, name="gaitkit", seed=1, via_veri
 
     ``controller`` is a component with a 12-bit ``pwm`` output in the ``sync`` domain (see
     :class:`hdl.boards.BoardTop`); ``seed`` is nextpnr's placement seed (the same inputs and seed give the
-    same bitstream). With ``via_verilog`` (the default) the controller is converted to Verilog first and
-    that text is synthesised, the same text ``gaitkit verify --full-rate`` simulates; otherwise the
+    same bitstream). With ``via_verilog`` (the default) the controller is converted to Verilog first
+    (:func:`hdl.verilog.to_verilog`, a :class:`hdl.top.GaitController` then) and that text is
+    synthesised, the same text ``gaitkit verify --full-rate`` simulates; otherwise the
     platform elaborates it straight to RTLIL. Raises :class:`hdl.toolchain.ToolchainError` if a tool fails.
     """
     if not isinstance(board, Board):
@@ -49,9 +51,9 @@ def build_bitstream(board, controller, out_dir, name="gaitkit", seed=1, via_veri
     build_dir = out_dir / "build"
     platform = make_platform(board)
     if via_verilog:
-        from amaranth.back import verilog
+        from .verilog import TOP_NAME, to_verilog
 
-        top = BoardTop(board, controller, verilog=verilog.convert(controller, name="gait_controller"))
+        top = BoardTop(board, controller, verilog=to_verilog(controller), verilog_name=TOP_NAME)
     else:
         top = BoardTop(board, controller)
     plan = platform.prepare(
@@ -72,7 +74,8 @@ def build_bitstream(board, controller, out_dir, name="gaitkit", seed=1, via_veri
     data = (build_dir / f"{name}.bin").read_bytes()
     bitstream = out_dir / f"{name}.bin"
     write_atomic(bitstream, data)
-    return BuildResult(bitstream, build_dir, report, hashlib.sha256(data).hexdigest())
+    verilog_sha256 = hashlib.sha256(top.verilog.encode()).hexdigest() if top.verilog is not None else ""
+    return BuildResult(bitstream, build_dir, report, hashlib.sha256(data).hexdigest(), verilog_sha256)
 
 
 def find_programmer(board, env=None):

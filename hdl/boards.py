@@ -167,11 +167,13 @@ class BoardTop(wiring.Component):
     text instead of elaborating the controller again: the same text :mod:`hdl.cxxrtl` simulates.
     """
 
-    def __init__(self, board, controller, *, verilog=None, verilog_name="gait_controller"):
+    def __init__(self, board, controller, *, verilog=None, verilog_name="gait_top"):
         if not isinstance(board, Board):
             raise TypeError(f"board must be a Board, got {board!r}")
         if "pwm" not in controller.signature.members or len(controller.pwm) != SERVO_COUNT:
             raise ValueError(f"controller needs a {SERVO_COUNT}-bit pwm output, got {controller!r}")
+        if verilog is not None and not isinstance(verilog, str):
+            raise TypeError(f"verilog must be a str, got {verilog!r}")
         if verilog is not None and f"module {verilog_name}(" not in verilog:
             raise ValueError(f"verilog must define module {verilog_name}, got {verilog[:60]!r}")
         self.board = board

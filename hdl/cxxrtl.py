@@ -7,6 +7,7 @@ design, holds reset for a few cycles, and measures every pulse of every ``pwm`` 
 cycle and width in cycles); it prints only the pulses, once, at the end.
 """
 
+import hashlib
 import os
 import re
 import resource
@@ -98,10 +99,11 @@ def _mangle(name):
 class CxxrtlSimulator:
     """A compiled CXXRTL model of one design; :meth:`run` simulates it for a number of cycles."""
 
-    def __init__(self, executable, width, compile_seconds):
+    def __init__(self, executable, width, compile_seconds, verilog_sha256=""):
         self.executable = Path(executable)
         self.width = width
         self.compile_seconds = compile_seconds
+        self.verilog_sha256 = verilog_sha256  #: of the Verilog text simulated
 
     def run(self, cycles, reset_cycles=4):
         """Simulate ``cycles`` cycles after ``reset_cycles`` cycles of reset; returns a :class:`PulseTrace`."""
@@ -129,9 +131,10 @@ class CxxrtlSimulator:
         return PulseTrace(cycles, tuple(rises), tuple(widths), seconds, cpu_seconds)
 
 
-def compile_simulator(component, work_dir, name="top"):
-    """Convert ``component`` (with a ``pwm`` output, clocked by ``sync``) to Verilog, then to CXXRTL C++,
-    and compile it with the harness in ``work_dir``; returns a :class:`CxxrtlSimulator`."""
+def compile_simulator(component, work_dir, name="top", verilog_text=None):
+    """Convert ``component`` (with a ``pwm`` output, clocked by ``sync``) to Verilog module ``name`` (or
+    take ``verilog_text``, that module already converted), then to CXXRTL C++, and compile it with the
+    harness in ``work_dir``; returns a :class:`CxxrtlSimulator`."""
     from amaranth.back import verilog
 
     work_dir = Path(work_dir)
@@ -140,7 +143,9 @@ def compile_simulator(component, work_dir, name="top"):
     if not 1 <= width <= 64:
         raise ValueError(f"pwm must be 1 to 64 bits wide, got {width}")
     start = time.perf_counter()
-    (work_dir / f"{name}.v").write_text(verilog.convert(component, name=name), encoding="utf-8")
+    if verilog_text is None:
+        verilog_text = verilog.convert(component, name=name)
+    (work_dir / f"{name}.v").write_text(verilog_text, encoding="utf-8")
     run_tool("yosys", ["-q", "-p", f"read_verilog {name}.v; hierarchy -top {name}; write_cxxrtl design.cc"],
              cwd=work_dir, log_path=work_dir / "cxxrtl.log")
     design = (work_dir / "design.cc").read_text(encoding="utf-8")
@@ -162,4 +167,5 @@ def compile_simulator(component, work_dir, name="top"):
                              str(work_dir / "harness.cc")], capture_output=True, text=True, check=False)
     if result.returncode != 0:
         raise ToolchainError(f"{compiler} failed to compile {work_dir / 'harness.cc'}:\n{result.stderr[-2000:]}")
-    return CxxrtlSimulator(executable, width, time.perf_counter() - start)
+    return CxxrtlSimulator(executable, width, time.perf_counter() - start,
+                           hashlib.sha256(verilog_text.encode()).hexdigest())

@@ -137,7 +137,8 @@ def verify_full_rate(robot, sequence, activations, work_dir, clock_hz=12_000_000
     """Play ``activations`` activations of ``sequence`` (a :class:`sim.sequence.ActivationSequence`,
     compiled to a ROM image, run-length with ``rle``; ``source`` names it in errors) on a
     :class:`hdl.top.GaitController` for ``robot`` at ``clock_hz`` in CXXRTL (built in ``work_dir``) and
-    compare every frame with :func:`sim.trace.golden_trace`.
+    compare every frame with :func:`sim.trace.golden_trace`. The Verilog simulated is
+    :func:`hdl.verilog.to_verilog`'s, the text ``gaitkit verilog`` writes and ``gaitkit build`` synthesises.
 
     Returns ``(VerifyResult, CxxrtlSimulator)``; raises :class:`sim.errors.MismatchError` on the first
     difference.
@@ -148,6 +149,7 @@ def verify_full_rate(robot, sequence, activations, work_dir, clock_hz=12_000_000
     from .cxxrtl import compile_simulator
     from .servo_bank import ENGINE_CYCLES
     from .top import GaitController
+    from .verilog import TOP_NAME, to_verilog
 
     controller = GaitController(robot, compile_sequence(sequence, rle=rle, source=source), clock_hz, debug=False)
     plan = controller.plan
@@ -157,6 +159,6 @@ def verify_full_rate(robot, sequence, activations, work_dir, clock_hz=12_000_000
                          first_rise=tuple(ENGINE_CYCLES + 1 + servo for servo in range(len(controller.pwm))))
     trace = golden_trace(robot, plan, sequence.activations(activations))
     frames = frame_count(activations, plan.frames_per_activation)
-    simulator = compile_simulator(controller, work_dir)
+    simulator = compile_simulator(controller, work_dir, TOP_NAME, to_verilog(controller))
     pulses = simulator.run(frames * timing.frame_cycles + MARGIN_CYCLES)
     return compare_frames(pulses, trace.widths[:frames], timing), simulator

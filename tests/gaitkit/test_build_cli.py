@@ -83,8 +83,10 @@ def test_yowasp_tools_were_used(built):
     assert '"$YOSYS"' in script and '"$NEXTPNR_ICE40"' in script
     assert "--seed 1 " in script
     # The controller is synthesised from its Verilog, the text `gaitkit verify --full-rate` simulates.
-    assert "read_verilog  gait_controller.v" in (out / "build" / "gaitkit.ys").read_text()
-    assert "module gait_controller(" in (out / "build" / "gait_controller.v").read_text()
+    assert "read_verilog  gait_top.v" in (out / "build" / "gaitkit.ys").read_text()
+    verilog = (out / "build" / "gait_top.v").read_bytes()
+    assert b"module gait_top(" in verilog
+    assert json.loads((out / "report.json").read_text())["verilog_sha256"] == hashlib.sha256(verilog).hexdigest()
     assert json.loads((out / "report.json").read_text())["nextpnr_seed"] == 1
     assert "yowasp" in (out / "build" / "gaitkit.rpt").read_text().lower()
 
@@ -116,3 +118,14 @@ def test_bad_options_are_usage_errors(tmp_path, args, word):
     result = gaitkit("build", TRIPOD, *args, "-o", tmp_path / "out")
     assert result.returncode == 2 and word in result.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_the_built_verilog_is_the_verified_verilog(built):
+    """`gaitkit verify --full-rate` simulates exactly the Verilog text this bitstream was synthesised from."""
+    board, out, result, _ = built
+    assert result.returncode == 0, result.stderr
+    rle = ["--rle"] if board == "icebreaker" else []
+    verified = gaitkit("verify", TRIPOD, "--full-rate", "--activations", 1, "--json", *rle)
+    assert verified.returncode == 0, verified.stderr
+    built_sha = json.loads((out / "report.json").read_text())["verilog_sha256"]
+    assert json.loads(verified.stdout)["verilog_sha256"] == built_sha

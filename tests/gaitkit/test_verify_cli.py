@@ -1,6 +1,7 @@
 """``gaitkit verify --full-rate``: the controller's Verilog in CXXRTL at the real 12 MHz clock, against the
 golden trace. The tests play 10 activations (51 frames, 1 s of robot time); ``make bench`` plays 300."""
 
+import hashlib
 import json
 import subprocess
 import sys
@@ -31,7 +32,9 @@ def test_full_rate_matches_the_golden_trace(gait, robot, rle, tmp_path):
     assert (report["activations"], report["frames"]) == (10, 51)
     assert report["cycles"] == 51 * 240_000 + 1000
     assert report["cycles_per_second"] > 0 and report["realtime_ratio"] > 0
-    assert (tmp_path / "top.v").is_file() and (tmp_path / "design.cc").is_file()
+    assert (tmp_path / "gait_top.v").read_text().startswith("// gaitkit gait controller: module gait_top")
+    assert (tmp_path / "design.cc").is_file()
+    assert report["verilog_sha256"] == hashlib.sha256((tmp_path / "gait_top.v").read_bytes()).hexdigest()
 
 
 def test_full_rate_text_report():

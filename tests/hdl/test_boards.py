@@ -49,8 +49,9 @@ def test_constraints_put_servos_on_their_pins(name, servo, fpga_pin):
 
 
 def test_board_top_checks_its_verilog():
-    with pytest.raises(ValueError, match="must define module gait_controller"):
-        BoardTop(BOARDS["icestick"], StandIn(12_000_000), verilog="module other(clk);\nendmodule\n")
+    with pytest.raises(ValueError, match="must define module gait_top"):
+        BoardTop(BOARDS["icestick"], StandIn(12_000_000), verilog="module other(clk);\nendmodule\n",
+                 verilog_name="gait_top")
 
 
 def test_board_checks_its_pins():
