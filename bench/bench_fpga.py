@@ -38,7 +38,7 @@ def bench_fpga():
     with tempfile.TemporaryDirectory(prefix="gaitkit-bench-") as work:
         for name in ("icestick", "icebreaker"):
             board = BOARDS[name]
-            controller = GaitController(robot, image, board.clock_hz, debug=False)
+            controller = GaitController(robot, image, board.clock_hz, debug=True)
             start = time.perf_counter()
             report = build_bitstream(board, controller, Path(work) / name).report
             seconds = time.perf_counter() - start
@@ -50,7 +50,7 @@ def bench_fpga():
                   f"{report.block_rams} block RAMs, {report.io_pins} I/O pins")
             print(f"fpga/{name:10}{report.fmax_mhz:8.2f} MHz Fmax = {report.fmax_ratio:.2f} x 12 MHz  (target >= "
                   f"{FMAX_RATIO:g}x: {_verdict(report.fmax_ratio >= FMAX_RATIO)}); build {seconds:.1f} s")
-        controller = GaitController(robot, image, 12_000_000, debug=False)
+        controller = GaitController(robot, image, 12_000_000, debug=True)
         rtlil = build_bitstream(BOARDS["icestick"], controller, Path(work) / "rtlil", via_verilog=False).report
         print(f"fpga/icestick {rtlil.logic_cells:5d} cells, {rtlil.flip_flops} flip-flops, {rtlil.lut4} LUT4, "
               f"{rtlil.block_rams} block RAMs when the platform elaborates the controller to RTLIL itself "

@@ -69,6 +69,7 @@ class VerifyResult:
     seconds: float                  #: simulation wall time
     cpu_seconds: float              #: simulation CPU time (what an idle machine's wall time would be)
     clock_hz: int
+    activation_frames: int = 0      #: frames whose held activation was checked against the player
 
     @property
     def cycles_per_second(self):
@@ -86,11 +87,13 @@ class VerifyResult:
         return self.cycles_per_second / self.clock_hz
 
 
-def compare_frames(trace, expected, timing):
-    """Compare a :class:`hdl.cxxrtl.PulseTrace` with ``expected[frame][servo]`` (widths in PWM steps).
+def compare_frames(trace, expected, timing, played=None):
+    """Compare a :class:`hdl.cxxrtl.PulseTrace` with ``expected[frame][servo]`` (widths in PWM steps) and,
+    given ``played`` (the activations the sequencer should play, in order) and a trace that recorded the
+    held activation, each frame's held activation with ``played[frame // frames_per_activation]``.
 
     Returns a :class:`VerifyResult`; raises :class:`sim.errors.MismatchError` naming the first differing
-    frame and servo (earliest in time, then lowest servo) otherwise.
+    frame and servo (earliest in time; a wrong activation before the servos of its frame) otherwise.
     """
     expected = np.asarray(expected, dtype=np.int64)
     if expected.ndim != 2 or expected.shape[1] != len(trace.widths):
@@ -121,11 +124,21 @@ def compare_frames(trace, expected, timing):
         if count < frames:
             problems.append((count, servo, f"{timing.frame_time(count)}, {servo_name(servo)}: no pulse (only "
                                            f"{count} of {frames} frames measured)"))
+    checked = 0
+    if played is not None and trace.held:
+        played = tuple(played)
+        checked = min(len(trace.held), frames, len(played) * timing.frames_per_activation)
+        for k in range(checked):
+            want = played[k // timing.frames_per_activation]
+            if trace.held[k] != want:
+                problems.append((k, -1, f"{timing.frame_time(k)}: HDL holds activation 0x{trace.held[k]:03X}, "
+                                        f"the compiler's player says 0x{want:03X}"))
+                break
     if problems:
         frame, servo, message = min(problems, key=lambda p: (p[0], p[1]))
         raise MismatchError(f"full-rate mismatch at {message}")
     return VerifyResult(frames, frames // timing.frames_per_activation, trace.cycles, trace.seconds,
-                        trace.cpu_seconds, timing.clock_hz)
+                        trace.cpu_seconds, timing.clock_hz, checked)
 
 
 def _us(cycles, timing):
@@ -137,13 +150,14 @@ def verify_full_rate(robot, sequence, activations, work_dir, clock_hz=12_000_000
     """Play ``activations`` activations of ``sequence`` (a :class:`sim.sequence.ActivationSequence`,
     compiled to a ROM image, run-length with ``rle``; ``source`` names it in errors) on a
     :class:`hdl.top.GaitController` for ``robot`` at ``clock_hz`` in CXXRTL (built in ``work_dir``) and
-    compare every frame with :func:`sim.trace.golden_trace`. The Verilog simulated is
+    compare every frame with :func:`sim.trace.golden_trace` (the model's own expansion of ``sequence``), and
+    the activation held in each frame with :func:`gait_compiler.play` (the image's). The Verilog simulated is
     :func:`hdl.verilog.to_verilog`'s, the text ``gaitkit verilog`` writes and ``gaitkit build`` synthesises.
 
     Returns ``(VerifyResult, CxxrtlSimulator)``; raises :class:`sim.errors.MismatchError` on the first
     difference.
     """
-    from gait_compiler import compile_sequence
+    from gait_compiler import compile_sequence, play
     from sim.trace import frame_count, golden_trace
 
     from .cxxrtl import compile_simulator
@@ -151,7 +165,8 @@ def verify_full_rate(robot, sequence, activations, work_dir, clock_hz=12_000_000
     from .top import GaitController
     from .verilog import TOP_NAME, to_verilog
 
-    controller = GaitController(robot, compile_sequence(sequence, rle=rle, source=source), clock_hz, debug=False)
+    image = compile_sequence(sequence, rle=rle, source=source)
+    controller = GaitController(robot, image, clock_hz, debug=True)
     plan = controller.plan
     # docs/hdl.md: frame 0 starts at the (ENGINE_CYCLES + 1)-th clock edge after reset, once the servo
     # bank has written the start posture, and the shared comparator updates pwm[c] in cycle c of a step.
@@ -161,4 +176,4 @@ def verify_full_rate(robot, sequence, activations, work_dir, clock_hz=12_000_000
     frames = frame_count(activations, plan.frames_per_activation)
     simulator = compile_simulator(controller, work_dir, TOP_NAME, to_verilog(controller))
     pulses = simulator.run(frames * timing.frame_cycles + MARGIN_CYCLES)
-    return compare_frames(pulses, trace.widths[:frames], timing), simulator
+    return compare_frames(pulses, trace.widths[:frames], timing, tuple(play(image, activations))), simulator

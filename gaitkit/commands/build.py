@@ -67,7 +67,7 @@ def command(gait, robot_path, board, out_dir, rle, seed, program):
     sequence = load_gait(gait)
     image = compile_sequence(sequence, rle=rle, source=gait)
     target = board_by_name(board)
-    controller = GaitController(robot, image, target.clock_hz, debug=False)
+    controller = GaitController(robot, image, target.clock_hz, debug=True)
     click.echo(f"building {gait} for the {target.title} ...", err=True)
     result = build_bitstream(target, controller, out_dir, seed=seed)
     report = build_report(gait, robot, sequence, image, target, result, __version__)

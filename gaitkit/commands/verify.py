@@ -49,6 +49,7 @@ def command(gait, robot_path, full_rate_mode, activations, clock_hz, rle, keep_d
         "verilog_sha256": simulator.verilog_sha256,
         "activations": result.activations,
         "frames": result.frames,
+        "activation_frames_checked": result.activation_frames,
         "cycles": result.cycles,
         "compile_seconds": round(simulator.compile_seconds, 3),
         "simulation_seconds": round(result.seconds, 3),
@@ -63,7 +64,8 @@ def command(gait, robot_path, full_rate_mode, activations, clock_hz, rle, keep_d
         return
     robot_seconds = result.cycles / clock_hz
     click.echo(f"full-rate OK: {result.frames} frames x 12 servos ({result.activations} activations, "
-               f"{robot_seconds:.1f} s of robot time at {clock_hz / 1e6:g} MHz) equal the golden trace")
+               f"{robot_seconds:.1f} s of robot time at {clock_hz / 1e6:g} MHz) equal the golden trace; the held "
+               f"activation equals the compiler's player in {result.activation_frames} frames")
     rate = result.cycles_per_second / 1e6
     click.echo(f"simulation: {result.cycles:,} cycles in {result.seconds:.2f} s = {rate:.1f} M "
                f"cycles/s, {result.realtime_ratio:.2f}x real time; CPU {result.cpu_seconds:.2f} s = "

@@ -30,6 +30,7 @@ def test_full_rate_matches_the_golden_trace(gait, robot, rle, tmp_path):
     report = json.loads(result.stdout)
     assert report["match"] is True and report["rom"] == ("rle" if rle else "plain")
     assert (report["activations"], report["frames"]) == (10, 51)
+    assert report["activation_frames_checked"] == 50
     assert report["cycles"] == 51 * 240_000 + 1000
     assert report["cycles_per_second"] > 0 and report["realtime_ratio"] > 0
     assert (tmp_path / "gait_top.v").read_text().startswith("// gaitkit gait controller: module gait_top")

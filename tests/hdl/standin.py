@@ -3,7 +3,8 @@ the board, build and full-rate machinery independently of the controller's inter
 
 Every 20 ms frame, servo ``s`` outputs a pulse of :func:`standin_width_us` microseconds at 1 us resolution,
 from a shared timebase; ``glitch=(frame, servo)`` adds one microsecond to that one pulse, so that a test can
-check that a mismatch is found and named.
+check that a mismatch is found and named. With ``activation=True`` it also has the real controller's
+``activation`` output, counting up by one every five frames.
 """
 
 from amaranth.hdl import Array, Const, Module, Mux, Signal
@@ -27,16 +28,17 @@ def standin_widths(frames, servos=12):
 
 
 class StandIn(wiring.Component):
-    """Ports: ``pwm`` (Out 12)."""
+    """Ports: ``pwm`` (Out 12), and with ``activation`` also ``activation`` (Out 12)."""
 
-    pwm: Out(12)
-
-    def __init__(self, clock_hz, glitch=None):
+    def __init__(self, clock_hz, glitch=None, activation=False):
         if clock_hz % 1_000_000:
             raise ValueError(f"clock_hz must be a whole number of MHz, got {clock_hz!r}")
         self.clock_hz = clock_hz
         self.glitch = glitch
-        super().__init__()
+        signature = {"pwm": Out(12)}
+        if activation:
+            signature["activation"] = Out(12)
+        super().__init__(signature)
 
     def elaborate(self, platform):
         m = Module()
@@ -53,6 +55,12 @@ class StandIn(wiring.Component):
             m.d.sync += us.eq(Mux(us == FRAME_US - 1, 0, us + 1))
         with m.If(end_of_frame):
             m.d.sync += [frame.eq(frame + 1), phase.eq(Mux(phase == _PATTERN - 1, 0, phase + 1))]
+        if "activation" in self.signature.members:
+            fifth = Signal(range(5))
+            with m.If(end_of_frame):
+                m.d.sync += fifth.eq(Mux(fifth == 4, 0, fifth + 1))
+                with m.If(fifth == 4):
+                    m.d.sync += self.activation.eq(self.activation + 1)
         for s in range(12):
             table = Array(Const(standin_width_us(p, s), 12) for p in range(_PATTERN))
             width = Signal(12)

@@ -74,6 +74,16 @@ def test_first_rise_is_checked(clean_trace):
         compare_frames(clean_trace, standin_widths(FRAMES), FrameTiming(CLOCK_HZ, FRAME_US * 12, 5, 12, late))
 
 
+def test_held_activation_is_checked(tmp_path):
+    trace = compile_simulator(StandIn(CLOCK_HZ, activation=True), tmp_path).run(FRAMES * TIMING.frame_cycles + 100)
+    assert trace.held == tuple(k // 5 for k in range(FRAMES))
+    result = compare_frames(trace, standin_widths(FRAMES), TIMING, played=(0, 1, 2))
+    assert result.activation_frames == FRAMES
+    with pytest.raises(MismatchError, match=r"^full-rate mismatch at frame 5 .*: HDL holds activation 0x001, the "
+                                            r"compiler's player says 0x007$"):
+        compare_frames(trace, standin_widths(FRAMES), TIMING, played=(0, 7, 2))
+
+
 def test_bad_arguments(clean_trace, tmp_path):
     with pytest.raises(ValueError, match=r"shape \(3,\)$"):
         compare_frames(clean_trace, [1, 2, 3], TIMING)
