@@ -104,8 +104,8 @@ def compare_frames(trace, expected, timing, played=None):
         rises, widths = trace.rises[servo], trace.widths[servo]
         count = min(len(rises), frames)
         if count and rises[0] >= timing.frame_cycles:
-            problems.append((0, servo, f"{servo_name(servo)}: first pulse only at cycle {rises[0]}, "
-                                       f"after the first frame ({timing.frame_cycles} cycles)"))
+            problems.append((0, servo, f"{timing.frame_time(0)}, {servo_name(servo)}: first pulse only at cycle "
+                                       f"{rises[0]}, after the first frame ({timing.frame_cycles} cycles)"))
         elif count and timing.first_rise is not None and rises[0] != timing.first_rise[servo]:
             problems.append((0, servo, f"{timing.frame_time(0)}, {servo_name(servo)}: first pulse rises at cycle "
                                        f"{rises[0]} after reset, not {timing.first_rise[servo]}"))
