@@ -89,3 +89,17 @@ def test_bad_arguments(clean_trace, tmp_path):
         compare_frames(clean_trace, [1, 2, 3], TIMING)
     with pytest.raises(ValueError, match=r"got 0$"):
         FrameTiming(CLOCK_HZ, 0, 5, 12)
+
+
+def test_late_first_pulse_is_a_mismatch():
+    """A synthetic trace whose pulses start only in the second frame period."""
+    import numpy as np
+
+    from hdl.cxxrtl import PulseTrace
+
+    rises = tuple(np.array([TIMING.frame_cycles + 5, 2 * TIMING.frame_cycles + 5]) for _ in range(12))
+    widths = tuple(np.array([12_000, 12_000]) for _ in range(12))
+    trace = PulseTrace(3 * TIMING.frame_cycles, rises, widths)
+    with pytest.raises(MismatchError, match=r"frame 0 .*servo 0 .*first pulse only at cycle 240005, after the "
+                                            r"first frame \(240000 cycles\)"):
+        compare_frames(trace, [[1000] * 12] * 2, TIMING)
