@@ -3,9 +3,10 @@
 
 import re
 
+import numpy as np
 import pytest
 
-from hdl.cxxrtl import compile_simulator
+from hdl.cxxrtl import PulseTrace, compile_simulator
 from hdl.fullrate import FrameTiming, compare_frames, servo_name
 from sim.errors import MismatchError
 
@@ -93,10 +94,6 @@ def test_bad_arguments(clean_trace, tmp_path):
 
 def test_late_first_pulse_is_a_mismatch():
     """A synthetic trace whose pulses start only in the second frame period."""
-    import numpy as np
-
-    from hdl.cxxrtl import PulseTrace
-
     rises = tuple(np.array([TIMING.frame_cycles + 5, 2 * TIMING.frame_cycles + 5]) for _ in range(12))
     widths = tuple(np.array([12_000, 12_000]) for _ in range(12))
     trace = PulseTrace(3 * TIMING.frame_cycles, rises, widths)
