@@ -55,7 +55,9 @@ def bench_fpga():
         print(f"fpga/icestick {rtlil.logic_cells:5d} cells, {rtlil.flip_flops} flip-flops, {rtlil.lut4} LUT4, "
               f"{rtlil.block_rams} block RAMs when the platform elaborates the controller to RTLIL itself "
               "(the build synthesises its Verilog)")
-        for row in module_breakdown(controller, Path(work) / "breakdown"):
+        # Without the debug outputs: on the boards they are left unconnected, and synthesis drops their logic.
+        quiet = GaitController(robot, image, 12_000_000, debug=False)
+        for row in module_breakdown(quiet, Path(work) / "breakdown"):
             print(f"fpga/module    {row.module:16} {row.lut4:4d} LUT4 {row.carries:4d} carry {row.flip_flops:4d} FF "
                   f"{row.block_rams:2d} BRAM  (unflattened synth_ice40, before packing)")
         start = time.perf_counter()
