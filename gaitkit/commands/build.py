@@ -29,7 +29,7 @@ def build_report(gait_path, robot, sequence, image, board, result, version):
         "gait": {"path": str(gait_path), "sha256": hashlib.sha256(Path(gait_path).read_bytes()).hexdigest(),
                  "tail": len(sequence.tail), "cycle": len(sequence.cycle)},
         "robot": {"name": robot.name, "source": robot.source, "sha256": robot.digest},
-        "rom": {"words": len(image.words), "rle": bool(image.rle)},
+        "rom": {"depth": image.depth, "used": image.used, "rle": bool(image.rle)},
         "verilog_sha256": result.verilog_sha256,
         "bitstream": {"path": str(result.bitstream), "sha256": result.sha256,
                       "bytes": result.bitstream.stat().st_size},
