@@ -19,8 +19,8 @@ EXIT_INTERRUPTED = 130
 COMMANDS = {
     "simulate": ("gaitkit.commands.simulate", "Run a gait on the leg-state model and print its distance."),
     "compare": ("gaitkit.commands.compare", "Print a distance table for several gaits on one robot."),
-    "build": ("gaitkit.commands.build", "Build a bitstream for a real board (iCEBreaker, iCEstick) and report it."),
-    "verify": ("gaitkit.commands.verify", "Verify the controller at the real clock in CXXRTL against the model."),
+    "build": ("gaitkit.commands.build", "Build a bitstream for an iCEBreaker or iCEstick and report it."),
+    "verify": ("gaitkit.commands.verify", "Verify the Verilog at the real clock in CXXRTL against the model."),
     "compile": ("gaitkit.commands.compile", "Compile a gait to the sequencer's ROM image."),
     "decode": ("gaitkit.commands.decode", "Print the activation stream a ROM image plays."),
     "trace": ("gaitkit.commands.trace", "Print the model's predicted servo pulse widths per PWM frame."),

@@ -43,7 +43,7 @@ def build_report(gait_path, robot, sequence, image, board, result, version):
 @robot_option
 @click.option("--board", type=click.Choice(BOARD_NAMES), required=True, help="The board to build for.")
 @click.option("-o", "--output", "out_dir", type=click.Path(file_okay=False), required=True,
-              help="Output folder: NAME.bin, report.json, and build/ with every intermediate file and log.")
+              help="Output folder: gaitkit.bin, report.json, and build/ with every intermediate file and log.")
 @click.option("--rle", is_flag=True, help="Use the run-length ROM layout.")
 @click.option("--seed", type=click.IntRange(min=0), default=1, show_default=True,
               help="nextpnr's placement seed (Fmax varies a little with it; the same seed, the same bitstream).")
