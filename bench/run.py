@@ -5,6 +5,7 @@ import time
 import numpy as np
 from bench_analysis import bench_analysis
 from bench_compiler import bench_compiler
+from bench_fpga import bench_fpga
 from bench_hdl import bench_hdl
 
 from sim.batch import total_movement
@@ -40,3 +41,4 @@ if __name__ == "__main__":
     bench_analysis()
     bench_compiler()
     bench_hdl()
+    bench_fpga()

@@ -8,10 +8,11 @@ import click
 
 from . import __version__
 
-__all__ = ["EXIT_BAD_INPUT", "EXIT_MISMATCH", "main"]
+__all__ = ["EXIT_BAD_INPUT", "EXIT_MISMATCH", "EXIT_TOOL_FAILED", "main"]
 
 EXIT_MISMATCH = 1
 EXIT_BAD_INPUT = 2
+EXIT_TOOL_FAILED = 3
 EXIT_INTERRUPTED = 130
 
 #: name -> (module, one-line help). Modules import numpy, amaranth and friends; ``--help`` must not.
@@ -20,6 +21,8 @@ COMMANDS = {
     "compare": ("gaitkit.commands.compare", "Print a distance table for several gaits on one robot."),
     "show": ("gaitkit.commands.show", "Draw a gait's stance diagram and print its metrics and class."),
     "report": ("gaitkit.commands.report", "Write an HTML report of an evolve or experiment directory."),
+    "build": ("gaitkit.commands.build", "Build a bitstream for an iCEBreaker or iCEstick and report it."),
+    "verify": ("gaitkit.commands.verify", "Verify the Verilog at the real clock in CXXRTL against the model."),
     "compile": ("gaitkit.commands.compile", "Compile a gait to the sequencer's ROM image."),
     "decode": ("gaitkit.commands.decode", "Print the activation stream a ROM image plays."),
     "trace": ("gaitkit.commands.trace", "Print the model's predicted servo pulse widths per PWM frame."),
@@ -55,12 +58,14 @@ def cli():
 
 def _exit_code(exc):
     """Map an exception to (exit code, message), or None to let it propagate."""
-    from sim.errors import InputError, MismatchError
+    from sim.errors import InputError, MismatchError, ToolchainError
 
     if isinstance(exc, InputError):
         return EXIT_BAD_INPUT, exc.line()
     if isinstance(exc, MismatchError):
         return EXIT_MISMATCH, str(exc)
+    if isinstance(exc, ToolchainError):
+        return EXIT_TOOL_FAILED, str(exc)
     return None
 
 

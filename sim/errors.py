@@ -1,6 +1,6 @@
 """The exception classes every gaitkit package shares, so the CLI maps each to an exit code once."""
 
-__all__ = ["InputError", "MismatchError"]
+__all__ = ["InputError", "MismatchError", "ToolchainError"]
 
 
 class InputError(ValueError):
@@ -23,3 +23,8 @@ class InputError(ValueError):
 
 class MismatchError(Exception):
     """Two implementations that must agree did not (e.g. the HDL against the golden model)."""
+
+
+class ToolchainError(RuntimeError):
+    """An external tool (Yosys, nextpnr, a C++ compiler, a programmer) is missing or failed; the message
+    says which and how to fix it."""
