@@ -18,6 +18,9 @@ EXIT_INTERRUPTED = 130
 COMMANDS = {
     "simulate": ("gaitkit.commands.simulate", "Run a gait on the leg-state model and print its distance."),
     "compare": ("gaitkit.commands.compare", "Print a distance table for several gaits on one robot."),
+    "expand": ("gaitkit.commands.expand", "Print a chromosome file's expanded activation sequence."),
+    "evolve": ("gaitkit.commands.evolve", "Evolve a gait with the Cyclic Genetic Algorithm."),
+    "experiment": ("gaitkit.commands.experiment", "Run the paper's five-population experiment on the model."),
 }
 
 

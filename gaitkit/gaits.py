@@ -21,11 +21,18 @@ def read_json(path):
 
 
 def load_gait(path):
-    """An :class:`ActivationSequence` from an activation-sequence file (a JSON list with one -1),
-    or from any JSON object that carries one under ``"expanded"``."""
+    """An :class:`ActivationSequence` from an activation-sequence file (a JSON list with one -1), a
+    chromosome file (an object with "tail", "cycle", "coordinators", "inhibitors"; expanded by
+    :mod:`cga.expansion`), or any JSON object that carries a sequence under ``"expanded"`` (evolve results)."""
     data = read_json(path)
     if isinstance(data, list):
         return ActivationSequence.from_marked(data, str(path))
     if isinstance(data, dict) and "expanded" in data:
         return ActivationSequence.from_marked(data["expanded"], str(path), "expanded")
-    raise InputError(path, None, "not a gait: expected a JSON list of activations with one -1")
+    from cga.chromosome import is_chromosome_data, parse_chromosome
+    from cga.expansion import expand
+
+    if is_chromosome_data(data):
+        return expand(parse_chromosome(data, str(path)))
+    raise InputError(path, None, "not a gait: expected a JSON list of activations with one -1, a chromosome "
+                                 "or an evolve result")

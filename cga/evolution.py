@@ -1,0 +1,227 @@
+"""One CGA generation as pure functions on immutable states (after evosax's init / ask / tell).
+
+:func:`init` makes and evaluates random populations; :func:`ask` selects parents and makes the offspring
+(recombination, mutation, repair) and picks the individuals for Gene-by-Gene Evaluation; :func:`tell` forms
+the next populations; :func:`step` is ask, evaluate, Gene-by-Gene Evaluation, tell. A :class:`State` holds
+``S`` independent populations stacked (``S = 1`` for one), evaluated with one kernel call. ``rng`` is a
+``numpy.random.Generator`` for one population or a :class:`cga.streams.Streams` of one per population: every
+random choice of a population comes from its own Generator, so it evolves identically alone or among others.
+"""
+
+from dataclasses import asdict, dataclass, fields
+
+import numpy as np
+
+from . import crossover, gene_evaluation, mutation, selection
+from .chromosome import Layout
+from .fitness import evaluate
+from .population import Genomes, random_genomes, repair
+from .streams import Streams
+
+__all__ = ["DEFAULT_SNAPSHOTS", "Config", "Proposal", "State", "ask", "init", "step", "tell"]
+
+#: The paper's intermediate populations, and the final one.
+DEFAULT_SNAPSHOTS = (100, 200, 500, 1000, 2000)
+SELECTIONS = ("proportional", "tournament")
+
+
+@dataclass(frozen=True)
+class Config:
+    """Everything that determines a run besides the robot and the seed (the paper's values by default)."""
+
+    population: int = 64
+    generations: int = 2000
+    snapshots: tuple = DEFAULT_SNAPSHOTS
+    tail_length: int = 1
+    cycle_length: int = 12
+    max_repetitions: int = 7
+    selection: str = "proportional"      #: or "tournament"
+    tournament_size: int = 2
+    gene_crossover: float = 0.25         #: share of recombinations that are gene-by-gene, not circular
+    mutation_rate: float = 0.05          #: per gene (replacement) or per gene part and affecter (bit flip)
+    elite: int = 1                       #: best individuals copied unchanged into the next generation
+    gene_evaluation: bool = True         #: Gene-by-Gene Evaluation of one or two individuals per generation
+
+    def __post_init__(self):
+        object.__setattr__(self, "snapshots", tuple(self.snapshots))
+        for name in ("population", "generations", "tail_length", "cycle_length", "max_repetitions",
+                     "tournament_size", "elite"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise TypeError(f"{name} must be an integer, got {value!r}")
+        if self.population < 2:
+            raise ValueError(f"population must be at least 2, got {self.population}")
+        if self.generations < 1:
+            raise ValueError(f"generations must be at least 1, got {self.generations}")
+        if not 0 <= self.elite < self.population:
+            raise ValueError(f"elite must lie in 0..population-1, got {self.elite}")
+        if self.selection not in SELECTIONS:
+            raise ValueError(f"selection must be one of {', '.join(SELECTIONS)}, got {self.selection!r}")
+        if self.tournament_size < 1:
+            raise ValueError(f"tournament_size must be at least 1, got {self.tournament_size}")
+        for name in ("gene_crossover", "mutation_rate"):
+            if not 0 <= getattr(self, name) <= 1:
+                raise ValueError(f"{name} must lie in [0, 1], got {getattr(self, name)!r}")
+        for generation in self.snapshots:
+            if isinstance(generation, bool) or not isinstance(generation, int) or generation < 1:
+                raise ValueError(f"snapshot generations must be integers >= 1, got {generation!r}")
+            if generation > self.generations:
+                raise ValueError(f"snapshot generation beyond the run of {self.generations} generations, "
+                                 f"got {generation}")
+        if list(self.snapshots) != sorted(set(self.snapshots)):
+            raise ValueError(f"snapshot generations must increase, got {list(self.snapshots)}")
+        self.layout  # noqa: B018 -- validates the layout fields eagerly
+
+    @property
+    def layout(self):
+        """The chromosome :class:`~cga.chromosome.Layout`."""
+        return Layout(self.tail_length, self.cycle_length, self.max_repetitions)
+
+    def to_json(self):
+        """A JSON-ready dict of every field."""
+        data = asdict(self)
+        data["snapshots"] = list(self.snapshots)
+        return data
+
+    @classmethod
+    def from_json(cls, data):
+        """The inverse of :meth:`to_json` (unknown keys are an error)."""
+        names = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - names)
+        if unknown:
+            raise ValueError(f"unknown configuration key, got {unknown[0]!r}")
+        return cls(**data)
+
+
+@dataclass(frozen=True)
+class State:
+    """``S`` populations of ``P`` after ``generation`` generations: genomes (S * P rows, population by
+    population) and fitness (S, P)."""
+
+    generation: int
+    genomes: Genomes
+    fitness: np.ndarray
+
+    @property
+    def populations(self):
+        return self.fitness.shape[0]
+
+    @property
+    def size(self):
+        return self.fitness.shape[1]
+
+    def best(self):
+        """Row of each population's fittest individual (the first of equals), shape (S,)."""
+        return np.arange(self.populations) * self.size + np.argmax(self.fitness, axis=1)
+
+    def population(self, k):
+        """Population ``k`` alone."""
+        return State(self.generation, self.genomes.take(np.arange(k * self.size, (k + 1) * self.size)),
+                     self.fitness[k:k + 1])
+
+    @staticmethod
+    def stack(states):
+        """Populations of several states (of one generation and size) as one state."""
+        return State(states[0].generation, Genomes.concatenate([s.genomes for s in states]),
+                     np.concatenate([s.fitness for s in states]))
+
+
+@dataclass(frozen=True)
+class Proposal:
+    """What :func:`ask` proposes: the offspring (S * (P - elite) rows) and the offspring rows that
+    Gene-by-Gene Evaluation examines."""
+
+    offspring: Genomes
+    targets: np.ndarray
+
+
+def _count(rng):
+    return len(rng) if isinstance(rng, Streams) else 1
+
+
+def init(robot, config, rng):
+    """Generation 0: random populations (every field uniform in its range), evaluated."""
+    populations = _count(rng)
+    genomes = random_genomes(config.layout, populations * config.population, rng)
+    return State(0, genomes, evaluate(robot, genomes).reshape(populations, config.population))
+
+
+def _rows(mask, first, second):
+    """Rows of ``first`` where ``mask``, else of ``second``."""
+    return Genomes(np.where(mask[:, None], first.activations, second.activations),
+                   np.where(mask[:, None], first.repetitions, second.repetitions),
+                   np.where(mask, first.coordinators, second.coordinators),
+                   np.where(mask, first.inhibitors, second.inhibitors), first.tail_length)
+
+
+def _by_population(parts, populations, keep=None):
+    """Per population, its rows of each part in turn (each part holds S blocks of rows), the first ``keep``."""
+    def join(name):
+        arrays = [getattr(p, name) for p in parts]
+        blocks = [a.reshape(populations, -1, *a.shape[1:]) for a in arrays]
+        joined = np.concatenate(blocks, axis=1)[:, :keep]
+        return joined.reshape(-1, *joined.shape[2:])
+
+    return Genomes(join("activations"), join("repetitions"), join("coordinators"), join("inhibitors"),
+                   parts[0].tail_length)
+
+
+def ask(state, config, rng):
+    """Select parents, recombine each pair, mutate each child, repair empty cycles, pick GBGE targets."""
+    populations, size = state.populations, state.size
+    count = size - config.elite
+    pairs = (count + 1) // 2
+    if config.selection == "tournament":
+        parents = selection.tournament(state.fitness, 2 * pairs, rng, config.tournament_size)
+    else:
+        parents = selection.proportional(state.fitness, 2 * pairs, rng)
+    parents = parents + (np.arange(populations) * size)[:, None]
+    a = state.genomes.take(parents[:, 0::2].ravel())
+    b = state.genomes.take(parents[:, 1::2].ravel())
+    by_gene = rng.random(populations * pairs) < config.gene_crossover
+    circular_a, circular_b = crossover.circular(a, b, rng)
+    gene_a, gene_b = crossover.gene_by_gene(a, b, rng)
+    children = _by_population([_rows(by_gene, gene_a, circular_a), _rows(by_gene, gene_b, circular_b)],
+                              populations, count)
+    children = mutation.mutate(children, config.layout, config.mutation_rate, rng)
+    children = repair(children, config.layout, rng)
+    if config.gene_evaluation:
+        picks, made = gene_evaluation.pick(populations, count, rng)
+        targets = (picks + (np.arange(populations) * count)[:, None])[made]
+    else:
+        targets = np.zeros(0, dtype=np.int64)
+    return Proposal(children, targets)
+
+
+def tell(state, config, proposal, fitness, refined=None, refined_fitness=None):
+    """The next populations: each one's elite from ``state``, then its offspring, each refined target kept
+    if it is not worse than the original."""
+    offspring, fitness = proposal.offspring, np.asarray(fitness, dtype=np.int64)
+    if refined is not None and len(proposal.targets):
+        keep = np.asarray(refined_fitness) >= fitness[proposal.targets]
+        rows = proposal.targets[keep]
+        improved = refined.take(np.flatnonzero(keep))
+        activations, repetitions = offspring.activations.copy(), offspring.repetitions.copy()
+        activations[rows], repetitions[rows] = improved.activations, improved.repetitions
+        offspring = Genomes(activations, repetitions, offspring.coordinators, offspring.inhibitors,
+                            offspring.tail_length)
+        fitness = fitness.copy()
+        fitness[rows] = np.asarray(refined_fitness)[keep]
+    populations, size = state.populations, state.size
+    elite = np.argsort(-state.fitness, axis=1, kind="stable")[:, :config.elite]
+    elite_fitness = np.take_along_axis(state.fitness, elite, axis=1)
+    elite_rows = (elite + (np.arange(populations) * size)[:, None]).ravel()
+    genomes = _by_population([state.genomes.take(elite_rows), offspring], populations)
+    fitness = np.concatenate([elite_fitness, fitness.reshape(populations, -1)], axis=1)
+    return State(state.generation + 1, genomes, fitness)
+
+
+def step(robot, config, state, rng):
+    """One generation of every population in ``state``: ask, evaluate, Gene-by-Gene Evaluation, tell."""
+    proposal = ask(state, config, rng)
+    fitness, traces = evaluate(robot, proposal.offspring, trace=proposal.targets)
+    refined = refined_fitness = None
+    if len(proposal.targets):
+        refined = gene_evaluation.refine(proposal.offspring.take(proposal.targets), traces)
+        refined_fitness = evaluate(robot, refined)
+    return tell(state, config, proposal, fitness, refined, refined_fitness)

@@ -1,0 +1,85 @@
+"""The paper's experiment: five independent populations of 64 evolved for 2000 generations.
+
+:func:`run_paper_experiment` evolves them side by side (one kernel call for all populations' offspring per
+generation) and reports, for each snapshot generation, the best individual's 300-activation distance
+averaged over the populations (the model side of the paper's Figure 4), and for each final gait whether it
+is a tripod. Population ``k`` (from 0) uses seed ``seed + k``, so ``gaitkit evolve --seed`` with that seed and
+the same config reproduces it alone.
+"""
+
+from dataclasses import dataclass
+
+from sim.model import subunits_to_cm
+
+from .evolution import Config
+from .expansion import expand
+from .run import Run
+from .tripod import is_tripod
+
+__all__ = ["FORMAT", "PAPER_POPULATIONS", "ExperimentResult", "experiment_document", "population_seeds",
+           "run_paper_experiment"]
+
+FORMAT = "gaitkit-experiment"
+PAPER_POPULATIONS = 5
+
+
+def population_seeds(seed, count=PAPER_POPULATIONS):
+    """The seeds of the experiment's populations."""
+    return [seed + k for k in range(count)]
+
+
+@dataclass(frozen=True)
+class ExperimentResult:
+    """The finished :class:`cga.run.Run` and its Figure 4 summary."""
+
+    run: Run
+    seed: int
+
+    @property
+    def populations(self):
+        """Each population (:class:`cga.run.Population`; ``.snapshots`` maps generation -> best individual)."""
+        return self.run.populations
+
+    @property
+    def snapshot_generations(self):
+        return self.run.config.snapshots
+
+    def mean_distance_cm(self):
+        """Snapshot generation -> the populations' mean 300-activation distance of their best, in cm."""
+        return {g: sum(subunits_to_cm(p.snapshots[g].distance) for p in self.populations) / len(self.populations)
+                for g in self.snapshot_generations}
+
+    def tripods(self):
+        """For each population, whether its final best gait is a tripod."""
+        return [is_tripod(self.run.robot, expand(self.run.best(k).chromosome)) for k in range(len(self.populations))]
+
+
+def run_paper_experiment(robot, config=None, seed=0, populations=PAPER_POPULATIONS, progress=None):
+    """Run the experiment; ``progress(run)`` is called after every generation."""
+    config = Config() if config is None else config
+    if not config.snapshots:
+        raise ValueError("the experiment needs at least one snapshot generation, got none")
+    if populations < 1:
+        raise ValueError(f"populations must be at least 1, got {populations}")
+    run = Run.start(robot, config, population_seeds(seed, populations))
+    run.run(progress=progress)
+    return ExperimentResult(run, seed)
+
+
+def experiment_document(result, version):
+    """``experiment.json``: the Figure 4 means and the per-population verdicts."""
+    from .checkpoint import robot_identity
+
+    tripods = result.tripods()
+    return {
+        "format": FORMAT,
+        "version": 1,
+        "snapshots": list(result.snapshot_generations),
+        "mean_distance_cm": {str(g): d for g, d in result.mean_distance_cm().items()},
+        "populations": [{"seed": p.seed, "final_distance_cm": subunits_to_cm(result.run.best(k).distance),
+                         "tripod": t} for k, (p, t) in enumerate(zip(result.populations, tripods, strict=True))],
+        "config": result.run.config.to_json(),
+        "robot": robot_identity(result.run.robot),
+        "seed": result.seed,
+        "gaitkit_version": version,
+    }

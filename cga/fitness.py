@@ -1,0 +1,219 @@
+"""Fast batch fitness: the leg-state model of :mod:`sim.model`, compiled with numba, over many chromosomes.
+
+A third implementation of one definition (after ``sim.model`` and ``sim.batch``); the tests check it agrees
+with the scalar reference exactly, on random sequences, chromosomes and robots. It plays the genes directly
+(no expanded arrays), runs chromosomes in parallel on every core, and, once the state at the start of a cycle
+pass equals the state at the start of the previous pass, adds the remaining whole passes without simulating
+them (exact: the model is deterministic, so from an equal state a pass moves the robot equally).
+"""
+
+from functools import lru_cache
+
+import numba
+import numpy as np
+
+from sim.model import FITNESS_ACTIVATIONS, SUBUNITS, TRIANGLES
+
+from .expansion import affect
+from .population import Genomes
+
+__all__ = ["evaluate", "evaluate_sequences", "robot_arrays"]
+
+_LEG_FIELDS = ("foot_x", "foot_y", "max_up", "max_down", "max_back", "start_up", "start_back",
+               "rate_up", "rate_down", "rate_back", "rate_forward")
+(_FOOT_X, _FOOT_Y, _MAX_UP, _MAX_DOWN, _MAX_BACK, _START_UP, _START_BACK,
+ _RATE_UP, _RATE_DOWN, _RATE_BACK, _RATE_FORWARD) = range(len(_LEG_FIELDS))
+_COM_X, _COM_Y, _TOLERANCE, _PENALTY, _WEIGHT = range(5)
+_TRIANGLES = np.array(TRIANGLES, dtype=np.int64)
+
+_affect = numba.njit(cache=True)(affect)
+
+
+@lru_cache(maxsize=64)
+def robot_arrays(robot):
+    """The robot as the kernel's two int64 arrays: legs (6, fields) and body (com x, com y, tolerance, ...)."""
+    legs = np.array([[getattr(leg, f) for f in _LEG_FIELDS] for leg in robot.legs], dtype=np.int64)
+    body = np.array([robot.com_x, robot.com_y, robot.contact_tolerance, robot.balance_penalty,
+                     robot.asymmetry_weight], dtype=np.int64)
+    return legs, body
+
+
+@numba.njit(cache=True)
+def _supported(legs, body, feet_x, grounded):
+    px, py = body[_COM_X], body[_COM_Y]
+    for k in range(_TRIANGLES.shape[0]):
+        a, b, c = _TRIANGLES[k, 0], _TRIANGLES[k, 1], _TRIANGLES[k, 2]
+        if not (grounded[a] and grounded[b] and grounded[c]):
+            continue
+        positive = negative = False
+        for p, q in ((a, b), (b, c), (c, a)):
+            s = ((feet_x[q] - feet_x[p]) * (py - legs[p, _FOOT_Y])
+                 - (legs[q, _FOOT_Y] - legs[p, _FOOT_Y]) * (px - feet_x[p]))
+            positive |= s > 0
+            negative |= s < 0
+        if not (positive and negative):
+            return True
+    return False
+
+
+@numba.njit(cache=True)
+def _step(legs, body, word, up, back, grounded, feet_x):
+    """One activation (sim.model.step); updates ``up`` and ``back`` in place, returns the movement."""
+    low = np.int64(1) << 62
+    for i in range(6):
+        if (word >> (11 - 2 * i)) & 1:
+            u = min(up[i] + legs[i, _RATE_UP], legs[i, _MAX_UP])
+        else:
+            u = max(up[i] - legs[i, _RATE_DOWN], legs[i, _MAX_DOWN])
+        up[i] = u
+        low = min(low, u)
+    count = 0
+    for i in range(6):
+        grounded[i] = low < 0 and up[i] < 0 and up[i] <= low + body[_TOLERANCE]
+        count += grounded[i]
+        feet_x[i] = legs[i, _FOOT_X] - back[i]
+    balanced = count >= 3 and _supported(legs, body, feet_x, grounded)
+    pushed = right = left = right_count = left_count = 0
+    for i in range(6):
+        if (word >> (10 - 2 * i)) & 1:
+            h = min(back[i] + legs[i, _RATE_BACK], legs[i, _MAX_BACK])
+        else:
+            h = max(back[i] - legs[i, _RATE_FORWARD], 0)
+        if grounded[i]:
+            pushed += h - back[i]
+            if i % 2 == 0:
+                right += h - back[i]
+                right_count += 1
+            else:
+                left += h - back[i]
+                left_count += 1
+        back[i] = h
+    movement = (SUBUNITS // count) * pushed if count else 0
+    if not balanced:
+        movement -= SUBUNITS * body[_PENALTY]
+    if right_count and left_count:
+        difference = (SUBUNITS // right_count) * right - (SUBUNITS // left_count) * left
+        movement -= body[_WEIGHT] * abs(difference) // 2
+    return movement
+
+
+@numba.njit(cache=True)
+def _play(legs, body, activations, repetitions, coordinators, inhibitors, tail, count, trace):
+    """Total movement of one chromosome over ``count`` activations; per-step movement into ``trace`` if sized."""
+    record = trace.shape[0] == count and count > 0
+    genes = activations.shape[0]
+    words = np.empty(genes, dtype=np.int64)
+    for k in range(genes):
+        words[k] = _affect(activations[k], coordinators, inhibitors)
+    up = legs[:, _START_UP].copy()
+    back = legs[:, _START_BACK].copy()
+    grounded = np.zeros(6, dtype=np.bool_)
+    feet_x = np.empty(6, dtype=np.int64)
+    total = 0
+    t = 0
+    for k in range(tail):
+        for _ in range(repetitions[k]):
+            if t == count:
+                return total
+            movement = _step(legs, body, words[k], up, back, grounded, feet_x)
+            if record:
+                trace[t] = movement
+            total += movement
+            t += 1
+    period = 0
+    for k in range(tail, genes):
+        period += repetitions[k]
+    if period == 0:
+        return total
+    saved_up = up.copy()
+    saved_back = back.copy()
+    passes = 0
+    last = 0
+    while t < count:
+        if passes and not record and t + period <= count:
+            same = True
+            for i in range(6):
+                same &= up[i] == saved_up[i] and back[i] == saved_back[i]
+            if same:
+                whole = (count - t) // period
+                total += whole * last
+                t += whole * period
+                if t == count:
+                    break
+        saved_up[:] = up
+        saved_back[:] = back
+        last = 0
+        for k in range(tail, genes):
+            for _ in range(repetitions[k]):
+                if t == count:
+                    break
+                movement = _step(legs, body, words[k], up, back, grounded, feet_x)
+                if record:
+                    trace[t] = movement
+                last += movement
+                t += 1
+        total += last
+        passes += 1
+    return total
+
+
+@numba.njit(cache=True, parallel=True)
+def _play_parallel(legs, body, activations, repetitions, coordinators, inhibitors, tail, count, totals, rows, traces):
+    for b in numba.prange(activations.shape[0]):
+        trace = traces[rows[b]] if rows[b] >= 0 else traces[0, :0]
+        totals[b] = _play(legs, body, activations[b], repetitions[b], coordinators[b], inhibitors[b], tail,
+                          count, trace)
+
+
+@numba.njit(cache=True)
+def _play_serial(legs, body, activations, repetitions, coordinators, inhibitors, tail, count, totals, rows, traces):
+    for b in range(activations.shape[0]):
+        trace = traces[rows[b]] if rows[b] >= 0 else traces[0, :0]
+        totals[b] = _play(legs, body, activations[b], repetitions[b], coordinators[b], inhibitors[b], tail,
+                          count, trace)
+
+
+#: Below this many activation steps a batch runs on one core: waking threads would cost more than it saves.
+PARALLEL_STEPS = 4000
+
+
+def evaluate(robot, genomes, count=FITNESS_ACTIVATIONS, trace=None):
+    """Each chromosome's forward movement (subunits) over ``count`` activations from the start posture.
+
+    With ``trace`` (``True`` for every chromosome, or an index array of some), also returns their
+    (len(trace), count) per-activation movements, in the order given.
+    """
+    if not isinstance(genomes, Genomes):
+        raise TypeError(f"expected Genomes, got {type(genomes).__name__}")
+    if count < 1:
+        raise ValueError(f"count must be >= 1, got {count}")
+    if len(genomes) and (genomes.cycle_repetitions.sum(axis=1) == 0).any():
+        raise ValueError("a chromosome's cycle expands to no activation")
+    legs, body = robot_arrays(robot)
+    totals = np.empty(len(genomes), dtype=np.int64)
+    rows = np.full(len(genomes), -1, dtype=np.int64)
+    traced = np.arange(len(genomes)) if trace is True else np.asarray([] if trace is None else trace, dtype=np.int64)
+    rows[traced] = np.arange(len(traced))
+    traces = np.zeros((max(len(traced), 1), count if len(traced) else 0), dtype=np.int64)
+    if len(genomes):
+        kernel = _play_parallel if len(genomes) * count >= PARALLEL_STEPS else _play_serial
+        kernel(legs, body, genomes.activations, genomes.repetitions, genomes.coordinators, genomes.inhibitors,
+               genomes.tail_length, count, totals, rows, traces)
+    if trace is None:
+        return totals
+    return totals, traces[:len(traced)]
+
+
+def evaluate_sequences(robot, sequences, count=FITNESS_ACTIVATIONS):
+    """:func:`evaluate` for :class:`sim.sequence.ActivationSequence` objects (each activation one gene)."""
+    tail = max(len(s.tail) for s in sequences)
+    cycle = max(len(s.cycle) for s in sequences)
+    activations = np.zeros((len(sequences), tail + cycle), dtype=np.int64)
+    repetitions = np.zeros_like(activations)
+    for row, sequence in enumerate(sequences):
+        activations[row, :len(sequence.tail)] = sequence.tail
+        repetitions[row, :len(sequence.tail)] = 1
+        activations[row, tail:tail + len(sequence.cycle)] = sequence.cycle
+        repetitions[row, tail:tail + len(sequence.cycle)] = 1
+    zeros = np.zeros(len(sequences), dtype=np.int64)
+    return evaluate(robot, Genomes(activations, repetitions, zeros, zeros, tail), count)

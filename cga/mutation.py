@@ -1,0 +1,67 @@
+"""Mutation (paper p. 5): after each recombination one of two types, chosen at random per child.
+
+* :func:`replace_genes`: each gene has a chance of being replaced by a completely random gene.
+* :func:`flip_bits`: each part of each gene (activation, repetitions) has a chance of having one random
+  bit flipped; so has each part of the affecters, taken as the paper describes them: the coordinators'
+  six per-leg bit pairs and the inhibitors' five groups (the pairs of leg 0, of leg 1, ...). A flip that
+  takes the repetitions above ``max_repetitions`` clamps them to it.
+"""
+
+import numpy as np
+
+from sim.activation import ACTIVATION_BITS, ACTIVATION_MASK
+
+from .population import Genomes
+
+__all__ = ["flip_bits", "mutate", "replace_genes"]
+
+#: Each inhibitor group: (first bit from the top, size): leg 0's five pairs, leg 1's four, ...
+_INHIBITOR_GROUPS = ((0, 5), (5, 4), (9, 3), (12, 2), (14, 1))
+
+
+def replace_genes(genomes, layout, rate, rng):
+    """Replace each gene with probability ``rate`` by a random one (activation and repetitions uniform)."""
+    shape = genomes.activations.shape
+    hit = rng.random(shape) < rate
+    activations = np.where(hit, rng.integers(0, ACTIVATION_MASK + 1, size=shape), genomes.activations)
+    repetitions = np.where(hit, rng.integers(0, layout.max_repetitions + 1, size=shape), genomes.repetitions)
+    return Genomes(activations, repetitions, genomes.coordinators, genomes.inhibitors, genomes.tail_length)
+
+
+def _flip(values, bits, rate, rng):
+    hit = rng.random(values.shape) < rate
+    return np.where(hit, values ^ (np.int64(1) << rng.integers(0, bits, size=values.shape)), values)
+
+
+def _flip_parts(values, parts, rate, rng):
+    """Flip, with probability ``rate`` per part, one random bit of each (top bit, size) part of 15/12 bits."""
+    width = sum(size for _, size in parts)
+    hit = rng.random((len(values), len(parts))) < rate
+    pick = rng.random((len(values), len(parts)))
+    mask = np.zeros(len(values), dtype=np.int64)
+    for k, (top, size) in enumerate(parts):
+        bit = width - 1 - top - (pick[:, k] * size).astype(np.int64)
+        mask |= np.where(hit[:, k], np.int64(1) << bit, 0)
+    return values ^ mask
+
+
+def flip_bits(genomes, layout, rate, rng):
+    """Flip one random bit of each gene part and each affecter part, each with probability ``rate``."""
+    repetition_bits = layout.max_repetitions.bit_length()
+    activations = _flip(genomes.activations, ACTIVATION_BITS, rate, rng)
+    repetitions = np.minimum(_flip(genomes.repetitions, repetition_bits, rate, rng), layout.max_repetitions)
+    coordinators = _flip_parts(genomes.coordinators, tuple((2 * leg, 2) for leg in range(6)), rate, rng)
+    inhibitors = _flip_parts(genomes.inhibitors, _INHIBITOR_GROUPS, rate, rng)
+    return Genomes(activations, repetitions, coordinators, inhibitors, genomes.tail_length)
+
+
+def mutate(genomes, layout, rate, rng):
+    """Each chromosome gets one of the two mutation types, chosen with probability 1/2."""
+    replaced = replace_genes(genomes, layout, rate, rng)
+    flipped = flip_bits(genomes, layout, rate, rng)
+    use_replace = rng.random(len(genomes)) < 0.5
+    row = use_replace[:, None]
+    return Genomes(np.where(row, replaced.activations, flipped.activations),
+                   np.where(row, replaced.repetitions, flipped.repetitions),
+                   np.where(use_replace, replaced.coordinators, flipped.coordinators),
+                   np.where(use_replace, replaced.inhibitors, flipped.inhibitors), genomes.tail_length)

@@ -1,0 +1,68 @@
+"""The evolve output directory: ``best.json``, ``snapshots/gen-NNNNNN.json``, ``stats.csv``, ``checkpoint.json``.
+
+``best.json`` and every snapshot are one evolve-result document::
+
+    {"format": "gaitkit-evolve-result", "version": 1, "chromosome": {...}, "expanded": [tail..., -1, cycle...],
+     "fitness": subunits in 100 activations, "distance_cm": cm in 300 activations, "generation": g,
+     "seed": s, "config": {...}, "robot": {"name", "source", "sha256"}, "gaitkit_version": "..."}
+"""
+
+import json
+from pathlib import Path
+
+from sim.files import write_atomic
+from sim.model import subunits_to_cm
+
+from . import checkpoint
+from .expansion import expand
+
+__all__ = ["CHECKPOINT", "FORMAT", "STATS_HEADER", "VERSION", "result_document", "stats_csv", "write_population"]
+
+FORMAT = "gaitkit-evolve-result"
+VERSION = 1
+CHECKPOINT = "checkpoint.json"
+STATS_HEADER = "generation,best_fitness,mean_fitness,min_fitness,best_distance_cm"
+
+
+def result_document(snapshot, seed, config, robot, version):
+    """The evolve-result dict of one best individual."""
+    chromosome = snapshot.chromosome
+    return {
+        "format": FORMAT,
+        "version": VERSION,
+        "chromosome": chromosome.to_json(),
+        "expanded": expand(chromosome).marked(),
+        "fitness": snapshot.fitness,
+        "distance_cm": subunits_to_cm(snapshot.distance),
+        "generation": snapshot.generation,
+        "seed": seed,
+        "config": config.to_json(),
+        "robot": checkpoint.robot_identity(robot),
+        "gaitkit_version": version,
+    }
+
+
+def stats_csv(stats):
+    """The statistics table, one row per generation."""
+    lines = [STATS_HEADER]
+    for s in stats:
+        lines.append(f"{s.generation},{s.best_fitness},{s.mean_fitness:.3f},{s.min_fitness},"
+                     f"{subunits_to_cm(s.best_distance):.4f}")
+    return "\n".join(lines) + "\n"
+
+
+def _dumps(document):
+    return json.dumps(document, indent=2) + "\n"
+
+
+def write_population(directory, run, version, checkpoint_text):
+    """Write the output directory of a one-population ``run`` (every file atomically, the checkpoint last)."""
+    directory = Path(directory)
+    population = run.populations[0]
+    for generation, snapshot in sorted(population.snapshots.items()):
+        document = result_document(snapshot, population.seed, run.config, run.robot, version)
+        write_atomic(directory / "snapshots" / f"gen-{generation:06d}.json", _dumps(document))
+    write_atomic(directory / "stats.csv", stats_csv(population.stats))
+    best = result_document(run.best(0), population.seed, run.config, run.robot, version)
+    write_atomic(directory / "best.json", _dumps(best))
+    write_atomic(directory / CHECKPOINT, checkpoint_text)

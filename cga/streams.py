@@ -1,0 +1,50 @@
+"""Random streams for populations evolved side by side: each population draws from its own Generator.
+
+:class:`Streams` gives the operators ``random`` and ``integers`` like a ``numpy.random.Generator``. A draw of
+``size=(S * n, ...)`` for ``S`` stacked populations gives each population the block it would get alone for
+``size=(n, ...)``, so a population evolves identically alone or among others. Uniforms are drawn from each
+Generator in fixed chunks and handed out in order (one slice for all populations, no per-population loop);
+``integers`` are ``low + floor(u * (high - low))``.
+"""
+
+import numpy as np
+
+__all__ = ["CHUNK", "Streams"]
+
+#: Uniforms drawn from each Generator at a time.
+CHUNK = 4096
+
+
+class Streams:
+    """One ``numpy.random.Generator`` per stacked population; draws split the first axis among them."""
+
+    def __init__(self, generators):
+        self.generators = list(generators)
+        if not self.generators or not all(isinstance(g, np.random.Generator) for g in self.generators):
+            raise TypeError(f"expected a non-empty list of numpy Generators, got {generators!r}")
+        self._buffer = np.empty((len(self.generators), 0))
+        self._position = 0
+
+    def __len__(self):
+        return len(self.generators)
+
+    def random(self, size):
+        """Uniform floats in [0, 1) of shape ``size``; the first axis is split among the populations."""
+        size = (size,) if np.isscalar(size) else tuple(size)
+        populations = len(self.generators)
+        if not size or size[0] % populations:
+            raise ValueError(f"the first axis must split among {populations} populations, got {size}")
+        block = (size[0] // populations, *size[1:])
+        need = int(np.prod(block))
+        if self._position + need > self._buffer.shape[1]:
+            fresh = max(CHUNK, need)
+            self._buffer = np.concatenate(
+                [self._buffer[:, self._position:], np.stack([g.random(fresh) for g in self.generators])], axis=1)
+            self._position = 0
+        out = self._buffer[:, self._position:self._position + need]
+        self._position += need
+        return out.reshape(size)
+
+    def integers(self, low, high, size):
+        """Integers in [low, high) of shape ``size`` (``low``, ``high`` scalars)."""
+        return low + (self.random(size) * (high - low)).astype(np.int64)

@@ -1,0 +1,167 @@
+"""``gaitkit evolve``: evolve a gait for a robot with the Cyclic Genetic Algorithm."""
+
+from pathlib import Path
+
+import click
+
+from ..options import load_robot_option, robot_option
+
+__all__ = ["command", "parse_snapshots", "robot_for_resume", "summary"]
+
+CHECKPOINT_EVERY = 100
+
+
+def parse_snapshots(text, generations, option="--snapshots"):
+    """Snapshot generations from ``"100,200,500"`` (default: the paper's that fall in the run, and the last)."""
+    from cga.evolution import DEFAULT_SNAPSHOTS
+    from sim.errors import InputError
+
+    if text is None:
+        return tuple(sorted({g for g in DEFAULT_SNAPSHOTS if g <= generations} | {generations}))
+    try:
+        values = [int(part) for part in text.split(",") if part.strip()]
+    except ValueError:
+        raise InputError(None, option, f"expected comma-separated generation numbers, got {text!r}") from None
+    for value in values:
+        if not 1 <= value <= generations:
+            raise InputError(None, option, f"snapshot generation outside the run's 1..{generations}, got {value}")
+    if values != sorted(set(values)):
+        raise InputError(None, option, f"snapshot generations must increase, got {text!r}")
+    return tuple(values)
+
+
+def make_config(population, generations, snapshots):
+    """The CGA config for the command-line options; :class:`InputError` names the bad option."""
+    from cga.evolution import Config
+    from sim.errors import InputError
+
+    if population < 2:
+        raise InputError(None, "--population", f"must be at least 2, got {population}")
+    if generations < 1:
+        raise InputError(None, "--generations", f"must be at least 1, got {generations}")
+    return Config(population=population, generations=generations,
+                  snapshots=parse_snapshots(snapshots, generations))
+
+
+def robot_for_resume(recorded, robot_path, source):
+    """The robot of a resumed run: ``--robot`` or the recorded file, which must match the recorded digest."""
+    from sim.errors import InputError
+    from sim.robot import default_robot, load_robot
+
+    if robot_path is not None:
+        robot = load_robot(robot_path)
+    else:
+        bundled = default_robot()
+        robot = bundled if recorded["source"] == bundled.source else load_robot(recorded["source"])
+    if robot.digest != recorded["sha256"]:
+        raise InputError(source, "robot.sha256", f"the run was made on another robot file than {robot.source}")
+    return robot
+
+
+def _load_checkpoint(directory, robot_path):
+    import json
+
+    from cga import checkpoint
+    from cga.results import CHECKPOINT
+    from sim.errors import InputError
+
+    path = Path(directory) / CHECKPOINT
+    try:
+        text = path.read_text(encoding="utf-8")
+        recorded = json.loads(text)["robot"]
+    except OSError as exc:
+        raise InputError(path, None, f"cannot read checkpoint: {exc.strerror or exc}") from None
+    except (ValueError, KeyError, TypeError) as exc:
+        raise InputError(path, None, f"not a gaitkit evolve checkpoint: {exc}") from None
+    robot = robot_for_resume(recorded, robot_path, path)
+    try:
+        run, _ = checkpoint.loads(text, robot, str(path))
+    except (ValueError, KeyError, TypeError) as exc:
+        raise InputError(path, None, f"not a gaitkit evolve checkpoint: {exc}") from None
+    return run
+
+
+def summary(run):
+    """The lines ``evolve`` prints about a one-population run's best individual."""
+    from cga.expansion import expand
+    from cga.tripod import is_tripod
+    from sim.model import subunits_to_cm
+
+    best = run.best(0)
+    sequence = expand(best.chromosome)
+    return [
+        f"best of generation {best.generation}: fitness {best.fitness} (100 activations), "
+        f"distance {subunits_to_cm(best.distance):.2f} cm (300 activations), "
+        f"tripod: {'yes' if is_tripod(run.robot, sequence) else 'no'}",
+        f"expanded: {sequence.marked()}",
+    ]
+
+
+@click.command("evolve")
+@robot_option
+@click.option("--seed", type=int, default=None, help="Random seed (default 0).")
+@click.option("--generations", type=int, default=None, help="Generations to run (default 2000).")
+@click.option("--population", type=int, default=None, help="Individuals per population (default 64).")
+@click.option("--snapshots", default=None,
+              help="Comma-separated generations whose best individual is kept (default 100,200,500,1000,2000 "
+                   "within the run, and the last).")
+@click.option("--checkpoint-every", type=int, default=CHECKPOINT_EVERY, show_default=True,
+              help="Write DIR/checkpoint.json every N generations (and on Ctrl-C).")
+@click.option("--out", "out", type=click.Path(file_okay=False), default=None, help="Output directory DIR.")
+@click.option("--resume", type=click.Path(file_okay=False), default=None,
+              help="Continue the interrupted run in DIR from its checkpoint.")
+@click.option("--overwrite", is_flag=True, help="Replace an earlier run in --out DIR.")
+def command(robot_path, seed, generations, population, snapshots, checkpoint_every, out, resume, overwrite):
+    """Evolve a gait with the Cyclic Genetic Algorithm and write DIR/best.json, DIR/snapshots/ and
+    DIR/stats.csv. The same seed and options give byte-identical files."""
+    from cga import checkpoint
+    from cga.results import CHECKPOINT, write_population
+    from cga.run import Run
+    from sim.errors import InputError
+    from sim.files import write_atomic
+
+    from .. import __version__
+    from ..progress import Progress
+
+    if checkpoint_every < 1:
+        raise InputError(None, "--checkpoint-every", f"must be at least 1, got {checkpoint_every}")
+    if resume is not None:
+        if out is not None and Path(out) != Path(resume):
+            raise InputError(None, "--out", "give either --out DIR or --resume DIR")
+        for name, value in (("--seed", seed), ("--generations", generations), ("--population", population),
+                            ("--snapshots", snapshots)):
+            if value is not None:
+                raise InputError(None, name, "cannot change on --resume (the checkpoint holds the run's settings)")
+        directory = Path(resume)
+        run = _load_checkpoint(directory, robot_path)
+    else:
+        if out is None:
+            raise InputError(None, "--out", "missing: give --out DIR (or --resume DIR)")
+        directory = Path(out)
+        generations = 2000 if generations is None else generations
+        config = make_config(64 if population is None else population, generations, snapshots)
+        robot = load_robot_option(robot_path)
+        if not overwrite and any((directory / name).exists() for name in (CHECKPOINT, "best.json")):
+            raise InputError(directory, None, "holds an earlier run: continue it with --resume, or --overwrite it")
+        run = Run.start(robot, config, [0 if seed is None else seed])
+
+    extra = {"gaitkit_version": __version__}
+    checkpoint_path = directory / CHECKPOINT
+
+    def save(current):
+        write_atomic(checkpoint_path, checkpoint.dumps(current, extra))
+
+    progress = Progress("evolve", run.config.generations, start=run.generation)
+    try:
+        run.run(progress=lambda r: progress(r.generation, r.populations[0].stats[-1].best_fitness),
+                every=checkpoint_every, on_checkpoint=save)
+    except KeyboardInterrupt:
+        save(run)
+        click.echo(f"gaitkit: checkpoint at generation {run.generation} written; continue with "
+                   f"gaitkit evolve --resume {directory}", err=True)
+        raise
+    write_population(directory, run, __version__, checkpoint.dumps(run, extra))
+    for line in summary(run):
+        click.echo(line)
+    click.echo(f"wrote {directory / 'best.json'}, {directory / 'stats.csv'} and "
+               f"{len(run.populations[0].snapshots)} snapshots")

@@ -1,0 +1,70 @@
+"""``gaitkit experiment paper``: the paper's five-population experiment on the model."""
+
+import json
+from pathlib import Path
+
+import click
+
+from ..options import load_robot_option, robot_option
+
+__all__ = ["command"]
+
+
+@click.command("experiment")
+@click.argument("name", type=click.Choice(["paper"]))
+@robot_option
+@click.option("--seed", type=int, default=0, show_default=True, help="Population k uses seed SEED + k.")
+@click.option("--populations", type=int, default=5, show_default=True, help="Independent populations.")
+@click.option("--population", type=int, default=64, show_default=True, help="Individuals per population.")
+@click.option("--generations", type=int, default=2000, show_default=True, help="Generations to run.")
+@click.option("--snapshots", default=None,
+              help="Comma-separated snapshot generations (default 100,200,500,1000,2000 within the run, "
+                   "and the last).")
+@click.option("--out", "out", type=click.Path(file_okay=False), required=True, help="Output directory DIR.")
+def command(name, robot_path, seed, populations, population, generations, snapshots, out):
+    """Run the paper's experiment (5 populations x 64 individuals x 2000 generations) and print, per
+    snapshot generation, the best gaits' mean distance in 300 activations (Figure 4, model side), and
+    whether each final gait is a tripod. Writes DIR/population-1 ... (each like an evolve DIR) and
+    DIR/experiment.json."""
+    from cga import checkpoint
+    from cga.experiment import experiment_document, run_paper_experiment
+    from cga.results import write_population
+    from sim.errors import InputError
+    from sim.files import write_atomic
+    from sim.model import subunits_to_cm
+
+    from .. import __version__
+    from ..progress import Progress
+    from .evolve import make_config
+
+    if populations < 1:
+        raise InputError(None, "--populations", f"must be at least 1, got {populations}")
+    config = make_config(population, generations, snapshots)
+    robot = load_robot_option(robot_path)
+    directory = Path(out)
+    if (directory / "experiment.json").exists():
+        raise InputError(directory, None, "holds an earlier experiment; choose another --out")
+
+    progress = Progress(f"experiment {name}", config.generations)
+    result = run_paper_experiment(robot, config, seed, populations,
+                                  progress=lambda r: progress(r.generation,
+                                                              max(p.stats[-1].best_fitness for p in r.populations)))
+    extra = {"gaitkit_version": __version__}
+    for k in range(populations):
+        single = result.run.population_run(k)
+        write_population(directory / f"population-{k + 1}", single, __version__, checkpoint.dumps(single, extra))
+    document = experiment_document(result, __version__)
+    write_atomic(directory / "experiment.json", json.dumps(document, indent=2) + "\n")
+
+    click.echo(f"robot: {robot.name} ({robot.source}); {populations} populations x {config.population} "
+               f"x {config.generations} generations, seeds {seed}..{seed + populations - 1}")
+    click.echo("Figure 4 (model): best gait's distance in 300 activations, mean over the populations")
+    click.echo(f"{'generation':>10}  {'mean cm':>8}  " + "  ".join(f"{'pop ' + str(k):>7}"
+                                                           for k in range(1, populations + 1)))
+    for generation, mean in result.mean_distance_cm().items():
+        cells = "  ".join(f"{subunits_to_cm(p.snapshots[generation].distance):7.2f}" for p in result.populations)
+        click.echo(f"{generation:>10}  {mean:8.2f}  {cells}")
+    for k, (population, entry) in enumerate(zip(result.populations, document["populations"], strict=True), 1):
+        verdict = "tripod" if entry["tripod"] else "NOT a tripod"
+        click.echo(f"population {k} (seed {population.seed}): {entry['final_distance_cm']:.2f} cm, {verdict}")
+    click.echo(f"wrote {directory / 'experiment.json'}")

@@ -1,0 +1,88 @@
+"""The compiled kernel agrees exactly with the scalar reference model, on random sequences, chromosomes and robots."""
+
+import numpy as np
+import pytest
+
+from cga.chromosome import Layout
+from cga.expansion import expand
+from cga.fitness import evaluate, evaluate_sequences
+from cga.population import Genomes, random_genomes
+from sim.model import fitness, simulate
+from sim.robot import default_robot
+from sim.sequence import ActivationSequence
+from tests.robots import random_robot
+
+
+def random_sequences(rng, count):
+    sequences = []
+    for _ in range(count):
+        palette = rng.integers(0, 4096, size=int(rng.integers(1, 5)))
+        mostly_down = palette & ~np.int64(0xAAA) if rng.random() < 0.4 else palette
+        pick = rng.integers(0, len(palette), size=int(rng.integers(1, 14)))
+        tail = rng.integers(0, 4096, size=int(rng.integers(0, 4)))
+        sequences.append(ActivationSequence(tail.tolist(), mostly_down[pick].tolist()))
+    return sequences
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_sequences_agree_with_model(seed):
+    rng = np.random.default_rng(seed)
+    robot = default_robot() if seed == 0 else random_robot(rng)
+    sequences = random_sequences(rng, 250)
+    count = int(rng.integers(1, 120))
+    expected = [sum(s.movement for s in simulate(robot, seq.activations(count))) for seq in sequences]
+    assert evaluate_sequences(robot, sequences, count).tolist() == expected
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_chromosomes_agree_with_model(seed):
+    rng = np.random.default_rng(100 + seed)
+    robot = default_robot() if seed == 0 else random_robot(rng)
+    layout = Layout(tail_length=int(rng.integers(0, 3)), cycle_length=int(rng.integers(1, 13)),
+                    max_repetitions=int(rng.integers(1, 8)))
+    genomes = random_genomes(layout, 200, rng)
+    expected = [fitness(robot, expand(genomes.chromosome(i))) for i in range(len(genomes))]
+    assert evaluate(robot, genomes).tolist() == expected
+
+
+def test_traces_are_the_per_activation_movements():
+    rng = np.random.default_rng(7)
+    robot = random_robot(rng)
+    genomes = random_genomes(Layout(), 40, rng)
+    rows = np.array([3, 0, 17])
+    totals, traces = evaluate(robot, genomes, 60, trace=rows)
+    assert traces.shape == (3, 60)
+    for row, trace in zip(rows, traces, strict=True):
+        steps = simulate(robot, expand(genomes.chromosome(row)).activations(60))
+        assert trace.tolist() == [s.movement for s in steps]
+        assert totals[row] == trace.sum()
+
+
+def test_whole_pass_shortcut_is_exact_on_short_cycles():
+    # Short cycles reach a repeating state quickly, so most of the run is added without simulation.
+    robot = default_robot()
+    sequences = [ActivationSequence([], [0x969, 0x969, 0x969, 0x696, 0x696, 0x696]),
+                 ActivationSequence([0x555], [0x969, 0x696]), ActivationSequence([], [0x000]),
+                 ActivationSequence([0xFFF, 0x123], [0x555, 0x969, 0x696, 0x999])]
+    for count in (1, 5, 6, 7, 100, 299, 300, 1001):
+        expected = [sum(s.movement for s in simulate(robot, seq.activations(count))) for seq in sequences]
+        assert evaluate_sequences(robot, sequences, count).tolist() == expected
+    assert evaluate_sequences(robot, sequences[:1], 300)[0] == 300 * 6000
+
+
+def test_parallel_and_serial_kernels_agree():
+    rng = np.random.default_rng(11)
+    robot = random_robot(rng)
+    genomes = random_genomes(Layout(), 300, rng)
+    whole = evaluate(robot, genomes)
+    pieces = np.concatenate([evaluate(robot, genomes.take(np.arange(i, min(i + 7, 300)))) for i in range(0, 300, 7)])
+    assert whole.tolist() == pieces.tolist()
+
+
+def test_rejects_empty_cycles_and_bad_counts():
+    robot = default_robot()
+    genomes = Genomes(np.zeros((1, 2)), np.array([[1, 0]]), np.zeros(1), np.zeros(1), 1)
+    with pytest.raises(ValueError, match="expands to no activation"):
+        evaluate(robot, genomes)
+    with pytest.raises(ValueError, match="got 0"):
+        evaluate(robot, genomes, 0)
