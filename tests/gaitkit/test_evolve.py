@@ -1,0 +1,182 @@
+"""``gaitkit evolve``, ``expand`` and ``experiment`` end to end, through real subprocesses."""
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from sim.model import fitness, distance
+from sim.robot import default_robot
+from sim.sequence import ActivationSequence
+
+ROOT = Path(__file__).resolve().parents[2]
+SMALL = ("--generations", "30", "--population", "16")
+
+
+def gaitkit(*args, timeout=300):
+    return subprocess.run([sys.executable, "-m", "gaitkit", *map(str, args)], capture_output=True, text=True,
+                          cwd=ROOT, timeout=timeout)
+
+
+def files(directory):
+    return {p.relative_to(directory).as_posix(): p.read_bytes() for p in sorted(Path(directory).rglob("*"))
+            if p.is_file()}
+
+
+def test_evolve_writes_results_that_the_model_confirms(tmp_path):
+    out = tmp_path / "run"
+    result = gaitkit("evolve", *SMALL, "--seed", 4, "--snapshots", "10,30", "--out", out)
+    assert result.returncode == 0, result.stderr
+    assert "generation 30/30" in result.stderr
+    best = json.loads((out / "best.json").read_text())
+    assert best["format"] == "gaitkit-evolve-result" and best["version"] == 1
+    assert best["generation"] == 30 and best["seed"] == 4 and best["config"]["population"] == 16
+    assert best["robot"]["sha256"] == default_robot().digest and best["gaitkit_version"]
+    sequence = ActivationSequence.from_marked(best["expanded"])
+    assert best["fitness"] == fitness(default_robot(), sequence)
+    assert best["distance_cm"] == distance(default_robot(), sequence) / 6000
+    assert sorted(files(out)) == ["best.json", "checkpoint.json", "snapshots/gen-000010.json",
+                                  "snapshots/gen-000030.json", "stats.csv"]
+    assert json.loads((out / "snapshots" / "gen-000030.json").read_text()) == best
+    with open(out / "stats.csv") as handle:
+        rows = list(csv.DictReader(handle))
+    assert list(rows[0]) == ["generation", "best_fitness", "mean_fitness", "min_fitness", "best_distance_cm"]
+    assert [int(r["generation"]) for r in rows] == list(range(31))
+    assert int(rows[-1]["best_fitness"]) == best["fitness"]
+    assert all(int(a["best_fitness"]) <= int(b["best_fitness"]) for a, b in zip(rows, rows[1:]))  # elitism
+    # The result is a GAIT for the other commands, and so is its chromosome on its own.
+    chromosome = tmp_path / "chromosome.json"
+    chromosome.write_text(json.dumps(best["chromosome"]))
+    for gait in (out / "best.json", chromosome):
+        simulated = gaitkit("simulate", gait, "--json")
+        assert json.loads(simulated.stdout)["distance_cm"] == best["distance_cm"]
+    assert json.loads(gaitkit("expand", chromosome).stdout) == best["expanded"]
+
+
+def test_same_seed_same_bytes(tmp_path):
+    first, second, other = (gaitkit("evolve", *SMALL, "--seed", seed, "--out", tmp_path / name)
+                            for name, seed in (("a", 7), ("b", 7), ("c", 8)))
+    assert first.returncode == second.returncode == other.returncode == 0
+    assert files(tmp_path / "a") == files(tmp_path / "b")
+    assert files(tmp_path / "a")["stats.csv"] != files(tmp_path / "c")["stats.csv"]
+
+
+def _interrupted(out, sig, generations):
+    process = subprocess.Popen([sys.executable, "-m", "gaitkit", "evolve", "--generations", str(generations),
+                                "--checkpoint-every", "10", "--seed", "3", "--out", str(out)],
+                               cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    checkpoint = out / "checkpoint.json"
+    deadline = time.monotonic() + 120
+    while not checkpoint.exists() and process.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.005)
+    os.kill(process.pid, sig)
+    _, stderr = process.communicate(timeout=60)
+    return process.returncode, stderr
+
+
+def test_resume_after_sigkill_and_ctrl_c_matches_an_uninterrupted_run(tmp_path):
+    generations = 400
+    reference = gaitkit("evolve", "--generations", generations, "--seed", 3, "--out", tmp_path / "whole")
+    assert reference.returncode == 0, reference.stderr
+    for name, sig, expected in (("killed", signal.SIGKILL, -signal.SIGKILL), ("interrupted", signal.SIGINT, 130)):
+        out = tmp_path / name
+        code, stderr = _interrupted(out, sig, generations)
+        assert code == expected, f"{name}: the run ended ({code}) before it could be stopped: {stderr}"
+        assert not (out / "best.json").exists()
+        stopped_at = json.loads((out / "checkpoint.json").read_text())["generation"]
+        assert 0 < stopped_at < generations
+        if sig == signal.SIGINT:
+            assert "--resume" in stderr and "Traceback" not in stderr
+        resumed = gaitkit("evolve", "--resume", out)
+        assert resumed.returncode == 0, resumed.stderr
+        assert files(out) == files(tmp_path / "whole"), name
+
+
+@pytest.mark.parametrize(("args", "words"), [
+    (("--population", "1"), "--population: must be at least 2, got 1"),
+    (("--generations", "0"), "--generations: must be at least 1, got 0"),
+    (("--generations", "50", "--snapshots", "10,60"), "--snapshots: snapshot generation outside the run's 1..50"),
+    (("--snapshots", "200,100"), "--snapshots: snapshot generations must increase"),
+    (("--checkpoint-every", "0"), "--checkpoint-every: must be at least 1"),
+])
+def test_bad_options_one_line_exit_2_nothing_written(tmp_path, args, words):
+    out = tmp_path / "out"
+    result = gaitkit("evolve", *args, "--out", out)
+    assert result.returncode == 2
+    assert result.stderr.strip().count("\n") == 0 and words in result.stderr
+    assert "Traceback" not in result.stderr
+    assert not out.exists()
+
+
+def test_bad_robot_and_resume_without_checkpoint(tmp_path):
+    robot = tmp_path / "r.toml"
+    robot.write_text((ROOT / "robots" / "servobot.toml").read_text().replace("max_back = 300", "max_back = -3"))
+    for args in (("--robot", robot, "--out", tmp_path / "out"), ("--resume", tmp_path / "nothing")):
+        result = gaitkit("evolve", *args)
+        assert result.returncode == 2 and result.stderr.strip().count("\n") == 0
+        assert "Traceback" not in result.stderr
+    assert not (tmp_path / "out").exists() and not (tmp_path / "nothing").exists()
+
+
+def test_existing_run_is_not_overwritten_silently(tmp_path):
+    assert gaitkit("evolve", *SMALL, "--out", tmp_path).returncode == 0
+    before = files(tmp_path)
+    again = gaitkit("evolve", *SMALL, "--seed", 9, "--out", tmp_path)
+    assert again.returncode == 2 and "--resume" in again.stderr
+    assert files(tmp_path) == before
+    assert gaitkit("evolve", *SMALL, "--seed", 9, "--out", tmp_path, "--overwrite").returncode == 0
+
+
+@pytest.mark.parametrize(("content", "words"), [
+    ('{"tail": [], "cycle": [["0x969", 0]], "coordinators": 0, "inhibitors": 0}', "cycle: expands to no activation"),
+    ('{"tail": [], "cycle": [["0x1969", 1]], "coordinators": 0, "inhibitors": 0}', "cycle[0][0]"),
+    ('{"tail": [], "cycle": [["0x969", 1]], "coordinators": 0, "inhibitors": 99999}', "inhibitors"),
+    ("[1, 2", "not valid JSON"),
+])
+def test_malformed_chromosome_files(tmp_path, content, words):
+    path = tmp_path / "chromosome.json"
+    path.write_text(content)
+    for command in ("expand", "simulate"):
+        result = gaitkit(command, path)
+        assert result.returncode == 2, command
+        assert result.stderr.strip().count("\n") == 0 and words in result.stderr and str(path) in result.stderr
+        assert "Traceback" not in result.stderr
+
+
+def test_incomplete_chromosome(tmp_path):
+    path = tmp_path / "chromosome.json"
+    path.write_text('{"tail": [], "cycle": [["0x969", 1]], "coordinators": 0}')
+    assert "inhibitors: missing field" in gaitkit("expand", path).stderr
+    assert "not a gait" in gaitkit("simulate", path).stderr
+
+
+def test_expand_paper_example(tmp_path):
+    path = tmp_path / "c.json"
+    path.write_text('{"tail": [["0xAAA", 1]], "cycle": [["0x555", 2]], "coordinators": 0, "inhibitors": "0x0020"}')
+    result = gaitkit("expand", path, "--hex")
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout) == ["0xAAA", -1, "0x545", "0x545"]
+
+
+def test_experiment_small_writes_evolve_dirs_and_figure_4(tmp_path):
+    out = tmp_path / "exp"
+    options = ("--generations", "20", "--population", "12")
+    result = gaitkit("experiment", "paper", *options, "--populations", "2", "--seed", "5", "--out", out)
+    assert result.returncode == 0, result.stderr
+    document = json.loads((out / "experiment.json").read_text())
+    assert document["format"] == "gaitkit-experiment" and document["snapshots"] == [20]
+    assert [p["seed"] for p in document["populations"]] == [5, 6]
+    finals = [json.loads((out / f"population-{k}" / "best.json").read_text())["distance_cm"] for k in (1, 2)]
+    assert [p["final_distance_cm"] for p in document["populations"]] == finals
+    assert document["mean_distance_cm"] == {"20": sum(finals) / 2}
+    assert "Figure 4" in result.stdout and "population 2 (seed 6)" in result.stdout
+    # Each population is exactly what `gaitkit evolve` makes alone with its seed.
+    alone = gaitkit("evolve", *options, "--seed", "6", "--out", tmp_path / "alone")
+    assert alone.returncode == 0, alone.stderr
+    assert files(tmp_path / "alone") == files(out / "population-2")
