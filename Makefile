@@ -15,8 +15,11 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[dev]'
 	@touch $(STAMP)
 
+# Evolve a gait on the default robot, then show it next to the bundled example gaits.
 run: $(STAMP)
-	$(GAITKIT) compare examples/gaits/*.json
+	rm -rf $(OUT)/evolve
+	$(GAITKIT) evolve --out $(OUT)/evolve
+	$(GAITKIT) compare $(OUT)/evolve/best.json examples/gaits/*.json
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .

@@ -130,7 +130,8 @@ def test_repair_gives_empty_cycles_one_active_gene():
     assert (fixed.cycle_repetitions.sum(axis=1) > 0).all()
     assert ((fixed.cycle_repetitions > 0).sum(axis=1)[::3] == 1).all()
     assert (fixed.repetitions[1::3] == broken.repetitions[1::3]).all()
-    assert (random_genomes(Layout(max_repetitions=1), 500, np.random.default_rng(13)).cycle_repetitions.sum(1) > 0).all()
+    sparse = random_genomes(Layout(max_repetitions=1), 500, np.random.default_rng(13))
+    assert (sparse.cycle_repetitions.sum(axis=1) > 0).all()
 
 
 def test_compact_moves_idle_genes_out_without_changing_the_gait():

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from sim.model import fitness, distance
+from sim.model import distance, fitness
 from sim.robot import default_robot
 from sim.sequence import ActivationSequence
 
@@ -49,7 +49,8 @@ def test_evolve_writes_results_that_the_model_confirms(tmp_path):
     assert list(rows[0]) == ["generation", "best_fitness", "mean_fitness", "min_fitness", "best_distance_cm"]
     assert [int(r["generation"]) for r in rows] == list(range(31))
     assert int(rows[-1]["best_fitness"]) == best["fitness"]
-    assert all(int(a["best_fitness"]) <= int(b["best_fitness"]) for a, b in zip(rows, rows[1:]))  # elitism
+    best_fitness = [int(r["best_fitness"]) for r in rows]
+    assert best_fitness == sorted(best_fitness)          # elitism: the best never gets worse
     # The result is a GAIT for the other commands, and so is its chromosome on its own.
     chromosome = tmp_path / "chromosome.json"
     chromosome.write_text(json.dumps(best["chromosome"]))

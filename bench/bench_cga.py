@@ -1,0 +1,56 @@
+"""CGA speed: the paper experiment's wall time, fitness evaluations per second, and the ratio to the scalar model."""
+
+import time
+
+import numpy as np
+
+from cga.chromosome import Layout
+from cga.evolution import Config
+from cga.experiment import run_paper_experiment
+from cga.fitness import evaluate
+from cga.population import random_genomes
+from sim.model import FITNESS_ACTIVATIONS, fitness
+from sim.robot import default_robot
+
+__all__ = ["bench_cga"]
+
+TARGET_SECONDS = 5.0
+
+
+def bench_cga():
+    robot = default_robot()
+    config = Config()
+    run_paper_experiment(robot, Config(generations=3, snapshots=(3,)))   # load the compiled kernels
+    start = time.perf_counter()
+    result = run_paper_experiment(robot, config)
+    wall = time.perf_counter() - start
+    populations = len(result.populations)
+    # Every offspring is evaluated once per generation, plus the random start (GBGE and the per-generation
+    # 300-activation distance of the best add about 2 %).
+    evaluations = populations * ((config.population - config.elite) * config.generations + config.population)
+
+    rng = np.random.default_rng(0)
+    genomes = random_genomes(Layout(), 320, rng)
+    evaluate(robot, genomes)
+    repeat = 20
+    start = time.perf_counter()
+    for _ in range(repeat):
+        evaluate(robot, genomes)
+    kernel_rate = repeat * len(genomes) / (time.perf_counter() - start)
+    from cga.expansion import expand
+
+    sequences = [expand(genomes.chromosome(i)) for i in range(20)]
+    start = time.perf_counter()
+    for sequence in sequences:
+        fitness(robot, sequence)
+    scalar_rate = len(sequences) / (time.perf_counter() - start)
+
+    verdict = "meets" if wall <= TARGET_SECONDS else "MISSES"
+    print(f"cga/paper      {wall:12.2f} s   5 x 64 x 2000 generations ({verdict} the {TARGET_SECONDS:.0f} s target), "
+          f"{sum(result.tripods())}/{populations} tripods")
+    print(f"cga/paper-rate {evaluations / wall:12,.0f} evaluations/s of {FITNESS_ACTIVATIONS} activations "
+          f"(about {evaluations:,} in all)")
+    print(f"cga/kernel     {kernel_rate:12,.0f} evaluations/s  (random chromosomes, batch of 320, all cores)")
+    print(f"cga/scalar     {scalar_rate:12,.0f} evaluations/s  (sim.model.fitness)")
+    print(f"cga/ratio      {kernel_rate / scalar_rate:12.0f} x  kernel over scalar; "
+          f"{evaluations / wall / scalar_rate:.0f} x for the whole experiment")
