@@ -23,6 +23,7 @@ __all__ = ["DEFAULT_SNAPSHOTS", "Config", "Proposal", "State", "ask", "init", "s
 #: The paper's intermediate populations, and the final one.
 DEFAULT_SNAPSHOTS = (100, 200, 500, 1000, 2000)
 SELECTIONS = ("proportional", "tournament")
+SCALINGS = ("sigma", "window")
 
 
 @dataclass(frozen=True)
@@ -36,6 +37,7 @@ class Config:
     cycle_length: int = 12
     max_repetitions: int = 7
     selection: str = "proportional"      #: or "tournament"
+    scaling: str = "sigma"               #: fitness scaling of proportional selection, or "window"
     tournament_size: int = 2
     gene_crossover: float = 0.25         #: share of recombinations that are gene-by-gene, not circular
     mutation_rate: float = 0.05          #: per gene (replacement) or per gene part and affecter (bit flip)
@@ -57,6 +59,8 @@ class Config:
             raise ValueError(f"elite must lie in 0..population-1, got {self.elite}")
         if self.selection not in SELECTIONS:
             raise ValueError(f"selection must be one of {', '.join(SELECTIONS)}, got {self.selection!r}")
+        if self.scaling not in SCALINGS:
+            raise ValueError(f"scaling must be one of {', '.join(SCALINGS)}, got {self.scaling!r}")
         if self.tournament_size < 1:
             raise ValueError(f"tournament_size must be at least 1, got {self.tournament_size}")
         for name in ("gene_crossover", "mutation_rate"):
@@ -174,7 +178,7 @@ def ask(state, config, rng):
     if config.selection == "tournament":
         parents = selection.tournament(state.fitness, 2 * pairs, rng, config.tournament_size)
     else:
-        parents = selection.proportional(state.fitness, 2 * pairs, rng)
+        parents = selection.proportional(state.fitness, 2 * pairs, rng, config.scaling)
     parents = parents + (np.arange(populations) * size)[:, None]
     a = state.genomes.take(parents[:, 0::2].ravel())
     b = state.genomes.take(parents[:, 1::2].ravel())

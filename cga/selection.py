@@ -16,15 +16,24 @@ def _stacked(fitness):
     return np.atleast_2d(fitness), fitness.ndim == 1
 
 
-def proportional(fitness, count, rng):
-    """``count`` parent indices per population, drawn with probability proportional to windowed fitness.
+def proportional(fitness, count, rng, scaling="sigma"):
+    """``count`` parent indices per population, drawn with probability proportional to scaled fitness.
 
-    Fitness may be negative (a robot can move backwards), so the weights are ``fitness - min(fitness) + 1``:
-    the worst individual keeps a small chance and a population of equals is drawn uniformly.
+    Fitness may be negative (a robot can move backwards), so it is scaled first. ``"sigma"`` (Forrest's sigma
+    scaling): weight ``max(1 + (f - mean) / (2 sigma), 0.1)``, so the pressure does not depend on how bad the
+    worst individual is. ``"window"``: weight ``f - min + 1``. A population of equals is drawn uniformly.
     """
     stacked, single = _stacked(fitness)
     populations, size = stacked.shape
-    wheel = np.cumsum(stacked - stacked.min(axis=1, keepdims=True) + 1, axis=1)
+    if scaling not in ("sigma", "window"):
+        raise ValueError(f"scaling must be 'sigma' or 'window', got {scaling!r}")
+    if scaling == "sigma":
+        mean = stacked.mean(axis=1, keepdims=True)
+        sigma = stacked.std(axis=1, keepdims=True)
+        weights = np.maximum(1 + (stacked - mean) / np.where(sigma > 0, 2 * sigma, 1), 0.1)
+    else:
+        weights = stacked - stacked.min(axis=1, keepdims=True) + 1
+    wheel = np.cumsum(weights, axis=1)
     # One search for all populations: population k's wheel, scaled to (0, 1], is shifted to (k, k + 1].
     offsets = np.arange(populations)[:, None]
     wheels = (wheel / wheel[:, -1:] + offsets).ravel()

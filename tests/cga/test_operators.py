@@ -23,20 +23,29 @@ def members(genomes):
 
 def test_proportional_selection_follows_windowed_fitness():
     rng = np.random.default_rng(0)
-    fitness = np.array([-100, 0, 100, 300])   # weights 1, 101, 201, 401
-    chosen = selection.proportional(fitness, 70000, rng)
+    fitness = np.array([-100, 0, 100, 300])   # windowed weights 1, 101, 201, 401
+    chosen = selection.proportional(fitness, 70000, rng, "window")
     frequencies = np.bincount(chosen, minlength=4) / len(chosen)
     assert np.allclose(frequencies, np.array([1, 101, 201, 401]) / 704, atol=0.01)
     assert chosen.min() >= 0 and chosen.max() <= 3
     assert set(selection.proportional(np.full(5, -7), 500, rng).tolist()) == set(range(5))
 
 
+def test_sigma_scaling_ignores_how_bad_the_worst_is():
+    # mean 0, sigma 1 for [-1, -1, 1, 1]: weights 0.5, 0.5, 1.5, 1.5; an outlier would flatten a window.
+    chosen = selection.proportional(np.array([-1, -1, 1, 1]) * 1000, 80000, np.random.default_rng(1))
+    assert np.allclose(np.bincount(chosen) / len(chosen), [0.125, 0.125, 0.375, 0.375], atol=0.01)
+    floor = selection.proportional(np.array([-10**6] + [0] * 99), 100000, np.random.default_rng(2))
+    assert 0 < (floor == 0).mean() < 0.01                  # the weight floor of 0.1 keeps a small chance
+
+
 def test_proportional_selection_stacked_is_per_population():
     fitness = np.array([[5, 0, 0], [0, 0, 5]]) * 1000
-    chosen = selection.proportional(fitness, 100, Streams([np.random.default_rng(1), np.random.default_rng(2)]))
+    chosen = selection.proportional(fitness, 100, Streams([np.random.default_rng(1), np.random.default_rng(2)]),
+                                    "window")
     assert chosen.shape == (2, 100)
     assert (chosen[0] == 0).mean() > 0.9 and (chosen[1] == 2).mean() > 0.9
-    alone = selection.proportional(fitness[1], 100, Streams([np.random.default_rng(2)]))
+    alone = selection.proportional(fitness[1], 100, Streams([np.random.default_rng(2)]), "window")
     assert alone.tolist() == chosen[1].tolist()
 
 
