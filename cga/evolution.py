@@ -39,6 +39,7 @@ class Config:
     selection: str = "proportional"      #: or "tournament"
     scaling: str = "sigma"               #: fitness scaling of proportional selection, or "window"
     tournament_size: int = 2
+    crossover_rate: float = 1.0          #: share of parent pairs recombined (the others are copied)
     gene_crossover: float = 0.25         #: share of recombinations that are gene-by-gene, not circular
     mutation_rate: float = 0.05          #: per gene (replacement) or per gene part and affecter (bit flip)
     elite: int = 1                       #: best individuals copied unchanged into the next generation
@@ -63,7 +64,7 @@ class Config:
             raise ValueError(f"scaling must be one of {', '.join(SCALINGS)}, got {self.scaling!r}")
         if self.tournament_size < 1:
             raise ValueError(f"tournament_size must be at least 1, got {self.tournament_size}")
-        for name in ("gene_crossover", "mutation_rate"):
+        for name in ("crossover_rate", "gene_crossover", "mutation_rate"):
             if not 0 <= getattr(self, name) <= 1:
                 raise ValueError(f"{name} must lie in [0, 1], got {getattr(self, name)!r}")
         for generation in self.snapshots:
@@ -182,11 +183,14 @@ def ask(state, config, rng):
     parents = parents + (np.arange(populations) * size)[:, None]
     a = state.genomes.take(parents[:, 0::2].ravel())
     b = state.genomes.take(parents[:, 1::2].ravel())
-    by_gene = rng.random(populations * pairs) < config.gene_crossover
+    kind = rng.random((populations * pairs, 2))
+    by_gene = kind[:, 0] < config.gene_crossover
+    crossed = kind[:, 1] < config.crossover_rate
     circular_a, circular_b = crossover.circular(a, b, rng)
     gene_a, gene_b = crossover.gene_by_gene(a, b, rng)
-    children = _by_population([_rows(by_gene, gene_a, circular_a), _rows(by_gene, gene_b, circular_b)],
-                              populations, count)
+    child_a = _rows(crossed, _rows(by_gene, gene_a, circular_a), a)
+    child_b = _rows(crossed, _rows(by_gene, gene_b, circular_b), b)
+    children = _by_population([child_a, child_b], populations, count)
     children = mutation.mutate(children, config.layout, config.mutation_rate, rng)
     children = repair(children, config.layout, rng)
     if config.gene_evaluation:

@@ -23,7 +23,9 @@ class Genomes:
 
     def __post_init__(self):
         for name in ("activations", "repetitions", "coordinators", "inhibitors"):
-            object.__setattr__(self, name, np.ascontiguousarray(getattr(self, name), dtype=np.int64))
+            value = getattr(self, name)
+            if not (isinstance(value, np.ndarray) and value.dtype == np.int64 and value.flags.c_contiguous):
+                object.__setattr__(self, name, np.ascontiguousarray(value, dtype=np.int64))
         if self.activations.ndim != 2 or self.activations.shape != self.repetitions.shape:
             raise ValueError(f"activations and repetitions must share an (N, genes) shape, got "
                              f"{self.activations.shape} and {self.repetitions.shape}")

@@ -7,12 +7,14 @@ Generator in fixed chunks and handed out in order (one slice for all populations
 ``integers`` are ``low + floor(u * (high - low))``.
 """
 
+import math
+
 import numpy as np
 
 __all__ = ["CHUNK", "Streams"]
 
 #: Uniforms drawn from each Generator at a time.
-CHUNK = 4096
+CHUNK = 8192
 
 
 class Streams:
@@ -30,16 +32,19 @@ class Streams:
 
     def random(self, size):
         """Uniform floats in [0, 1) of shape ``size``; the first axis is split among the populations."""
-        size = (size,) if np.isscalar(size) else tuple(size)
+        size = (size,) if isinstance(size, int | np.integer) else tuple(size)
         populations = len(self.generators)
         if not size or size[0] % populations:
             raise ValueError(f"the first axis must split among {populations} populations, got {size}")
-        block = (size[0] // populations, *size[1:])
-        need = int(np.prod(block))
+        need = math.prod(size) // populations
         if self._position + need > self._buffer.shape[1]:
+            left = self._buffer.shape[1] - self._position
             fresh = max(CHUNK, need)
-            self._buffer = np.concatenate(
-                [self._buffer[:, self._position:], np.stack([g.random(fresh) for g in self.generators])], axis=1)
+            buffer = np.empty((populations, left + fresh))
+            buffer[:, :left] = self._buffer[:, self._position:]
+            for row, generator in zip(buffer, self.generators, strict=True):
+                generator.random(out=row[left:])
+            self._buffer = buffer
             self._position = 0
         out = self._buffer[:, self._position:self._position + need]
         self._position += need
