@@ -7,6 +7,7 @@ pass equals the state at the start of the previous pass, adds the remaining whol
 them (exact: the model is deterministic, so from an equal state a pass moves the robot equally).
 """
 
+import os
 from functools import lru_cache
 
 import numba
@@ -27,6 +28,10 @@ _COM_X, _COM_Y, _TOLERANCE, _PENALTY, _WEIGHT = range(5)
 _TRIANGLES = np.array(TRIANGLES, dtype=np.int64)
 
 _affect = numba.njit(cache=True)(affect)
+
+if "NUMBA_THREADING_LAYER" not in os.environ:
+    # Numba's own thread pool: on a busy 2-core machine OpenMP's spinning workers cost several times more.
+    numba.config.THREADING_LAYER = "workqueue"
 
 
 @lru_cache(maxsize=64)
@@ -174,7 +179,7 @@ def _play_serial(legs, body, activations, repetitions, coordinators, inhibitors,
 
 
 #: Below this many activation steps a batch runs on one core: waking threads would cost more than it saves.
-PARALLEL_STEPS = 4000
+PARALLEL_STEPS = 20000
 
 
 def evaluate(robot, genomes, count=FITNESS_ACTIVATIONS, trace=None):

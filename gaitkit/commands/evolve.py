@@ -93,7 +93,7 @@ def summary(run):
         f"best of generation {best.generation}: fitness {best.fitness} (100 activations), "
         f"distance {subunits_to_cm(best.distance):.2f} cm (300 activations), "
         f"tripod: {'yes' if is_tripod(run.robot, sequence) else 'no'}",
-        f"expanded: {sequence.marked()}",
+        "expanded: [" + ", ".join(f"0x{a:03X}" if a >= 0 else str(a) for a in sequence.marked()) + "]",
     ]
 
 

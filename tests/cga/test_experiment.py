@@ -1,0 +1,41 @@
+"""The paper's experiment itself: 5 populations x 64 x 2000 generations on the default robot (a few seconds)."""
+
+import pytest
+
+from cga.experiment import experiment_document, run_paper_experiment
+from cga.expansion import expand
+from sim.model import distance, fitness
+from sim.robot import default_robot
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return run_paper_experiment(default_robot())
+
+
+def test_figure_4_is_computed_from_the_snapshots(paper):
+    robot = default_robot()
+    assert [p.seed for p in paper.populations] == [0, 1, 2, 3, 4]
+    means = paper.mean_distance_cm()
+    assert list(means) == [100, 200, 500, 1000, 2000]
+    for generation, mean in means.items():
+        snapshots = [p.snapshots[generation] for p in paper.populations]
+        for snapshot in snapshots:
+            sequence = expand(snapshot.chromosome)
+            assert snapshot.fitness == fitness(robot, sequence)
+            assert snapshot.distance == distance(robot, sequence)
+        assert mean == pytest.approx(sum(s.distance for s in snapshots) / 5 / 6000)
+    for population in paper.populations:
+        best = [s.best_fitness for s in population.stats]
+        assert len(best) == 2001 and best == sorted(best)
+    # Every population improves on its random start, most reach the optimum of 300 cm.
+    assert all(p.snapshots[2000].distance > p.stats[0].best_distance for p in paper.populations)
+    assert sum(p.snapshots[2000].distance == 300 * 6000 for p in paper.populations) >= 3
+    document = experiment_document(paper, "test")
+    assert [p["tripod"] for p in document["populations"]] == paper.tripods()
+
+
+@pytest.mark.xfail(strict=True, reason="on the default robot seed 0 ends with 4 tripods of 5: population 3 "
+                                       "stays at a 150 cm local optimum (docs/cga.md, Known limits)")
+def test_all_five_populations_end_in_a_tripod(paper):
+    assert paper.tripods() == [True] * 5
