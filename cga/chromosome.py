@@ -13,10 +13,10 @@ Integers or ``"0x..."`` strings are accepted everywhere; ``format`` and ``versio
 
 import json
 from dataclasses import dataclass
-from pathlib import Path
 
 from sim.activation import ACTIVATION_MASK
 from sim.errors import InputError
+from sim.files import read_json
 
 __all__ = [
     "COORDINATOR_MASK",
@@ -185,11 +185,4 @@ def parse_chromosome(data, source="<chromosome>", layout=None):
 
 def load_chromosome(path, layout=None):
     """Read and validate a chromosome file."""
-    path = Path(path)
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise InputError(path, None, f"cannot read: {exc.strerror or exc}") from None
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise InputError(path, None, f"not valid JSON: {exc}") from None
-    return parse_chromosome(data, str(path), layout)
+    return parse_chromosome(read_json(path), str(path), layout)

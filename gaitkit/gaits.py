@@ -1,23 +1,10 @@
 """Turning a GAIT argument into an activation sequence, whatever kind of gait file it names."""
 
-import json
-from pathlib import Path
-
 from sim.errors import InputError
+from sim.files import read_json
 from sim.sequence import ActivationSequence
 
 __all__ = ["load_gait", "read_json"]
-
-
-def read_json(path):
-    """Parse a JSON file; :class:`InputError` names the file on any failure."""
-    path = Path(path)
-    try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise InputError(path, None, f"cannot read: {exc.strerror or exc}") from None
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise InputError(path, None, f"not valid JSON: {exc}") from None
 
 
 def load_gait(path):

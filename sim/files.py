@@ -1,10 +1,25 @@
-"""Writing output files atomically: a reader never sees a half-written file."""
+"""Reading JSON input files with one-line errors, and writing output files atomically (a reader never sees a
+half-written file)."""
 
+import json
 import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["write_atomic"]
+from .errors import InputError
+
+__all__ = ["read_json", "write_atomic"]
+
+
+def read_json(path):
+    """Parse a JSON file; :class:`InputError` names the file on any failure."""
+    path = Path(path)
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise InputError(path, None, f"cannot read: {exc.strerror or exc}") from None
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise InputError(path, None, f"not valid JSON: {exc}") from None
 
 
 def write_atomic(path, data):

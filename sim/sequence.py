@@ -3,12 +3,11 @@
 Written out, the tail and the cycle are separated by a single ``-1``: ``[tail..., -1, cycle...]``.
 """
 
-import json
 from dataclasses import dataclass
-from pathlib import Path
 
 from .activation import parse_activation
 from .errors import InputError
+from .files import read_json
 
 __all__ = ["LOOP_MARKER", "ActivationSequence", "load_sequence"]
 
@@ -81,11 +80,4 @@ def _is_marker(item):
 
 def load_sequence(path):
     """Read an activation-sequence file: a JSON list with exactly one ``-1``."""
-    path = Path(path)
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise InputError(path, None, f"cannot read: {exc.strerror or exc}") from None
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise InputError(path, None, f"not valid JSON: {exc}") from None
-    return ActivationSequence.from_marked(data, str(path))
+    return ActivationSequence.from_marked(read_json(path), str(path))
