@@ -26,6 +26,7 @@ __all__ = [
     "VERSION",
     "Chromosome",
     "Layout",
+    "dumps_json",
     "is_chromosome_data",
     "load_chromosome",
     "parse_chromosome",
@@ -38,6 +39,20 @@ INHIBITOR_MASK = 0x7FFF
 #: The largest repetition count a chromosome file may hold (evolution's own limit is :attr:`Layout.max_repetitions`).
 MAX_FILE_REPETITIONS = 255
 _KEYS = ("tail", "cycle", "coordinators", "inhibitors")
+
+
+def dumps_json(document):
+    """Indented JSON text with every list of plain values on one line (genes, sequences), and a newline."""
+    def dump(value, margin):
+        inner = margin + "  "
+        if isinstance(value, dict) and value:
+            items = [f"{inner}{json.dumps(str(k))}: {dump(v, inner)}" for k, v in value.items()]
+            return "{\n" + ",\n".join(items) + f"\n{margin}}}"
+        if isinstance(value, list) and any(isinstance(v, dict | list) for v in value):
+            return "[\n" + ",\n".join(inner + dump(v, inner) for v in value) + f"\n{margin}]"
+        return json.dumps(value)
+
+    return dump(document, "") + "\n"
 
 
 @dataclass(frozen=True)
@@ -107,7 +122,7 @@ class Chromosome:
 
     def dumps(self):
         """The file's text."""
-        return json.dumps(self.to_json(), indent=2) + "\n"
+        return dumps_json(self.to_json())
 
 
 def is_chromosome_data(data):

@@ -7,13 +7,13 @@
      "seed": s, "config": {...}, "robot": {"name", "source", "sha256"}, "gaitkit_version": "..."}
 """
 
-import json
 from pathlib import Path
 
 from sim.files import write_atomic
 from sim.model import subunits_to_cm
 
 from . import checkpoint
+from .chromosome import dumps_json
 from .expansion import expand
 
 __all__ = ["CHECKPOINT", "FORMAT", "STATS_HEADER", "VERSION", "result_document", "stats_csv", "write_population"]
@@ -51,8 +51,7 @@ def stats_csv(stats):
     return "\n".join(lines) + "\n"
 
 
-def _dumps(document):
-    return json.dumps(document, indent=2) + "\n"
+_dumps = dumps_json
 
 
 def write_population(directory, run, version, checkpoint_text):

@@ -1,6 +1,5 @@
 """``gaitkit experiment paper``: the paper's five-population experiment on the model."""
 
-import json
 from pathlib import Path
 
 import click
@@ -27,6 +26,7 @@ def command(name, robot_path, seed, populations, population, generations, snapsh
     whether each final gait is a tripod. Writes DIR/population-1 ... (each like an evolve DIR) and
     DIR/experiment.json."""
     from cga import checkpoint
+    from cga.chromosome import dumps_json
     from cga.experiment import experiment_document, run_paper_experiment
     from cga.results import write_population
     from sim.errors import InputError
@@ -54,7 +54,7 @@ def command(name, robot_path, seed, populations, population, generations, snapsh
         single = result.run.population_run(k)
         write_population(directory / f"population-{k + 1}", single, __version__, checkpoint.dumps(single, extra))
     document = experiment_document(result, __version__)
-    write_atomic(directory / "experiment.json", json.dumps(document, indent=2) + "\n")
+    write_atomic(directory / "experiment.json", dumps_json(document))
 
     click.echo(f"robot: {robot.name} ({robot.source}); {populations} populations x {config.population} "
                f"x {config.generations} generations, seeds {seed}..{seed + populations - 1}")
