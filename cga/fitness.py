@@ -26,6 +26,10 @@ _LEG_FIELDS = ("foot_x", "foot_y", "max_up", "max_down", "max_back", "start_up",
  _RATE_UP, _RATE_DOWN, _RATE_BACK, _RATE_FORWARD) = range(len(_LEG_FIELDS))
 _COM_X, _COM_Y, _TOLERANCE, _PENALTY, _WEIGHT = range(5)
 _TRIANGLES = np.array(TRIANGLES, dtype=np.int64)
+#: For each set of grounded legs (bit i = leg i), the triangles among them, padded with -1.
+_TRIANGLES_OF = np.array([[k for k, t in enumerate(TRIANGLES) if all(mask >> i & 1 for i in t)]
+                          + [-1] * sum(not all(mask >> i & 1 for i in t) for t in TRIANGLES)
+                          for mask in range(64)], dtype=np.int64)
 
 _affect = numba.njit(cache=True)(affect)
 
@@ -44,12 +48,12 @@ def robot_arrays(robot):
 
 
 @numba.njit(cache=True)
-def _supported(legs, body, feet_x, grounded):
+def _supported(legs, body, feet_x, mask):
     px, py = body[_COM_X], body[_COM_Y]
-    for k in range(_TRIANGLES.shape[0]):
+    for k in _TRIANGLES_OF[mask]:
+        if k < 0:
+            break
         a, b, c = _TRIANGLES[k, 0], _TRIANGLES[k, 1], _TRIANGLES[k, 2]
-        if not (grounded[a] and grounded[b] and grounded[c]):
-            continue
         positive = negative = False
         for p, q in ((a, b), (b, c), (c, a)):
             s = ((feet_x[q] - feet_x[p]) * (py - legs[p, _FOOT_Y])
@@ -73,11 +77,13 @@ def _step(legs, body, word, up, back, grounded, feet_x):
         up[i] = u
         low = min(low, u)
     count = 0
+    mask = 0
     for i in range(6):
         grounded[i] = low < 0 and up[i] < 0 and up[i] <= low + body[_TOLERANCE]
         count += grounded[i]
+        mask |= grounded[i] << i
         feet_x[i] = legs[i, _FOOT_X] - back[i]
-    balanced = count >= 3 and _supported(legs, body, feet_x, grounded)
+    balanced = count >= 3 and _supported(legs, body, feet_x, mask)
     pushed = right = left = right_count = left_count = 0
     for i in range(6):
         if (word >> (10 - 2 * i)) & 1:

@@ -113,12 +113,26 @@ class Run:
         state = evolution.step(self.robot, self.config, self.state, Streams(self._generators))
         populations = [replace(p, rng_state=g.bit_generator.state)
                        for p, g in zip(self.populations, self._generators, strict=True)]
-        self._committed = (state, self._recorded(state, populations))
+        self._committed = (state, self._recorded(state, populations, self.state))
 
-    def _recorded(self, state, populations):
+    def _recorded(self, state, populations, previous=None):
         """``populations`` with ``state``'s statistics (and snapshots) added."""
         rows = state.best()
-        distances = evaluate(self.robot, state.genomes.take(rows), DISTANCE_ACTIVATIONS).tolist()
+        bests = state.genomes.take(rows)
+        distances = [None] * len(populations)
+        if previous is not None:
+            # A best individual carried over unchanged (the elite) keeps its distance.
+            before = previous.genomes.take(previous.best())
+            same = ((bests.activations == before.activations).all(axis=1)
+                    & (bests.repetitions == before.repetitions).all(axis=1)
+                    & (bests.coordinators == before.coordinators) & (bests.inhibitors == before.inhibitors))
+            for k in np.flatnonzero(same):
+                distances[k] = populations[k].stats[-1].best_distance
+        fresh = [k for k, d in enumerate(distances) if d is None]
+        if fresh:
+            for k, d in zip(fresh, evaluate(self.robot, bests.take(fresh), DISTANCE_ACTIVATIONS).tolist(),
+                            strict=True):
+                distances[k] = d
         recorded = []
         for k, population in enumerate(populations):
             fitness = state.fitness[k]
