@@ -2,8 +2,8 @@
 
 import pytest
 
-from cga.experiment import experiment_document, run_paper_experiment
 from cga.expansion import expand
+from cga.experiment import experiment_document, run_paper_experiment
 from sim.model import distance, fitness
 from sim.robot import default_robot
 

@@ -181,3 +181,27 @@ def test_experiment_small_writes_evolve_dirs_and_figure_4(tmp_path):
     alone = gaitkit("evolve", *options, "--seed", "6", "--out", tmp_path / "alone")
     assert alone.returncode == 0, alone.stderr
     assert files(tmp_path / "alone") == files(out / "population-2")
+
+
+def test_resume_checks_robot_and_options(tmp_path):
+    out = tmp_path / "run"
+    assert gaitkit("evolve", *SMALL, "--out", out).returncode == 0
+    other = tmp_path / "other.toml"
+    other.write_text((ROOT / "robots" / "servobot.toml").read_text().replace("contact_tolerance = 20",
+                                                                             "contact_tolerance = 21"))
+    before = files(out)
+    for args, words in ((("--robot", other), "robot.sha256"), (("--seed", "3"), "--seed: cannot change")):
+        result = gaitkit("evolve", "--resume", out, *args)
+        assert result.returncode == 2 and words in result.stderr and result.stderr.count("\n") == 1
+    assert files(out) == before
+    assert gaitkit("evolve", "--resume", out).returncode == 0     # a finished run resumes to the same files
+    assert files(out) == before
+
+
+def test_experiment_bad_options_write_nothing(tmp_path):
+    for args, words in ((("--populations", "0"), "--populations: must be at least 1"),
+                        (("--population", "1"), "--population: must be at least 2"),
+                        (("--generations", "10", "--snapshots", "20"), "--snapshots")):
+        result = gaitkit("experiment", "paper", *args, "--out", tmp_path / "exp")
+        assert result.returncode == 2 and words in result.stderr and result.stderr.count("\n") == 1
+    assert not (tmp_path / "exp").exists()
