@@ -41,7 +41,8 @@ class Config:
     tournament_size: int = 2
     crossover_rate: float = 1.0          #: share of parent pairs recombined (the others are copied)
     gene_crossover: float = 0.25         #: share of recombinations that are gene-by-gene, not circular
-    mutation_rate: float = 0.05          #: per gene (replacement) or per gene part and affecter (bit flip)
+    mutation_rate: float = 0.05          #: per gene (replacement) or per gene part (bit flip)
+    affecter_rate: float = 0.05          #: per part of the coordinators and inhibitors (bit flip)
     elite: int = 1                       #: best individuals copied unchanged into the next generation
     gene_evaluation: bool = True         #: Gene-by-Gene Evaluation of one or two individuals per generation
 
@@ -64,7 +65,7 @@ class Config:
             raise ValueError(f"scaling must be one of {', '.join(SCALINGS)}, got {self.scaling!r}")
         if self.tournament_size < 1:
             raise ValueError(f"tournament_size must be at least 1, got {self.tournament_size}")
-        for name in ("crossover_rate", "gene_crossover", "mutation_rate"):
+        for name in ("crossover_rate", "gene_crossover", "mutation_rate", "affecter_rate"):
             if not 0 <= getattr(self, name) <= 1:
                 raise ValueError(f"{name} must lie in [0, 1], got {getattr(self, name)!r}")
         for generation in self.snapshots:
@@ -191,7 +192,7 @@ def ask(state, config, rng):
     child_a = _rows(crossed, _rows(by_gene, gene_a, circular_a), a)
     child_b = _rows(crossed, _rows(by_gene, gene_b, circular_b), b)
     children = _by_population([child_a, child_b], populations, count)
-    children = mutation.mutate(children, config.layout, config.mutation_rate, rng)
+    children = mutation.mutate(children, config.layout, config.mutation_rate, rng, config.affecter_rate)
     children = repair(children, config.layout, rng)
     if config.gene_evaluation:
         picks, made = gene_evaluation.pick(populations, count, rng)

@@ -45,20 +45,22 @@ def _flip_parts(values, parts, rate, rng):
     return values ^ mask
 
 
-def flip_bits(genomes, layout, rate, rng):
-    """Flip one random bit of each gene part and each affecter part, each with probability ``rate``."""
+def flip_bits(genomes, layout, rate, rng, affecter_rate=None):
+    """Flip one random bit of each gene part, each with probability ``rate``, and of each affecter part, each
+    with probability ``affecter_rate`` (default ``rate``)."""
+    affecter_rate = rate if affecter_rate is None else affecter_rate
     repetition_bits = layout.max_repetitions.bit_length()
     activations = _flip(genomes.activations, ACTIVATION_BITS, rate, rng)
     repetitions = np.minimum(_flip(genomes.repetitions, repetition_bits, rate, rng), layout.max_repetitions)
-    coordinators = _flip_parts(genomes.coordinators, tuple((2 * leg, 2) for leg in range(6)), rate, rng)
-    inhibitors = _flip_parts(genomes.inhibitors, _INHIBITOR_GROUPS, rate, rng)
+    coordinators = _flip_parts(genomes.coordinators, tuple((2 * leg, 2) for leg in range(6)), affecter_rate, rng)
+    inhibitors = _flip_parts(genomes.inhibitors, _INHIBITOR_GROUPS, affecter_rate, rng)
     return Genomes(activations, repetitions, coordinators, inhibitors, genomes.tail_length)
 
 
-def mutate(genomes, layout, rate, rng):
+def mutate(genomes, layout, rate, rng, affecter_rate=None):
     """Each chromosome gets one of the two mutation types, chosen with probability 1/2."""
     replaced = replace_genes(genomes, layout, rate, rng)
-    flipped = flip_bits(genomes, layout, rate, rng)
+    flipped = flip_bits(genomes, layout, rate, rng, affecter_rate)
     use_replace = rng.random(len(genomes)) < 0.5
     row = use_replace[:, None]
     return Genomes(np.where(row, replaced.activations, flipped.activations),

@@ -188,3 +188,13 @@ def test_streams_give_each_population_its_own_draws():
     assert ints.min() == 3 and ints.max() == 8
     with pytest.raises(ValueError, match="split"):
         together.random((3,))
+
+
+def test_affecter_rate_is_separate():
+    genomes = random_genomes(LAYOUT, 200, np.random.default_rng(16))
+    only_genes = mutation.flip_bits(genomes, LAYOUT, 0.5, np.random.default_rng(17), affecter_rate=0.0)
+    assert (only_genes.coordinators == genomes.coordinators).all()
+    assert (only_genes.inhibitors == genomes.inhibitors).all()
+    only_affecters = mutation.flip_bits(genomes, LAYOUT, 0.0, np.random.default_rng(18), affecter_rate=0.5)
+    assert (only_affecters.activations == genomes.activations).all()
+    assert (only_affecters.inhibitors != genomes.inhibitors).any()
