@@ -47,25 +47,30 @@ def robot_arrays(robot):
     return legs, body
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
+def _cross(legs, feet_x, p, q, px, py):
+    """The sign-carrying cross product of edge p->q with the centre of mass."""
+    return ((feet_x[q] - feet_x[p]) * (py - legs[p, _FOOT_Y])
+            - (legs[q, _FOOT_Y] - legs[p, _FOOT_Y]) * (px - feet_x[p]))
+
+
+@numba.njit(cache=True, inline="always")
 def _supported(legs, body, feet_x, mask):
     px, py = body[_COM_X], body[_COM_Y]
-    for k in _TRIANGLES_OF[mask]:
+    for slot in range(_TRIANGLES_OF.shape[1]):
+        k = _TRIANGLES_OF[mask, slot]
         if k < 0:
             break
         a, b, c = _TRIANGLES[k, 0], _TRIANGLES[k, 1], _TRIANGLES[k, 2]
-        positive = negative = False
-        for p, q in ((a, b), (b, c), (c, a)):
-            s = ((feet_x[q] - feet_x[p]) * (py - legs[p, _FOOT_Y])
-                 - (legs[q, _FOOT_Y] - legs[p, _FOOT_Y]) * (px - feet_x[p]))
-            positive |= s > 0
-            negative |= s < 0
-        if not (positive and negative):
+        s1 = _cross(legs, feet_x, a, b, px, py)
+        s2 = _cross(legs, feet_x, b, c, px, py)
+        s3 = _cross(legs, feet_x, c, a, px, py)
+        if (s1 >= 0 and s2 >= 0 and s3 >= 0) or (s1 <= 0 and s2 <= 0 and s3 <= 0):
             return True
     return False
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _step(legs, body, word, up, back, grounded, feet_x):
     """One activation (sim.model.step); updates ``up`` and ``back`` in place, returns the movement."""
     low = np.int64(1) << 62
