@@ -25,6 +25,8 @@ _LEG_FIELDS = ("foot_x", "foot_y", "max_up", "max_down", "max_back", "start_up",
 (_FOOT_X, _FOOT_Y, _MAX_UP, _MAX_DOWN, _MAX_BACK, _START_UP, _START_BACK,
  _RATE_UP, _RATE_DOWN, _RATE_BACK, _RATE_FORWARD) = range(len(_LEG_FIELDS))
 _COM_X, _COM_Y, _TOLERANCE, _PENALTY, _WEIGHT = range(5)
+#: SUBUNITS // n for n = 0..6 grounded legs (0 for none), so the kernel divides by table lookup.
+_SHARE = np.array([0] + [SUBUNITS // n for n in range(1, 7)], dtype=np.int64)
 _TRIANGLES = np.array(TRIANGLES, dtype=np.int64)
 #: For each set of grounded legs (bit i = leg i), the triangles among them, padded with -1.
 _TRIANGLES_OF = np.array([[k for k, t in enumerate(TRIANGLES) if all(mask >> i & 1 for i in t)]
@@ -104,11 +106,11 @@ def _step(legs, body, word, up, back, grounded, feet_x):
                 left += h - back[i]
                 left_count += 1
         back[i] = h
-    movement = (SUBUNITS // count) * pushed if count else 0
+    movement = _SHARE[count] * pushed
     if not balanced:
         movement -= SUBUNITS * body[_PENALTY]
     if right_count and left_count:
-        difference = (SUBUNITS // right_count) * right - (SUBUNITS // left_count) * left
+        difference = _SHARE[right_count] * right - _SHARE[left_count] * left
         movement -= body[_WEIGHT] * abs(difference) // 2
     return movement
 
