@@ -134,10 +134,10 @@ class Run:
                             strict=True):
                 distances[k] = d
         recorded = []
+        maxima, means, minima = (state.fitness.max(axis=1).tolist(), state.fitness.mean(axis=1).tolist(),
+                                 state.fitness.min(axis=1).tolist())
         for k, population in enumerate(populations):
-            fitness = state.fitness[k]
-            stats = Stats(state.generation, int(fitness.max()), float(fitness.mean()), int(fitness.min()),
-                          distances[k])
+            stats = Stats(state.generation, maxima[k], means[k], minima[k], distances[k])
             population = replace(population, stats=(*population.stats, stats))
             if state.generation in self.config.snapshots:
                 snapshot = Snapshot(state.generation, state.genomes.chromosome(rows[k]), stats.best_fitness,
