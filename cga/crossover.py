@@ -35,10 +35,11 @@ def circular(a, b, rng):
     pairs, genes = a.activations.shape
     tail = a.tail_length
     cycle = genes - tail
-    tail_point = rng.integers(0, tail + 1, size=(pairs, 1))
-    start = rng.integers(0, cycle, size=(pairs, 1))
-    length = rng.integers(1, cycle, size=(pairs, 1)) if cycle > 1 else np.zeros((pairs, 1), dtype=np.int64)
-    affecters = rng.random((pairs, 2)) < 0.5
+    draws = rng.random((pairs, 5))
+    tail_point = (draws[:, 0:1] * (tail + 1)).astype(np.int64)
+    start = (draws[:, 1:2] * cycle).astype(np.int64)
+    length = 1 + (draws[:, 2:3] * (cycle - 1)).astype(np.int64) if cycle > 1 else np.zeros((pairs, 1), np.int64)
+    affecters = draws[:, 3:5] < 0.5
     position = np.arange(genes)[None, :]
     in_tail = (position < tail) & (position >= tail_point)
     in_section = (position >= tail) & ((position - tail - start) % cycle < length)
@@ -58,13 +59,14 @@ def gene_by_gene(a, b, rng):
     crossed as members. The affecters are crossed bit by bit.
     """
     pairs, genes = a.activations.shape
-    by_member = rng.random((pairs, genes)) < 0.5
-    member_swap = rng.random((pairs, genes)) < 0.5
-    bits = rng.integers(0, ACTIVATION_MASK + 1, size=(pairs, genes))
+    draws = rng.random((pairs, genes, 4))
+    by_member, member_swap = draws[..., 0] < 0.5, draws[..., 1] < 0.5
+    bits = (draws[..., 2] * (ACTIVATION_MASK + 1)).astype(np.int64)
     activation_mask = np.where(by_member, np.where(member_swap, ACTIVATION_MASK, 0), bits)
     act_a, act_b = _mix(a.activations, b.activations, activation_mask)
-    rep_a, rep_b = swap(a.repetitions, b.repetitions, rng.random((pairs, genes)) < 0.5)
-    coord_a, coord_b = _mix(a.coordinators, b.coordinators, rng.integers(0, COORDINATOR_MASK + 1, size=pairs))
-    inhib_a, inhib_b = _mix(a.inhibitors, b.inhibitors, rng.integers(0, INHIBITOR_MASK + 1, size=pairs))
+    rep_a, rep_b = swap(a.repetitions, b.repetitions, draws[..., 3] < 0.5)
+    masks = rng.random((pairs, 2))
+    coord_a, coord_b = _mix(a.coordinators, b.coordinators, (masks[:, 0] * (COORDINATOR_MASK + 1)).astype(np.int64))
+    inhib_a, inhib_b = _mix(a.inhibitors, b.inhibitors, (masks[:, 1] * (INHIBITOR_MASK + 1)).astype(np.int64))
     tail = a.tail_length
     return Genomes(act_a, rep_a, coord_a, inhib_a, tail), Genomes(act_b, rep_b, coord_b, inhib_b, tail)

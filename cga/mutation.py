@@ -21,23 +21,25 @@ _INHIBITOR_GROUPS = ((0, 5), (5, 4), (9, 3), (12, 2), (14, 1))
 
 def replace_genes(genomes, layout, rate, rng):
     """Replace each gene with probability ``rate`` by a random one (activation and repetitions uniform)."""
-    shape = genomes.activations.shape
-    hit = rng.random(shape) < rate
-    activations = np.where(hit, rng.integers(0, ACTIVATION_MASK + 1, size=shape), genomes.activations)
-    repetitions = np.where(hit, rng.integers(0, layout.max_repetitions + 1, size=shape), genomes.repetitions)
+    draws = rng.random((*genomes.activations.shape, 3))
+    hit = draws[..., 0] < rate
+    activations = np.where(hit, (draws[..., 1] * (ACTIVATION_MASK + 1)).astype(np.int64), genomes.activations)
+    repetitions = np.where(hit, (draws[..., 2] * (layout.max_repetitions + 1)).astype(np.int64),
+                           genomes.repetitions)
     return Genomes(activations, repetitions, genomes.coordinators, genomes.inhibitors, genomes.tail_length)
 
 
 def _flip(values, bits, rate, rng):
-    hit = rng.random(values.shape) < rate
-    return np.where(hit, values ^ (np.int64(1) << rng.integers(0, bits, size=values.shape)), values)
+    draws = rng.random((*values.shape, 2))
+    bit = (draws[..., 1] * bits).astype(np.int64)
+    return np.where(draws[..., 0] < rate, values ^ (np.int64(1) << bit), values)
 
 
 def _flip_parts(values, parts, rate, rng):
     """Flip, with probability ``rate`` per part, one random bit of each (top bit, size) part of 15/12 bits."""
     width = sum(size for _, size in parts)
-    hit = rng.random((len(values), len(parts))) < rate
-    pick = rng.random((len(values), len(parts)))
+    draws = rng.random((len(values), len(parts), 2))
+    hit, pick = draws[..., 0] < rate, draws[..., 1]
     mask = np.zeros(len(values), dtype=np.int64)
     for k, (top, size) in enumerate(parts):
         bit = width - 1 - top - (pick[:, k] * size).astype(np.int64)
