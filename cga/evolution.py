@@ -38,6 +38,7 @@ class Config:
     max_repetitions: int = 7
     selection: str = "proportional"      #: or "tournament"
     scaling: str = "sigma"               #: fitness scaling of proportional selection, or "window"
+    sigma_factor: float = 1.0            #: sigma scaling's weight is 1 + (f - mean) / (sigma_factor * sigma)
     tournament_size: int = 2
     crossover_rate: float = 1.0          #: share of parent pairs recombined (the others are copied)
     gene_crossover: float = 0.25         #: share of recombinations that are gene-by-gene, not circular
@@ -63,6 +64,8 @@ class Config:
             raise ValueError(f"selection must be one of {', '.join(SELECTIONS)}, got {self.selection!r}")
         if self.scaling not in SCALINGS:
             raise ValueError(f"scaling must be one of {', '.join(SCALINGS)}, got {self.scaling!r}")
+        if not self.sigma_factor > 0:
+            raise ValueError(f"sigma_factor must be > 0, got {self.sigma_factor!r}")
         if self.tournament_size < 1:
             raise ValueError(f"tournament_size must be at least 1, got {self.tournament_size}")
         for name in ("crossover_rate", "gene_crossover", "mutation_rate", "affecter_rate"):
@@ -180,7 +183,7 @@ def ask(state, config, rng):
     if config.selection == "tournament":
         parents = selection.tournament(state.fitness, 2 * pairs, rng, config.tournament_size)
     else:
-        parents = selection.proportional(state.fitness, 2 * pairs, rng, config.scaling)
+        parents = selection.proportional(state.fitness, 2 * pairs, rng, config.scaling, config.sigma_factor)
     parents = parents + (np.arange(populations) * size)[:, None]
     a = state.genomes.take(parents[:, 0::2].ravel())
     b = state.genomes.take(parents[:, 1::2].ravel())

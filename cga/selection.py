@@ -16,12 +16,12 @@ def _stacked(fitness):
     return np.atleast_2d(fitness), fitness.ndim == 1
 
 
-def proportional(fitness, count, rng, scaling="sigma"):
+def proportional(fitness, count, rng, scaling="sigma", sigma_factor=1.0):
     """``count`` parent indices per population, drawn with probability proportional to scaled fitness.
 
-    Fitness may be negative (a robot can move backwards), so it is scaled first. ``"sigma"`` (Forrest's sigma
-    scaling): weight ``max(1 + (f - mean) / (2 sigma), 0.1)``, so the pressure does not depend on how bad the
-    worst individual is. ``"window"``: weight ``f - min + 1``. A population of equals is drawn uniformly.
+    Fitness may be negative (a robot can move backwards), so it is scaled first. ``"sigma"`` (sigma scaling):
+    weight ``max(1 + (f - mean) / (sigma_factor * sigma), 0.1)``, so the pressure does not depend on how bad
+    the worst individual is. ``"window"``: weight ``f - min + 1``. A population of equals is drawn uniformly.
     """
     stacked, single = _stacked(fitness)
     populations, size = stacked.shape
@@ -30,7 +30,7 @@ def proportional(fitness, count, rng, scaling="sigma"):
     if scaling == "sigma":
         mean = stacked.mean(axis=1, keepdims=True)
         sigma = stacked.std(axis=1, keepdims=True)
-        weights = np.maximum(1 + (stacked - mean) / np.where(sigma > 0, 2 * sigma, 1), 0.1)
+        weights = np.maximum(1 + (stacked - mean) / np.where(sigma > 0, sigma_factor * sigma, 1), 0.1)
     else:
         weights = stacked - stacked.min(axis=1, keepdims=True) + 1
     wheel = np.cumsum(weights, axis=1)

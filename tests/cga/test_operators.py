@@ -32,8 +32,9 @@ def test_proportional_selection_follows_windowed_fitness():
 
 
 def test_sigma_scaling_ignores_how_bad_the_worst_is():
-    # mean 0, sigma 1 for [-1, -1, 1, 1]: weights 0.5, 0.5, 1.5, 1.5; an outlier would flatten a window.
-    chosen = selection.proportional(np.array([-1, -1, 1, 1]) * 1000, 80000, np.random.default_rng(1))
+    # mean 0, sigma 1 for [-1, -1, 1, 1]: weights 0.5, 0.5, 1.5, 1.5 with factor 2.
+    chosen = selection.proportional(np.array([-1, -1, 1, 1]) * 1000, 80000, np.random.default_rng(1),
+                                    sigma_factor=2)
     assert np.allclose(np.bincount(chosen) / len(chosen), [0.125, 0.125, 0.375, 0.375], atol=0.01)
     floor = selection.proportional(np.array([-10**6] + [0] * 99), 100000, np.random.default_rng(2))
     assert 0 < (floor == 0).mean() < 0.01                  # the weight floor of 0.1 keeps a small chance
