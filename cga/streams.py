@@ -14,7 +14,7 @@ import numpy as np
 __all__ = ["CHUNK", "Streams"]
 
 #: Uniforms drawn from each Generator at a time.
-CHUNK = 8192
+CHUNK = 2048
 
 
 class Streams:
