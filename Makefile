@@ -15,12 +15,20 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[dev]'
 	@touch $(STAMP)
 
+# The whole pipeline on the bundled default robot: evolve a gait, compare and show it, compile its ROM image,
+# simulate the HDL cycle-accurately against the model, verify the Verilog at the real clock in CXXRTL, build an
+# iCEstick bitstream, and write the HTML report. Everything lands under $(OUT)/.
+BEST = $(OUT)/evolve/best.json
 run: $(STAMP)
-	$(GAITKIT) compare examples/gaits/*.json
-	@# The report of the evolve output; the evolve step before it (into $(OUT)/evolve) comes with the cga branch,
-	@# and then this becomes plain `$(GAITKIT) report $(OUT)/evolve`.
-	@if [ -e $(OUT)/evolve/best.json ]; then $(GAITKIT) report $(OUT)/evolve; \
-	else echo "make run: no evolve output in $(OUT)/evolve to report on (no evolve step yet)"; fi
+	rm -rf $(OUT)
+	$(GAITKIT) evolve --out $(OUT)/evolve
+	$(GAITKIT) compare $(BEST) examples/gaits/*.json
+	$(GAITKIT) show $(BEST)
+	$(MAKE) --no-print-directory bitstream-image GAIT=$(BEST) IMAGE_DIR=$(OUT)/image
+	$(GAITKIT) hdl-sim $(BEST) --activations 10
+	$(GAITKIT) verify $(BEST) --full-rate --activations 50
+	$(GAITKIT) build $(BEST) --board icestick -o $(OUT)/bitstream-icestick
+	$(GAITKIT) report $(OUT)/evolve
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .

@@ -4,6 +4,7 @@ import time
 
 import numpy as np
 from bench_analysis import bench_analysis
+from bench_cga import bench_cga
 from bench_compiler import bench_compiler
 from bench_fpga import bench_fpga
 from bench_hdl import bench_hdl
@@ -42,3 +43,4 @@ if __name__ == "__main__":
     bench_compiler()
     bench_hdl()
     bench_fpga()
+    bench_cga()

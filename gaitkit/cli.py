@@ -28,6 +28,9 @@ COMMANDS = {
     "trace": ("gaitkit.commands.trace", "Print the model's predicted servo pulse widths per PWM frame."),
     "hdl-sim": ("gaitkit.commands.hdl_sim", "Simulate the HDL controller and check it against the model."),
     "verilog": ("gaitkit.commands.verilog", "Write a gait's controller as Verilog for synthesis."),
+    "expand": ("gaitkit.commands.expand", "Print a chromosome file's expanded activation sequence."),
+    "evolve": ("gaitkit.commands.evolve", "Evolve a gait with the Cyclic Genetic Algorithm."),
+    "experiment": ("gaitkit.commands.experiment", "Run the paper's five-population experiment on the model."),
 }
 
 
