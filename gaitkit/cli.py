@@ -18,6 +18,7 @@ EXIT_INTERRUPTED = 130
 COMMANDS = {
     "simulate": ("gaitkit.commands.simulate", "Run a gait on the leg-state model and print its distance."),
     "compare": ("gaitkit.commands.compare", "Print a distance table for several gaits on one robot."),
+    "physics": ("gaitkit.commands.physics", "Run a gait in physics (MuJoCo stand-in for the robot)."),
 }
 
 

@@ -21,7 +21,8 @@ from pathlib import Path
 from .activation import LEFT_LEGS, LEG_COUNT
 from .errors import InputError
 
-__all__ = ["DEFAULT_ROBOT_NAME", "FORMAT_VERSION", "Leg", "Robot", "default_robot", "load_robot", "parse_robot"]
+__all__ = ["DEFAULT_ROBOT_NAME", "FORMAT_VERSION", "Leg", "Physics", "Robot", "default_robot", "load_robot",
+           "parse_robot"]
 
 FORMAT_VERSION = 1
 DEFAULT_ROBOT_NAME = "servobot.toml"
@@ -37,7 +38,7 @@ _ACTIVATION_FIELDS = tuple(f"activations_{d}" for d in _RATE_DIRECTIONS)
 _DEFAULTS_KEYS = frozenset(_LEG_INT_FIELDS + _RATE_FIELDS + _ACTIVATION_FIELDS)
 _LEG_KEYS = _DEFAULTS_KEYS | {"foot", "note"}
 _BODY_KEYS = frozenset({"com", "contact_tolerance", "balance_penalty", "asymmetry_weight"})
-_TOP_KEYS = frozenset({"format", "name", "description", "body", "defaults", "legs"})
+_TOP_KEYS = frozenset({"format", "name", "description", "body", "defaults", "legs", "physics"})
 
 
 @dataclass(frozen=True)
@@ -66,6 +67,44 @@ class Leg:
 
 
 @dataclass(frozen=True)
+class Physics:
+    """Physical parameters of the MuJoCo stand-in (``sim.physics``); the leg-state model ignores them.
+
+    Unlike the rest of the file these are real numbers, in the unit their name ends with (SI otherwise).
+    The defaults describe a plausible ServoBot: a 0.84 kg hexapod with hobby servos on rubber feet.
+    """
+
+    timestep_ms: float = 2.0        #: integration step; must divide the 100 ms activation
+    settle_ms: float = 500.0        #: the robot stands still this long before the first activation
+    body_mass_g: float = 600.0      #: body with its twelve servos and electronics
+    leg_mass_g: float = 40.0        #: each leg's moving parts, half swing link and half lift link
+    body_height_mm: float = 30.0    #: the body box's height above the belly plane
+    leg_reach_mm: float = 60.0      #: hip axis to foot, horizontally (the swing servo's lever)
+    foot_radius_mm: float = 5.0     #: feet are spheres
+    friction: float = 1.0           #: sliding friction of feet and belly on the floor
+    lift_stiffness: float = 5000.0  #: lift servo's position gain, N/m
+    lift_force: float = 20.0        #: lift servo's force limit, N
+    lift_damping: float = 75.0      #: lift servo's velocity gain, N s/m
+    swing_stiffness: float = 20.0   #: swing servo's position gain, N m/rad
+    swing_torque: float = 0.4       #: swing servo's torque limit, N m (a 4 kg cm hobby servo)
+    swing_damping: float = 0.3      #: swing servo's velocity gain, N m s/rad
+    lift_armature: float = 0.1      #: lift servo's gearbox inertia reflected to the foot, kg
+    swing_armature: float = 0.001   #: swing servo's gearbox inertia reflected to the hip, kg m^2
+
+
+#: [physics] keys: (minimum, exclusive?) bounds; every value must also be finite.
+_PHYSICS_BOUNDS = {
+    "timestep_ms": (0.0, True), "settle_ms": (0.0, False), "body_mass_g": (0.0, True), "leg_mass_g": (0.0, True),
+    "body_height_mm": (0.0, True), "leg_reach_mm": (0.0, True), "foot_radius_mm": (0.0, True),
+    "friction": (0.0, True), "lift_stiffness": (0.0, True), "lift_force": (0.0, True), "lift_damping": (0.0, False),
+    "swing_stiffness": (0.0, True), "swing_torque": (0.0, True), "swing_damping": (0.0, False),
+    "lift_armature": (0.0, False), "swing_armature": (0.0, False),
+}
+#: One activation lasts this long (the paper's 100 ms); the physics timestep must divide it.
+ACTIVATION_MS = 100
+
+
+@dataclass(frozen=True)
 class Robot:
     """A whole robot: body constants and six legs, with where it came from."""
 
@@ -78,6 +117,7 @@ class Robot:
     legs: tuple                 #: six :class:`Leg`
     source: str = "<robot>"     #: file it was loaded from
     digest: str = ""            #: sha256 of that file's bytes (or of the canonical dict)
+    physics: Physics = Physics()  #: the ``[physics]`` table, for the MuJoCo stand-in
 
     def with_leg(self, index, **changes):
         """A copy with leg ``index``'s fields changed (for experiments and tests)."""
@@ -143,9 +183,14 @@ def parse_robot(data, source="<robot>"):
     if len(legs_data) != LEG_COUNT:
         raise InputError(source, "legs", f"a hexapod needs exactly {LEG_COUNT} legs, got {len(legs_data)}")
     legs = tuple(check.leg(index, leg, defaults) for index, leg in enumerate(legs_data))
+    physics = check.physics(check.table(data, "physics", "", required=False))
+    half_throw = max(leg.max_back for leg in legs) / 2
+    if physics.leg_reach_mm * 10 <= half_throw:
+        raise InputError(source, "physics.leg_reach_mm",
+                         f"must exceed half the largest max_back ({half_throw / 10:g} mm), got {physics.leg_reach_mm}")
     return Robot(name=name, com_x=com_x, com_y=com_y, contact_tolerance=tolerance,
                  balance_penalty=penalty, asymmetry_weight=weight, legs=legs, source=str(source),
-                 digest=hashlib.sha256(repr(sorted(data.items())).encode()).hexdigest())
+                 digest=hashlib.sha256(repr(sorted(data.items())).encode()).hexdigest(), physics=physics)
 
 
 class _Checker:
@@ -191,6 +236,27 @@ class _Checker:
                 or any(isinstance(v, bool) or not isinstance(v, int) for v in value)):
             self.fail(f"{prefix}{key}", f"must be [x, y] integers, got {value!r}")
         return value[0], value[1]
+
+    def physics(self, table):
+        self.keys(table, _PHYSICS_BOUNDS, "physics.")
+        values = {}
+        for key, value in table.items():
+            field = f"physics.{key}"
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                self.fail(field, f"must be a number, got {type(value).__name__} {value!r}")
+            if not math.isfinite(value):
+                self.fail(field, f"must be finite, got {value}")
+            minimum, exclusive = _PHYSICS_BOUNDS[key]
+            if value < minimum or (exclusive and value == minimum):
+                self.fail(field, f"must be {'>' if exclusive else '>='} {minimum:g}, got {value}")
+            values[key] = float(value)
+        physics = Physics(**values)
+        steps = ACTIVATION_MS / physics.timestep_ms
+        if abs(steps - round(steps)) > 1e-9:
+            self.fail("physics.timestep_ms", f"must divide the {ACTIVATION_MS} ms activation, got {physics.timestep_ms}")
+        if physics.timestep_ms > 10:
+            self.fail("physics.timestep_ms", f"must be <= 10 ms, got {physics.timestep_ms}")
+        return physics
 
     def exclusive_rates(self, table, prefix):
         for direction in _RATE_DIRECTIONS:

@@ -1,0 +1,64 @@
+"""``gaitkit physics``: one gait on the MuJoCo stand-in for the actual robot."""
+
+import json
+
+import click
+
+from ..options import activations_option, gait_argument, load_robot_option, robot_option
+
+__all__ = ["command", "versions"]
+
+
+def versions():
+    """The versions that determine a physics result, for output files."""
+    from importlib.metadata import version
+
+    import mujoco
+
+    from .. import __version__
+
+    return {"gaitkit": __version__, "mujoco": mujoco.__version__, "mujoco-core": version("mujoco-core")}
+
+
+@click.command("physics")
+@gait_argument
+@robot_option
+@activations_option(300)
+@click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
+def command(gait, robot_path, activations, as_json):
+    """Run GAIT in physics (MuJoCo, generated from the robot TOML) and print how far it walked.
+
+    Distance is along the heading after settling, lateral drift positive to the robot's left, heading
+    change positive counter-clockwise; the model's distance is printed alongside.
+    """
+    import dataclasses
+
+    from sim.batch import expand, total_movement
+    from sim.model import subunits_to_cm
+    from sim.physics.simulate import UPRIGHT_TILT_DEG, simulate
+
+    from ..gaits import load_gait
+
+    robot = load_robot_option(robot_path)
+    sequence = load_gait(gait)
+    result = simulate(robot, [sequence], activations)[0]
+    model_cm = subunits_to_cm(int(total_movement(robot, expand([sequence], activations))[0]))
+    if as_json:
+        report = {
+            "gait": str(gait),
+            "sequence": [f"0x{a:03X}" if a >= 0 else a for a in sequence.marked()],
+            "robot": {"name": robot.name, "source": robot.source, "sha256": robot.digest},
+            "physics_parameters": dataclasses.asdict(robot.physics),
+            "versions": versions(),
+            "activations": activations,
+            **result.as_dict(),
+            "upright_tilt_deg": UPRIGHT_TILT_DEG,
+            "model_distance_cm": model_cm,
+        }
+        click.echo(json.dumps(report, indent=2))
+        return
+    click.echo(f"robot: {robot.name} ({robot.source}), {activations} activations in physics")
+    click.echo(f"distance:       {result.distance_cm:9.2f} cm along the initial heading (model: {model_cm:.2f} cm)")
+    click.echo(f"lateral drift:  {result.lateral_cm:9.2f} cm (positive: to the left)")
+    click.echo(f"heading change: {result.heading_deg:9.2f} deg (positive: turned left)")
+    click.echo(f"upright:        {'yes' if result.upright else 'NO'} (largest tilt {result.max_tilt_deg:.1f} deg)")
