@@ -253,7 +253,8 @@ class _Checker:
         physics = Physics(**values)
         steps = ACTIVATION_MS / physics.timestep_ms
         if abs(steps - round(steps)) > 1e-9:
-            self.fail("physics.timestep_ms", f"must divide the {ACTIVATION_MS} ms activation, got {physics.timestep_ms}")
+            self.fail("physics.timestep_ms",
+                      f"must divide the {ACTIVATION_MS} ms activation, got {physics.timestep_ms}")
         if physics.timestep_ms > 10:
             self.fail("physics.timestep_ms", f"must be <= 10 ms, got {physics.timestep_ms}")
         return physics

@@ -104,8 +104,8 @@ def mjcf(robot):
         f'    <body name="body" pos="0 0 {_f(stand + 2 * radius)}">',
         '      <freejoint name="root"/>',
         f'      <inertial pos="{_f(*com)}" mass="{_f(mass)}" diaginertia="{_f(*inertia)}"/>',
-        f'      <geom name="belly" type="box" pos="{_f(centre_x, 0, height / 2)}" size="{_f(half_x, half_y, height / 2)}"'
-        ' mass="0"/>',
+        f'      <geom name="belly" type="box" pos="{_f(centre_x, 0, height / 2)}"'
+        f' size="{_f(half_x, half_y, height / 2)}" mass="0"/>',
     ]
     for index, g in enumerate(geometry):
         label = LEG_LABELS[index]
