@@ -3,6 +3,7 @@
 import time
 
 import numpy as np
+from bench_physics import bench_physics
 
 from sim.batch import total_movement
 from sim.model import simulate
@@ -34,3 +35,4 @@ def bench_model():
 
 if __name__ == "__main__":
     bench_model()
+    bench_physics()

@@ -72,3 +72,29 @@ def test_bad_robot_one_line_exit_2(tmp_path):
 def test_bad_option_exit_2():
     result = gaitkit("simulate", GAITS / "tripod.json", "--activations", 0)
     assert result.returncode == 2
+
+
+def test_physics_json():
+    result = gaitkit("physics", GAITS / "tripod.json", "--activations", 30, "--json")
+    assert result.returncode == 0, result.stderr
+    data = json.loads(result.stdout)
+    assert data["model_distance_cm"] == 30.0
+    assert data["distance_cm"] > 15 and data["upright"] is True
+    assert {"lateral_cm", "heading_deg", "max_tilt_deg"} <= data.keys()
+    assert data["versions"]["mujoco"] and data["robot"]["sha256"]
+
+
+def test_physics_text():
+    result = gaitkit("physics", GAITS / "wave.json", "--activations", 12)
+    assert result.returncode == 0, result.stderr
+    assert "distance:" in result.stdout and "upright:" in result.stdout
+
+
+def test_bad_physics_table_one_line_exit_2(tmp_path):
+    robot = tmp_path / "r.toml"
+    robot.write_text((ROOT / "robots" / "servobot.toml").read_text() + "\n[physics]\nfriction = -1\n")
+    result = gaitkit("physics", GAITS / "tripod.json", "--robot", robot)
+    assert result.returncode == 2
+    assert result.stderr.strip().count("\n") == 0
+    assert str(robot) in result.stderr and "physics.friction" in result.stderr
+    assert "Traceback" not in result.stderr

@@ -99,3 +99,37 @@ def test_bad_toml_syntax_names_file(tmp_path):
 def test_missing_file(tmp_path):
     with pytest.raises(InputError, match="cannot read"):
         load_robot(tmp_path / "absent.toml")
+
+
+def test_physics_table_is_optional_with_defaults():
+    from sim.robot import Physics
+
+    assert parse_robot(default_robot_dict()).physics == Physics()
+    data = default_robot_dict()
+    data["physics"] = {"friction": 0.7, "timestep_ms": 0.5, "settle_ms": 0}
+    physics = parse_robot(data).physics
+    assert (physics.friction, physics.timestep_ms, physics.settle_ms) == (0.7, 0.5, 0.0)
+    assert physics.body_mass_g == Physics().body_mass_g
+
+
+BAD_PHYSICS = [
+    ("unknown", {"gravity": 9.81}, "physics.gravity", "unknown key"),
+    ("string", {"friction": "high"}, "physics.friction", "number"),
+    ("bool", {"body_mass_g": True}, "physics.body_mass_g", "number"),
+    ("zero", {"lift_stiffness": 0}, "physics.lift_stiffness", "> 0"),
+    ("negative", {"lift_damping": -1}, "physics.lift_damping", ">= 0"),
+    ("infinite", {"leg_mass_g": math.inf}, "physics.leg_mass_g", "finite"),
+    ("timestep", {"timestep_ms": 3}, "physics.timestep_ms", "divide"),
+    ("short leg", {"leg_reach_mm": 10}, "physics.leg_reach_mm", "half the largest max_back"),
+    ("not a table", 3, "physics", "must be a table"),
+]
+
+
+@pytest.mark.parametrize(("table", "field", "words"), [b[1:] for b in BAD_PHYSICS], ids=[b[0] for b in BAD_PHYSICS])
+def test_bad_physics_names_field(table, field, words):
+    data = default_robot_dict()
+    data["physics"] = table
+    with pytest.raises(InputError) as info:
+        parse_robot(data, "bad.toml")
+    assert info.value.field == field
+    assert words in info.value.problem
