@@ -19,6 +19,8 @@ COMMANDS = {
     "simulate": ("gaitkit.commands.simulate", "Run a gait on the leg-state model and print its distance."),
     "compare": ("gaitkit.commands.compare", "Print a distance table for several gaits on one robot."),
     "physics": ("gaitkit.commands.physics", "Run a gait in physics (MuJoCo stand-in for the robot)."),
+    "physics-compare": ("gaitkit.commands.physics_compare",
+                        "Run an experiment's snapshot gaits in physics; correlate with the model."),
 }
 
 

@@ -40,6 +40,9 @@ def run_comparison(robot, sequences, count=DISTANCE_ACTIVATIONS, nthread=None):
 
     sequences = list(sequences)
     model_cm = tuple(subunits_to_cm(int(t)) for t in total_movement(robot, expand(sequences, count)))
-    results = tuple(simulate(robot, sequences, count, nthread))
+    # Snapshots repeat once a population has converged; results are deterministic, so each gait runs once.
+    unique = list(dict.fromkeys(sequences))
+    played = dict(zip(unique, simulate(robot, unique, count, nthread), strict=True))
+    results = tuple(played[s] for s in sequences)
     physics_cm = tuple(r.distance_cm for r in results)
     return Comparison(model_cm, physics_cm, results, pearson(model_cm, physics_cm), count)

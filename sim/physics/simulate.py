@@ -31,10 +31,11 @@ class PhysicsResult:
     heading_deg: float      #: heading change, positive counter-clockwise (left)
     upright: bool           #: the body never tilted more than :data:`UPRIGHT_TILT_DEG`
     max_tilt_deg: float     #: the largest tilt seen
+    walked_cm: float        #: each activation's displacement along the heading it started with, summed
 
     def as_dict(self):
         return {"distance_cm": self.distance_cm, "lateral_cm": self.lateral_cm, "heading_deg": self.heading_deg,
-                "upright": self.upright, "max_tilt_deg": self.max_tilt_deg}
+                "upright": self.upright, "max_tilt_deg": self.max_tilt_deg, "walked_cm": self.walked_cm}
 
 
 class PhysicsRobot:
@@ -112,6 +113,8 @@ class PhysicsRobot:
         state = np.tile(self.settled, (batch, 1))
         start = _pose(state)
         yaw_samples = [start[:, 3]]
+        walked = np.zeros(batch)
+        previous = start
         max_tilt = np.zeros(batch)
         threads = min(self.nthread, batch) if batch > 1 else 0
         data = self._data[:max(threads, 1)]
@@ -122,7 +125,12 @@ class PhysicsRobot:
                 tilt = _tilt_deg(states)
                 max_tilt = np.maximum(max_tilt, tilt.max(axis=1))
                 ends = states[:, self.steps_per_activation - 1::self.steps_per_activation]
-                yaw_samples.extend(_pose(ends[:, k])[:, 3] for k in range(ends.shape[1]))
+                for k in range(ends.shape[1]):
+                    pose = _pose(ends[:, k])
+                    yaw_samples.append(pose[:, 3])
+                    walked += ((pose[:, 0] - previous[:, 0]) * np.cos(previous[:, 3])
+                               + (pose[:, 1] - previous[:, 1]) * np.sin(previous[:, 3]))
+                    previous = pose
                 state = states[:, -1].copy()
         end = _pose(state)
         heading = np.unwrap(np.stack(yaw_samples, axis=1), axis=1)
@@ -135,7 +143,7 @@ class PhysicsRobot:
             results.append(PhysicsResult(distance_cm=float(along * 100), lateral_cm=float(across * 100),
                                          heading_deg=float(math.degrees(heading[b, -1] - heading[b, 0])),
                                          upright=bool(max_tilt[b] <= UPRIGHT_TILT_DEG),
-                                         max_tilt_deg=float(max_tilt[b])))
+                                         max_tilt_deg=float(max_tilt[b]), walked_cm=float(walked[b] * 100)))
         return results
 
 

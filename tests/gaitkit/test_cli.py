@@ -98,3 +98,35 @@ def test_bad_physics_table_one_line_exit_2(tmp_path):
     assert result.stderr.strip().count("\n") == 0
     assert str(robot) in result.stderr and "physics.friction" in result.stderr
     assert "Traceback" not in result.stderr
+
+
+def write_experiment(directory, gaits, distances):
+    """A minimal experiment directory: population-K/snapshots/gen-NNNNNN.json and experiment.json."""
+    for (population, generation), name in gaits.items():
+        path = directory / f"population-{population}" / "snapshots" / f"gen-{generation:06d}.json"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        expanded = json.loads((GAITS / f"{name}.json").read_text())
+        path.write_text(json.dumps({"expanded": expanded, "distance_cm": distances[name]}))
+    (directory / "experiment.json").write_text("{}")
+
+
+def test_physics_compare_writes_correlation(tmp_path):
+    write_experiment(tmp_path, {(1, 100): "wave", (1, 200): "tripod", (2, 100): "random", (2, 200): "tripod"},
+                     {"wave": 45.0, "tripod": 300.0, "random": -205.02})
+    result = gaitkit("physics-compare", tmp_path)
+    assert result.returncode == 0, result.stderr
+    report = json.loads((tmp_path / "physics.json").read_text())
+    snapshots = report["snapshots"]
+    assert [(s["population"], s["generation"]) for s in snapshots] == [(1, 100), (1, 200), (2, 100), (2, 200)]
+    assert snapshots[1]["physics_distance_cm"] == snapshots[3]["physics_distance_cm"] > 200
+    assert [row["generation"] for row in report["figure4"]] == [100, 200]
+    assert -1 <= report["correlation"] <= 1
+    assert f"{report['correlation']:.3f}" in result.stdout.splitlines()[-1]
+
+
+def test_physics_compare_refuses_another_robots_distances(tmp_path):
+    write_experiment(tmp_path, {(1, 100): "wave"}, {"wave": 44.0})
+    result = gaitkit("physics-compare", tmp_path)
+    assert result.returncode == 2
+    assert "gen-000100.json: distance_cm" in result.stderr and result.stderr.strip().count("\n") == 0
+    assert not (tmp_path / "physics.json").exists()

@@ -1,0 +1,138 @@
+"""``gaitkit physics-compare``: the paper's model-versus-robot comparison on an experiment directory.
+
+An experiment directory (``gaitkit experiment paper --out DIR``) holds ``DIR/population-K/snapshots/
+gen-NNNNNN.json``, each with the population's best gait at that generation under ``"expanded"`` and its model
+distance under ``"distance_cm"``, and ``DIR/experiment.json``. Every snapshot gait is also played in physics;
+the physics distances and the Pearson correlation go to ``DIR/physics.json``.
+"""
+
+import json
+import re
+from pathlib import Path
+
+import click
+
+from ..options import load_robot_option, robot_option
+
+__all__ = ["Snapshot", "command", "compare_snapshots", "load_snapshots"]
+
+_POPULATION = re.compile(r"population-(\d+)$")
+_GENERATION = re.compile(r"gen-(\d+)\.json$")
+#: Snapshot distances may be rounded to 0.01 cm.
+_ROUNDING_CM = 0.006
+
+
+class Snapshot:
+    """One population's best gait at one generation, as the experiment wrote it."""
+
+    def __init__(self, path, population, generation, sequence, model_cm):
+        self.path, self.population, self.generation = path, population, generation
+        self.sequence, self.model_cm = sequence, model_cm
+
+
+def load_snapshots(directory):
+    """Every snapshot under ``directory``, ordered by population then generation."""
+    from sim.errors import InputError
+    from sim.sequence import ActivationSequence
+
+    from ..gaits import read_json
+
+    directory = Path(directory)
+    if not directory.is_dir():
+        raise InputError(directory, None, "not an experiment directory")
+    snapshots = []
+    for population_dir in sorted(directory.iterdir()):
+        match = _POPULATION.match(population_dir.name)
+        if not match or not population_dir.is_dir():
+            continue
+        for path in sorted((population_dir / "snapshots").glob("gen-*.json")):
+            generation = _GENERATION.search(path.name)
+            if not generation:
+                continue
+            data = read_json(path)
+            if not isinstance(data, dict) or "expanded" not in data:
+                raise InputError(path, "expanded", "missing field")
+            sequence = ActivationSequence.from_marked(data["expanded"], str(path), "expanded")
+            model_cm = data.get("distance_cm")
+            if isinstance(model_cm, bool) or not isinstance(model_cm, int | float):
+                raise InputError(path, "distance_cm", f"must be a number, got {model_cm!r}")
+            snapshots.append(Snapshot(path, int(match.group(1)), int(generation.group(1)), sequence, float(model_cm)))
+    if not snapshots:
+        raise InputError(directory, None, "no population-K/snapshots/gen-NNNNNN.json files")
+    return snapshots
+
+
+def compare_snapshots(robot, snapshots, nthread=None):
+    """Run every snapshot in physics; checks that the model distances are this robot's."""
+    from sim.errors import InputError
+    from sim.physics.compare import run_comparison
+
+    comparison = run_comparison(robot, [s.sequence for s in snapshots], nthread=nthread)
+    for snapshot, model_cm in zip(snapshots, comparison.model_cm, strict=True):
+        if abs(snapshot.model_cm - model_cm) > _ROUNDING_CM:
+            raise InputError(snapshot.path, "distance_cm",
+                             f"{snapshot.model_cm} is not the model's {model_cm} on {robot.source} (another robot?)")
+    return comparison
+
+
+def _figure4_rows(snapshots, comparison):
+    """Per generation: the mean model and physics distance over the populations (the paper's Figure 4)."""
+    by_generation = {}
+    for snapshot, physics_cm in zip(snapshots, comparison.physics_cm, strict=True):
+        by_generation.setdefault(snapshot.generation, []).append((snapshot.model_cm, physics_cm))
+    rows = []
+    for generation in sorted(by_generation):
+        pairs = by_generation[generation]
+        rows.append({"generation": generation, "populations": len(pairs),
+                     "model_cm": sum(p[0] for p in pairs) / len(pairs),
+                     "physics_cm": sum(p[1] for p in pairs) / len(pairs)})
+    return rows
+
+
+def physics_report(robot, snapshots, comparison, versions):
+    """The JSON-ready physics side of an experiment."""
+    import dataclasses
+
+    return {
+        "robot": {"name": robot.name, "source": robot.source, "sha256": robot.digest},
+        "physics_parameters": dataclasses.asdict(robot.physics),
+        "versions": versions,
+        "activations": comparison.activations,
+        "correlation": comparison.correlation,
+        "figure4": _figure4_rows(snapshots, comparison),
+        "snapshots": [{"population": s.population, "generation": s.generation, "model_distance_cm": s.model_cm,
+                       "physics_distance_cm": r.distance_cm, **{f"physics_{k}": v for k, v in r.as_dict().items()
+                                                                if k != "distance_cm"}}
+                      for s, r in zip(snapshots, comparison.results, strict=True)],
+    }
+
+
+def echo_report(report):
+    """Figure 4 as a table, then the correlation (Figure 5's number)."""
+    click.echo(f"{'generation':>10}  {'populations':>11}  {'model cm':>9}  {'physics cm':>10}")
+    for row in report["figure4"]:
+        click.echo(f"{row['generation']:>10}  {row['populations']:>11}  {row['model_cm']:>9.1f}  "
+                   f"{row['physics_cm']:>10.1f}")
+    click.echo(f"correlation (Pearson r, model vs physics over {len(report['snapshots'])} gaits): "
+               f"{report['correlation']:.3f}  (the paper: 0.86)")
+
+
+@click.command("physics-compare")
+@click.argument("directory", type=click.Path(file_okay=False))
+@robot_option
+def command(directory, robot_path):
+    """Play every snapshot gait of the experiment in DIRECTORY in physics and correlate with the model.
+
+    Writes DIRECTORY/physics.json; prints the per-generation means (the paper's Figure 4) and the correlation
+    (its Figure 5).
+    """
+    from sim.files import write_atomic
+
+    from .physics import versions
+
+    robot = load_robot_option(robot_path)
+    snapshots = load_snapshots(directory)
+    comparison = compare_snapshots(robot, snapshots)
+    report = physics_report(robot, snapshots, comparison, versions())
+    write_atomic(Path(directory) / "physics.json", json.dumps(report, indent=2) + "\n")
+    echo_report(report)
