@@ -14,7 +14,8 @@ import click
 
 from ..options import load_robot_option, robot_option
 
-__all__ = ["Snapshot", "command", "compare_snapshots", "load_snapshots"]
+__all__ = ["Snapshot", "command", "compare_snapshots", "echo_report", "load_snapshots", "physics_report",
+           "write_figures"]
 
 _POPULATION = re.compile(r"population-(\d+)$")
 _GENERATION = re.compile(r"gen-(\d+)\.json$")
@@ -117,14 +118,60 @@ def echo_report(report):
                f"{report['correlation']:.3f}  (the paper: 0.86)")
 
 
+def write_figures(report, directory):
+    """``figure-4-physics.svg`` (both curves over the generations) and ``figure-5.svg`` (the scatter)."""
+    import io
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib import pyplot as plt
+
+    from sim.files import write_atomic
+
+    rows = report["figure4"]
+    snapshots = report["snapshots"]
+    written = []
+    for name, draw in (("figure-4-physics.svg", _draw_figure4), ("figure-5.svg", _draw_figure5)):
+        figure, axes = plt.subplots(figsize=(6, 4.5))
+        draw(axes, rows, snapshots, report)
+        figure.tight_layout()
+        buffer = io.StringIO()
+        figure.savefig(buffer, format="svg", metadata={"Date": None})
+        plt.close(figure)
+        path = Path(directory) / name
+        write_atomic(path, buffer.getvalue())
+        written.append(path)
+    return written
+
+
+def _draw_figure4(axes, rows, snapshots, report):
+    generations = [row["generation"] for row in rows]
+    axes.plot(generations, [row["model_cm"] for row in rows], "o-", label="model")
+    axes.plot(generations, [row["physics_cm"] for row in rows], "s--", label="physics (the robot's stand-in)")
+    axes.set_xlabel("generations completed")
+    axes.set_ylabel(f"cm moved in {report['activations']} activations")
+    axes.set_title("Average performance of the populations (Figure 4)")
+    axes.legend()
+    axes.grid(alpha=0.3)
+
+
+def _draw_figure5(axes, rows, snapshots, report):
+    axes.scatter([s["model_distance_cm"] for s in snapshots], [s["physics_distance_cm"] for s in snapshots], s=14)
+    axes.set_xlabel("model distance (cm)")
+    axes.set_ylabel("physics distance (cm)")
+    axes.set_title(f"Model vs physics (Figure 5), r = {report['correlation']:.3f}")
+    axes.grid(alpha=0.3)
+
+
 @click.command("physics-compare")
 @click.argument("directory", type=click.Path(file_okay=False))
 @robot_option
 def command(directory, robot_path):
     """Play every snapshot gait of the experiment in DIRECTORY in physics and correlate with the model.
 
-    Writes DIRECTORY/physics.json; prints the per-generation means (the paper's Figure 4) and the correlation
-    (its Figure 5).
+    Writes DIRECTORY/physics.json, figure-4-physics.svg and figure-5.svg; prints the per-generation means
+    (the paper's Figure 4) and the correlation (its Figure 5).
     """
     from sim.files import write_atomic
 
@@ -135,4 +182,6 @@ def command(directory, robot_path):
     comparison = compare_snapshots(robot, snapshots)
     report = physics_report(robot, snapshots, comparison, versions())
     write_atomic(Path(directory) / "physics.json", json.dumps(report, indent=2) + "\n")
+    figures = write_figures(report, directory)
     echo_report(report)
+    click.echo("wrote " + ", ".join(str(p) for p in [Path(directory) / "physics.json", *figures]))

@@ -21,7 +21,7 @@ def test_help_lists_commands():
 def test_help_does_not_import_heavy_packages():
     code = ("import sys; from gaitkit.cli import main\n"
             "try:\n    main(['--help'])\nexcept SystemExit:\n    pass\n"
-            "heavy = [m for m in ('numpy', 'amaranth') if m in sys.modules]\n"
+            "heavy = [m for m in ('numpy', 'amaranth', 'mujoco', 'matplotlib') if m in sys.modules]\n"
             "print(heavy, file=sys.stderr)")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=60)
     assert result.stderr.strip().splitlines()[-1] == "[]"
@@ -121,7 +121,9 @@ def test_physics_compare_writes_correlation(tmp_path):
     assert snapshots[1]["physics_distance_cm"] == snapshots[3]["physics_distance_cm"] > 200
     assert [row["generation"] for row in report["figure4"]] == [100, 200]
     assert -1 <= report["correlation"] <= 1
-    assert f"{report['correlation']:.3f}" in result.stdout.splitlines()[-1]
+    assert f"{report['correlation']:.3f}" in result.stdout.splitlines()[-2]
+    for name in ("figure-4-physics.svg", "figure-5.svg"):
+        assert (tmp_path / name).read_text().lstrip().startswith("<?xml")
 
 
 def test_physics_compare_refuses_another_robots_distances(tmp_path):
