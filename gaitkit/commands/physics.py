@@ -61,4 +61,5 @@ def command(gait, robot_path, activations, as_json):
     click.echo(f"distance:       {result.distance_cm:9.2f} cm along the initial heading (model: {model_cm:.2f} cm)")
     click.echo(f"lateral drift:  {result.lateral_cm:9.2f} cm (positive: to the left)")
     click.echo(f"heading change: {result.heading_deg:9.2f} deg (positive: turned left)")
+    click.echo(f"walked:         {result.walked_cm:9.2f} cm along its own (turning) heading")
     click.echo(f"upright:        {'yes' if result.upright else 'NO'} (largest tilt {result.max_tilt_deg:.1f} deg)")
