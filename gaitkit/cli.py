@@ -21,6 +21,9 @@ COMMANDS = {
     "physics": ("gaitkit.commands.physics", "Run a gait in physics (MuJoCo stand-in for the robot)."),
     "physics-compare": ("gaitkit.commands.physics_compare",
                         "Run an experiment's snapshot gaits in physics; correlate with the model."),
+    "expand": ("gaitkit.commands.expand", "Print a chromosome file's expanded activation sequence."),
+    "evolve": ("gaitkit.commands.evolve", "Evolve a gait with the Cyclic Genetic Algorithm."),
+    "experiment": ("gaitkit.commands.experiment", "Run the paper's five-population experiment on the model."),
 }
 
 
