@@ -21,7 +21,9 @@ __all__ = ["command"]
               help="Comma-separated snapshot generations (default 100,200,500,1000,2000 within the run, "
                    "and the last).")
 @click.option("--out", "out", type=click.Path(file_okay=False), required=True, help="Output directory DIR.")
-def command(name, robot_path, seed, populations, population, generations, snapshots, out):
+@click.option("--physics", is_flag=True,
+              help="Also run every snapshot gait in physics (MuJoCo): Figures 4 and 5, Pearson r in experiment.json.")
+def command(name, robot_path, seed, populations, population, generations, snapshots, out, physics):
     """Run the paper's experiment (5 populations x 64 individuals x 2000 generations) and print, per
     snapshot generation, the best gaits' mean distance in 300 activations (Figure 4, model side), and
     whether each final gait is a tripod. Writes DIR/population-1 ... (each like an evolve DIR) and
@@ -54,6 +56,10 @@ def command(name, robot_path, seed, populations, population, generations, snapsh
         single = result.run.population_run(k)
         write_population(directory / f"population-{k + 1}", single, __version__, checkpoint.dumps(single, extra))
     document = experiment_document(result, __version__)
+    if physics:
+        from .physics_compare import echo_report, physics_side
+
+        document["physics"], figures = physics_side(robot, directory)
     write_atomic(directory / "experiment.json", json.dumps(document, indent=2) + "\n")
 
     click.echo(f"robot: {robot.name} ({robot.source}); {populations} populations x {config.population} "
@@ -67,4 +73,7 @@ def command(name, robot_path, seed, populations, population, generations, snapsh
     for k, (population, entry) in enumerate(zip(result.populations, document["populations"], strict=True), 1):
         verdict = "tripod" if entry["tripod"] else "NOT a tripod"
         click.echo(f"population {k} (seed {population.seed}): {entry['final_distance_cm']:.2f} cm, {verdict}")
+    if physics:
+        click.echo("Figures 4 and 5 (physics): " + ", ".join(str(p) for p in figures))
+        echo_report(document["physics"])
     click.echo(f"wrote {directory / 'experiment.json'}")

@@ -15,7 +15,7 @@ import click
 from ..options import load_robot_option, robot_option
 
 __all__ = ["Snapshot", "command", "compare_snapshots", "echo_report", "load_snapshots", "physics_report",
-           "write_figures"]
+           "physics_side", "write_figures"]
 
 _POPULATION = re.compile(r"population-(\d+)$")
 _GENERATION = re.compile(r"gen-(\d+)\.json$")
@@ -164,6 +164,16 @@ def _draw_figure5(axes, rows, snapshots, report):
     axes.grid(alpha=0.3)
 
 
+def physics_side(robot, directory):
+    """The whole physics side of an experiment directory: its report (JSON-ready) and the figures' paths."""
+    from .physics import versions
+
+    snapshots = load_snapshots(directory)
+    comparison = compare_snapshots(robot, snapshots)
+    report = physics_report(robot, snapshots, comparison, versions())
+    return report, write_figures(report, directory)
+
+
 @click.command("physics-compare")
 @click.argument("directory", type=click.Path(file_okay=False))
 @robot_option
@@ -175,13 +185,8 @@ def command(directory, robot_path):
     """
     from sim.files import write_atomic
 
-    from .physics import versions
-
     robot = load_robot_option(robot_path)
-    snapshots = load_snapshots(directory)
-    comparison = compare_snapshots(robot, snapshots)
-    report = physics_report(robot, snapshots, comparison, versions())
+    report, figures = physics_side(robot, directory)
     write_atomic(Path(directory) / "physics.json", json.dumps(report, indent=2) + "\n")
-    figures = write_figures(report, directory)
     echo_report(report)
     click.echo("wrote " + ", ".join(str(p) for p in [Path(directory) / "physics.json", *figures]))

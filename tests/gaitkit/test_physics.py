@@ -1,0 +1,82 @@
+"""``gaitkit physics``, ``physics-compare`` and ``experiment paper --physics`` end to end, through subprocesses."""
+
+import json
+
+from tests.gaitkit.test_cli import GAITS, ROOT, gaitkit
+
+
+def test_physics_json():
+    result = gaitkit("physics", GAITS / "tripod.json", "--activations", 30, "--json")
+    assert result.returncode == 0, result.stderr
+    data = json.loads(result.stdout)
+    assert data["model_distance_cm"] == 30.0
+    assert data["distance_cm"] > 15 and data["upright"] is True
+    assert {"lateral_cm", "heading_deg", "max_tilt_deg"} <= data.keys()
+    assert data["versions"]["mujoco"] and data["robot"]["sha256"]
+
+
+def test_physics_text():
+    result = gaitkit("physics", GAITS / "wave.json", "--activations", 12)
+    assert result.returncode == 0, result.stderr
+    assert "distance:" in result.stdout and "upright:" in result.stdout
+
+
+def test_bad_physics_table_one_line_exit_2(tmp_path):
+    robot = tmp_path / "r.toml"
+    robot.write_text((ROOT / "robots" / "servobot.toml").read_text() + "\n[physics]\nfriction = -1\n")
+    result = gaitkit("physics", GAITS / "tripod.json", "--robot", robot)
+    assert result.returncode == 2
+    assert result.stderr.strip().count("\n") == 0
+    assert str(robot) in result.stderr and "physics.friction" in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def write_experiment(directory, gaits, distances):
+    """A minimal experiment directory: population-K/snapshots/gen-NNNNNN.json and experiment.json."""
+    for (population, generation), name in gaits.items():
+        path = directory / f"population-{population}" / "snapshots" / f"gen-{generation:06d}.json"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        expanded = json.loads((GAITS / f"{name}.json").read_text())
+        path.write_text(json.dumps({"expanded": expanded, "distance_cm": distances[name]}))
+    (directory / "experiment.json").write_text("{}")
+
+
+def test_physics_compare_writes_correlation(tmp_path):
+    write_experiment(tmp_path, {(1, 100): "wave", (1, 200): "tripod", (2, 100): "random", (2, 200): "tripod"},
+                     {"wave": 45.0, "tripod": 300.0, "random": -205.02})
+    result = gaitkit("physics-compare", tmp_path)
+    assert result.returncode == 0, result.stderr
+    report = json.loads((tmp_path / "physics.json").read_text())
+    snapshots = report["snapshots"]
+    assert [(s["population"], s["generation"]) for s in snapshots] == [(1, 100), (1, 200), (2, 100), (2, 200)]
+    assert snapshots[1]["physics_distance_cm"] == snapshots[3]["physics_distance_cm"] > 200
+    assert [row["generation"] for row in report["figure4"]] == [100, 200]
+    assert -1 <= report["correlation"] <= 1
+    assert f"{report['correlation']:.3f}" in result.stdout.splitlines()[-2]
+    for name in ("figure-4-physics.svg", "figure-5.svg"):
+        assert (tmp_path / name).read_text().lstrip().startswith("<?xml")
+
+
+def test_physics_compare_refuses_another_robots_distances(tmp_path):
+    write_experiment(tmp_path, {(1, 100): "wave"}, {"wave": 44.0})
+    result = gaitkit("physics-compare", tmp_path)
+    assert result.returncode == 2
+    assert "gen-000100.json: distance_cm" in result.stderr and result.stderr.strip().count("\n") == 0
+    assert not (tmp_path / "physics.json").exists()
+
+
+def test_experiment_paper_with_physics(tmp_path):
+    out = tmp_path / "experiment"
+    result = gaitkit("experiment", "paper", "--physics", "--populations", 2, "--population", 8,
+                     "--generations", 20, "--snapshots", "10,20", "--out", out)
+    assert result.returncode == 0, result.stderr
+    document = json.loads((out / "experiment.json").read_text())
+    physics = document["physics"]
+    assert [(s["population"], s["generation"]) for s in physics["snapshots"]] == [(1, 10), (1, 20), (2, 10), (2, 20)]
+    for snapshot in physics["snapshots"]:
+        path = out / f"population-{snapshot['population']}" / "snapshots" / f"gen-{snapshot['generation']:06d}.json"
+        assert json.loads(path.read_text())["distance_cm"] == snapshot["model_distance_cm"]
+        assert isinstance(snapshot["physics_distance_cm"], float)
+    assert "correlation" in physics and physics["robot"]["sha256"] == document["robot"]["sha256"]
+    assert "correlation (Pearson r" in result.stdout
+    assert (out / "figure-5.svg").exists() and (out / "figure-4-physics.svg").exists()
