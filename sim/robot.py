@@ -90,6 +90,9 @@ class Physics:
     swing_damping: float = 0.3      #: swing servo's velocity gain, N m s/rad
     lift_armature: float = 0.1      #: lift servo's gearbox inertia reflected to the foot, kg
     swing_armature: float = 0.001   #: swing servo's gearbox inertia reflected to the hip, kg m^2
+    #: Servo motors' no-load speed over the calibrated rate; 0 turns the torque-speed curve off. Above 1: the
+    #: force limit falls linearly to zero at that speed (back-EMF), as a DC motor's does.
+    motor_speed_factor: float = 2.0
 
 
 #: [physics] keys: (minimum, exclusive?) bounds; every value must also be finite.
@@ -98,7 +101,7 @@ _PHYSICS_BOUNDS = {
     "body_height_mm": (0.0, True), "leg_reach_mm": (0.0, True), "foot_radius_mm": (0.0, True),
     "friction": (0.0, True), "lift_stiffness": (0.0, True), "lift_force": (0.0, True), "lift_damping": (0.0, False),
     "swing_stiffness": (0.0, True), "swing_torque": (0.0, True), "swing_damping": (0.0, False),
-    "lift_armature": (0.0, False), "swing_armature": (0.0, False),
+    "lift_armature": (0.0, False), "swing_armature": (0.0, False), "motor_speed_factor": (0.0, False),
 }
 #: One activation lasts this long (the paper's 100 ms); the physics timestep must divide it.
 ACTIVATION_MS = 100
@@ -257,6 +260,9 @@ class _Checker:
                       f"must divide the {ACTIVATION_MS} ms activation, got {physics.timestep_ms}")
         if physics.timestep_ms > 10:
             self.fail("physics.timestep_ms", f"must be <= 10 ms, got {physics.timestep_ms}")
+        if 0 < physics.motor_speed_factor <= 1:
+            self.fail("physics.motor_speed_factor",
+                      f"must be 0 (off) or > 1 (servos reach their rate), got {physics.motor_speed_factor}")
         return physics
 
     def exclusive_rates(self, table, prefix):

@@ -110,11 +110,12 @@ def mjcf(robot):
     for index, g in enumerate(geometry):
         label = LEG_LABELS[index]
         leg = robot.legs[index]
+        lift_emf, swing_emf = _back_emf(p, rates[index])
         link_inertia = leg_mass / 2 * (p.leg_reach_mm * 1e-3) ** 2 / 12
         lines += [
             f'      <body name="{label}_swing" pos="{_f(g.hip_x, g.hip_y, 0)}">',
             f'        <joint name="{label}_swing" type="hinge" axis="0 0 {g.side}" range="0 {_f(g.swing_range)}"'
-            f' armature="{_f(p.swing_armature)}"/>',
+            f' armature="{_f(p.swing_armature)}" damping="{_f(swing_emf)}"/>',
             f'        <inertial pos="{_f(g.foot_dx / 2, g.foot_dy / 2, 0)}" mass="{_f(leg_mass / 2)}"'
             f' diaginertia="{_f(link_inertia, link_inertia, link_inertia)}"/>',
             f'        <geom type="capsule" fromto="0 0 0 {_f(g.foot_dx, g.foot_dy, 0)}" size="{_f(radius / 2)}"'
@@ -122,7 +123,7 @@ def mjcf(robot):
             f'        <body name="{label}_lift" pos="{_f(g.foot_dx, g.foot_dy, 0)}">',
             f'          <joint name="{label}_lift" type="slide" axis="0 0 1"'
             f' range="{_f(leg.max_down * LENGTH_UNIT_M, leg.max_up * LENGTH_UNIT_M)}"'
-            f' armature="{_f(p.lift_armature)}"/>',
+            f' armature="{_f(p.lift_armature)}" damping="{_f(lift_emf)}"/>',
             f'          <geom name="{label}_foot" type="sphere" pos="0 0 {_f(radius)}" size="{_f(radius)}"'
             f' mass="{_f(leg_mass / 2)}"/>',
             '        </body>',
@@ -146,6 +147,15 @@ def mjcf(robot):
     lines += ['  </actuator>', '</mujoco>', '']
     assert len(geometry) == LEG_COUNT
     return "\n".join(lines)
+
+
+def _back_emf(p, rates):
+    """Joint damping outside the servo's force limit: the limit falls to zero at the motor's no-load speed."""
+    if p.motor_speed_factor == 0:
+        return 0.0, 0.0
+    up, down, back, forward = rates
+    return (p.lift_force / (p.motor_speed_factor * max(up, down)),
+            p.swing_torque / (p.motor_speed_factor * max(back, forward)))
 
 
 def _escape(text):

@@ -133,3 +133,12 @@ def test_bad_physics_names_field(table, field, words):
         parse_robot(data, "bad.toml")
     assert info.value.field == field
     assert words in info.value.problem
+
+
+def test_motor_speed_factor_off_or_above_one():
+    data = default_robot_dict()
+    data["physics"] = {"motor_speed_factor": 0}
+    assert parse_robot(data).physics.motor_speed_factor == 0
+    data["physics"] = {"motor_speed_factor": 0.5}
+    with pytest.raises(InputError, match="motor_speed_factor: must be 0 .off. or > 1"):
+        parse_robot(data, "bad.toml")

@@ -71,3 +71,15 @@ def test_physics_parameters_reach_the_model():
     assert model.geom("floor").friction[0] == pytest.approx(0.6)
     assert model.body("body").mass[0] == pytest.approx(0.9)
     assert model.actuator("L1_lift").forcerange.tolist() == pytest.approx([-12, 12])
+
+
+def test_servo_force_falls_to_zero_at_the_no_load_speed():
+    data = default_robot_dict()
+    data["physics"] = {"motor_speed_factor": 2, "lift_force": 16}
+    robot = parse_robot(data)
+    model = mujoco.MjModel.from_xml_string(mjcf(robot))
+    up, down, _, _ = servo_rates(robot)[0]
+    # The back-EMF damping eats the whole force limit at twice the faster calibrated rate.
+    assert model.joint("R1_lift").damping[0] * 2 * max(up, down) == pytest.approx(16)
+    data["physics"] = {"motor_speed_factor": 0}
+    assert mujoco.MjModel.from_xml_string(mjcf(parse_robot(data))).joint("R1_lift").damping[0] == 0
