@@ -3,6 +3,7 @@
 import time
 
 import numpy as np
+from bench_cga import bench_cga
 from bench_physics import bench_physics
 
 from sim.batch import total_movement
@@ -35,4 +36,5 @@ def bench_model():
 
 if __name__ == "__main__":
     bench_model()
+    bench_cga()
     bench_physics()
