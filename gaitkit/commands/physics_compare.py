@@ -66,14 +66,14 @@ def load_snapshots(directory):
 def compare_snapshots(robot, snapshots, nthread=None):
     """Run every snapshot in physics; checks that the model distances are this robot's."""
     from sim.errors import InputError
-    from sim.physics.compare import run_comparison
+    from sim.physics.compare import model_distances_cm, run_comparison
 
-    comparison = run_comparison(robot, [s.sequence for s in snapshots], nthread=nthread)
-    for snapshot, model_cm in zip(snapshots, comparison.model_cm, strict=True):
+    sequences = [s.sequence for s in snapshots]
+    for snapshot, model_cm in zip(snapshots, model_distances_cm(robot, sequences), strict=True):
         if abs(snapshot.model_cm - model_cm) > _ROUNDING_CM:
             raise InputError(snapshot.path, "distance_cm",
                              f"{snapshot.model_cm} is not the model's {model_cm} on {robot.source} (another robot?)")
-    return comparison
+    return run_comparison(robot, sequences, nthread=nthread)
 
 
 def _figure4_rows(snapshots, comparison):

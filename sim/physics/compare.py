@@ -4,7 +4,7 @@ from dataclasses import dataclass
 
 from ..model import DISTANCE_ACTIVATIONS
 
-__all__ = ["Comparison", "pearson", "run_comparison"]
+__all__ = ["Comparison", "model_distances_cm", "pearson", "run_comparison"]
 
 
 @dataclass(frozen=True)
@@ -32,14 +32,20 @@ def pearson(xs, ys):
     return float((dx * dy).sum() / denominator) if denominator > 0 else float("nan")
 
 
-def run_comparison(robot, sequences, count=DISTANCE_ACTIVATIONS, nthread=None):
-    """Play every sequence on the leg-state model and in physics for ``count`` activations."""
+def model_distances_cm(robot, sequences, count=DISTANCE_ACTIVATIONS):
+    """The leg-state model's distance (cm) of each sequence over ``count`` activations."""
     from ..batch import expand, total_movement
     from ..model import subunits_to_cm
+
+    return tuple(subunits_to_cm(int(t)) for t in total_movement(robot, expand(list(sequences), count)))
+
+
+def run_comparison(robot, sequences, count=DISTANCE_ACTIVATIONS, nthread=None):
+    """Play every sequence on the leg-state model and in physics for ``count`` activations."""
     from .simulate import simulate
 
     sequences = list(sequences)
-    model_cm = tuple(subunits_to_cm(int(t)) for t in total_movement(robot, expand(sequences, count)))
+    model_cm = model_distances_cm(robot, sequences, count)
     # Snapshots repeat once a population has converged; results are deterministic, so each gait runs once.
     unique = list(dict.fromkeys(sequences))
     played = dict(zip(unique, simulate(robot, unique, count, nthread), strict=True))
