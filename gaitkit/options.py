@@ -2,7 +2,7 @@
 
 import click
 
-__all__ = ["activations_option", "gait_argument", "load_robot_option", "robot_option"]
+__all__ = ["activations_option", "gait_argument", "json_option", "load_robot_option", "robot_option"]
 
 
 def robot_option(function):
@@ -27,3 +27,8 @@ def activations_option(default):
     """``--activations N`` with a given default."""
     return click.option("--activations", type=click.IntRange(min=1), default=default, show_default=True,
                         help="Number of activations to play (100 ms each).")
+
+
+def json_option(function):
+    """``--json``: print the result as JSON (parameter ``as_json``)."""
+    return click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")(function)

@@ -4,7 +4,7 @@ import json
 
 import click
 
-from ..options import activations_option, gait_argument, load_robot_option, robot_option
+from ..options import activations_option, gait_argument, json_option, load_robot_option, robot_option
 
 __all__ = ["command", "versions"]
 
@@ -24,7 +24,7 @@ def versions():
 @gait_argument
 @robot_option
 @activations_option(300)
-@click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
+@json_option
 def command(gait, robot_path, activations, as_json):
     """Run GAIT in physics (MuJoCo, generated from the robot TOML) and print how far it walked.
 
