@@ -88,7 +88,7 @@ class Physics:
     swing_stiffness: float = 20.0   #: swing servo's position gain, N m/rad
     swing_torque: float = 0.4       #: swing servo's torque limit, N m (a 4 kg cm hobby servo)
     swing_damping: float = 0.3      #: swing servo's velocity gain, N m s/rad
-    lift_armature: float = 0.1      #: lift servo's gearbox inertia reflected to the foot, kg
+    lift_armature: float = 0.5      #: lift servo's gearbox inertia reflected to the foot, kg
     swing_armature: float = 0.001   #: swing servo's gearbox inertia reflected to the hip, kg m^2
     #: Servo motors' no-load speed over the calibrated rate; 0 turns the torque-speed curve off. Above 1: the
     #: force limit falls linearly to zero at that speed (back-EMF), as a DC motor's does.
