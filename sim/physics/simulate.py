@@ -11,6 +11,7 @@ import os
 from dataclasses import dataclass
 
 from ..activation import LEG_COUNT, horizontal_bit, vertical_bit
+from ..model import DISTANCE_ACTIVATIONS
 from ..robot import ACTIVATION_MS
 from .mjcf import LENGTH_UNIT_M, leg_geometry, mjcf, servo_rates
 
@@ -164,6 +165,6 @@ def _tilt_deg(states):
     return np.degrees(np.arccos(np.clip(1 - 2 * (qx * qx + qy * qy), -1.0, 1.0)))
 
 
-def simulate(robot, sequences, count=300, nthread=None):
+def simulate(robot, sequences, count=DISTANCE_ACTIVATIONS, nthread=None):
     """:class:`PhysicsResult` of each :class:`~sim.sequence.ActivationSequence` over ``count`` activations."""
     return PhysicsRobot(robot, nthread).run([s.activations(count) for s in sequences])

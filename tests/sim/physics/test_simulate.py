@@ -26,6 +26,9 @@ def test_tripod_beats_wave_beats_random(robot):
     assert tripod > wave > rand
     assert tripod > 100
     assert all(r.upright for r in results[:2])
+    # The tripod walks straight: along its heading, hardly turning, its path the straight line.
+    assert abs(results[0].heading_deg) < 5 and abs(results[0].lateral_cm) < 5
+    assert results[0].walked_cm == pytest.approx(tripod, rel=0.02)
 
 
 def test_standing_still_stays_put(robot):
