@@ -13,10 +13,10 @@ Integers or ``"0x..."`` strings are accepted everywhere; ``format`` and ``versio
 
 import json
 from dataclasses import dataclass
-from pathlib import Path
 
 from sim.activation import ACTIVATION_MASK
 from sim.errors import InputError
+from sim.files import read_json
 
 __all__ = [
     "COORDINATOR_MASK",
@@ -26,6 +26,7 @@ __all__ = [
     "VERSION",
     "Chromosome",
     "Layout",
+    "dumps_json",
     "is_chromosome_data",
     "load_chromosome",
     "parse_chromosome",
@@ -38,6 +39,20 @@ INHIBITOR_MASK = 0x7FFF
 #: The largest repetition count a chromosome file may hold (evolution's own limit is :attr:`Layout.max_repetitions`).
 MAX_FILE_REPETITIONS = 255
 _KEYS = ("tail", "cycle", "coordinators", "inhibitors")
+
+
+def dumps_json(document):
+    """Indented JSON text with every list of plain values on one line (genes, sequences), and a newline."""
+    def dump(value, margin):
+        inner = margin + "  "
+        if isinstance(value, dict) and value:
+            items = [f"{inner}{json.dumps(str(k))}: {dump(v, inner)}" for k, v in value.items()]
+            return "{\n" + ",\n".join(items) + f"\n{margin}}}"
+        if isinstance(value, list) and any(isinstance(v, dict | list) for v in value):
+            return "[\n" + ",\n".join(inner + dump(v, inner) for v in value) + f"\n{margin}]"
+        return json.dumps(value)
+
+    return dump(document, "") + "\n"
 
 
 @dataclass(frozen=True)
@@ -107,7 +122,7 @@ class Chromosome:
 
     def dumps(self):
         """The file's text."""
-        return json.dumps(self.to_json(), indent=2) + "\n"
+        return dumps_json(self.to_json())
 
 
 def is_chromosome_data(data):
@@ -185,11 +200,4 @@ def parse_chromosome(data, source="<chromosome>", layout=None):
 
 def load_chromosome(path, layout=None):
     """Read and validate a chromosome file."""
-    path = Path(path)
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise InputError(path, None, f"cannot read: {exc.strerror or exc}") from None
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise InputError(path, None, f"not valid JSON: {exc}") from None
-    return parse_chromosome(data, str(path), layout)
+    return parse_chromosome(read_json(path), str(path), layout)

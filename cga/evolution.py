@@ -23,6 +23,7 @@ __all__ = ["DEFAULT_SNAPSHOTS", "Config", "Proposal", "State", "ask", "init", "s
 #: The paper's intermediate populations, and the final one.
 DEFAULT_SNAPSHOTS = (100, 200, 500, 1000, 2000)
 SELECTIONS = ("proportional", "tournament")
+SCALINGS = ("sigma", "window")
 
 
 @dataclass(frozen=True)
@@ -36,7 +37,9 @@ class Config:
     cycle_length: int = 12
     max_repetitions: int = 7
     selection: str = "proportional"      #: or "tournament"
+    scaling: str = "sigma"               #: fitness scaling of proportional selection, or "window"
     tournament_size: int = 2
+    crossover_rate: float = 1.0          #: share of parent pairs recombined (the others are copied)
     gene_crossover: float = 0.25         #: share of recombinations that are gene-by-gene, not circular
     mutation_rate: float = 0.05          #: per gene (replacement) or per gene part and affecter (bit flip)
     elite: int = 1                       #: best individuals copied unchanged into the next generation
@@ -57,9 +60,11 @@ class Config:
             raise ValueError(f"elite must lie in 0..population-1, got {self.elite}")
         if self.selection not in SELECTIONS:
             raise ValueError(f"selection must be one of {', '.join(SELECTIONS)}, got {self.selection!r}")
+        if self.scaling not in SCALINGS:
+            raise ValueError(f"scaling must be one of {', '.join(SCALINGS)}, got {self.scaling!r}")
         if self.tournament_size < 1:
             raise ValueError(f"tournament_size must be at least 1, got {self.tournament_size}")
-        for name in ("gene_crossover", "mutation_rate"):
+        for name in ("crossover_rate", "gene_crossover", "mutation_rate"):
             if not 0 <= getattr(self, name) <= 1:
                 raise ValueError(f"{name} must lie in [0, 1], got {getattr(self, name)!r}")
         for generation in self.snapshots:
@@ -174,15 +179,18 @@ def ask(state, config, rng):
     if config.selection == "tournament":
         parents = selection.tournament(state.fitness, 2 * pairs, rng, config.tournament_size)
     else:
-        parents = selection.proportional(state.fitness, 2 * pairs, rng)
+        parents = selection.proportional(state.fitness, 2 * pairs, rng, config.scaling)
     parents = parents + (np.arange(populations) * size)[:, None]
     a = state.genomes.take(parents[:, 0::2].ravel())
     b = state.genomes.take(parents[:, 1::2].ravel())
-    by_gene = rng.random(populations * pairs) < config.gene_crossover
+    kind = rng.random((populations * pairs, 2))
+    by_gene = kind[:, 0] < config.gene_crossover
+    crossed = kind[:, 1] < config.crossover_rate
     circular_a, circular_b = crossover.circular(a, b, rng)
     gene_a, gene_b = crossover.gene_by_gene(a, b, rng)
-    children = _by_population([_rows(by_gene, gene_a, circular_a), _rows(by_gene, gene_b, circular_b)],
-                              populations, count)
+    child_a = _rows(crossed, _rows(by_gene, gene_a, circular_a), a)
+    child_b = _rows(crossed, _rows(by_gene, gene_b, circular_b), b)
+    children = _by_population([child_a, child_b], populations, count)
     children = mutation.mutate(children, config.layout, config.mutation_rate, rng)
     children = repair(children, config.layout, rng)
     if config.gene_evaluation:

@@ -1,6 +1,5 @@
 """``gaitkit experiment paper``: the paper's five-population experiment on the model."""
 
-import json
 from pathlib import Path
 
 import click
@@ -29,6 +28,7 @@ def command(name, robot_path, seed, populations, population, generations, snapsh
     whether each final gait is a tripod. Writes DIR/population-1 ... (each like an evolve DIR) and
     DIR/experiment.json."""
     from cga import checkpoint
+    from cga.chromosome import dumps_json
     from cga.experiment import experiment_document, run_paper_experiment
     from cga.results import write_population
     from sim.errors import InputError
@@ -60,7 +60,7 @@ def command(name, robot_path, seed, populations, population, generations, snapsh
         from .physics_compare import echo_report, physics_side
 
         document["physics"], figures = physics_side(robot, directory)
-    write_atomic(directory / "experiment.json", json.dumps(document, indent=2) + "\n")
+    write_atomic(directory / "experiment.json", dumps_json(document))
 
     click.echo(f"robot: {robot.name} ({robot.source}); {populations} populations x {config.population} "
                f"x {config.generations} generations, seeds {seed}..{seed + populations - 1}")

@@ -93,13 +93,15 @@ def _figure4_rows(snapshots, comparison):
 def physics_report(robot, snapshots, comparison, versions):
     """The JSON-ready physics side of an experiment."""
     import dataclasses
+    import math
 
+    correlation = comparison.correlation if math.isfinite(comparison.correlation) else None
     return {
         "robot": {"name": robot.name, "source": robot.source, "sha256": robot.digest},
         "physics_parameters": dataclasses.asdict(robot.physics),
         "versions": versions,
         "activations": comparison.activations,
-        "correlation": comparison.correlation,
+        "correlation": correlation,  # null when either side is constant
         "figure4": _figure4_rows(snapshots, comparison),
         "snapshots": [{"population": s.population, "generation": s.generation, "model_distance_cm": s.model_cm,
                        "physics_distance_cm": r.distance_cm, **{f"physics_{k}": v for k, v in r.as_dict().items()
@@ -114,8 +116,10 @@ def echo_report(report):
     for row in report["figure4"]:
         click.echo(f"{row['generation']:>10}  {row['populations']:>11}  {row['model_cm']:>9.1f}  "
                    f"{row['physics_cm']:>10.1f}")
-    click.echo(f"correlation (Pearson r, model vs physics over {len(report['snapshots'])} gaits): "
-               f"{report['correlation']:.3f}  (the paper: 0.86)")
+    r = report["correlation"]
+    shown = "undefined (one side is constant)" if r is None else f"{r:.3f}"
+    click.echo(f"correlation (Pearson r, model vs physics over {len(report['snapshots'])} gaits): {shown}"
+               "  (the paper: 0.86)")
 
 
 def write_figures(report, directory):
@@ -160,7 +164,8 @@ def _draw_figure5(axes, rows, snapshots, report):
     axes.scatter([s["model_distance_cm"] for s in snapshots], [s["physics_distance_cm"] for s in snapshots], s=14)
     axes.set_xlabel("model distance (cm)")
     axes.set_ylabel("physics distance (cm)")
-    axes.set_title(f"Model vs physics (Figure 5), r = {report['correlation']:.3f}")
+    r = report["correlation"]
+    axes.set_title(f"Model vs physics (Figure 5), r = {'undefined' if r is None else f'{r:.3f}'}")
     axes.grid(alpha=0.3)
 
 
