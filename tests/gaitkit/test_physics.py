@@ -80,3 +80,11 @@ def test_experiment_paper_with_physics(tmp_path):
     assert "correlation" in physics and physics["robot"]["sha256"] == document["robot"]["sha256"]
     assert "correlation (Pearson r" in result.stdout
     assert (out / "figure-5.svg").exists() and (out / "figure-4-physics.svg").exists()
+
+
+def test_physics_compare_undefined_correlation_is_null(tmp_path):
+    write_experiment(tmp_path, {(1, 100): "standing", (2, 100): "standing"}, {"standing": 0.0})
+    result = gaitkit("physics-compare", tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert json.loads((tmp_path / "physics.json").read_text())["correlation"] is None
+    assert "undefined" in result.stdout
