@@ -4,7 +4,8 @@ Plain text, no mujoco import: the generated model can be read, diffed and tested
 
 Each leg is two servos. The **swing** servo turns a link about a vertical hip axis; the hip sits inboard of
 the TOML's foot, half a throw behind it, so that the foot is at ``foot`` when completely forward and
-``max_back`` behind it when completely back (on an arc of radius ``leg_reach_mm``). The **lift** servo is a
+``max_back`` behind it when completely back (on an arc of radius ``leg_reach_mm``, shortened where a narrow
+robot's hip would come within 10 mm of the centre line). The **lift** servo is a
 vertical slider: its position is the model's vertical position itself, the foot's height above the belly
 plane. Servos are MuJoCo ``intvelocity`` actuators: the control is a velocity (the leg's rate in the
 commanded direction), integrated into a setpoint that is clamped to the joint's range and tracked with the
@@ -21,6 +22,8 @@ __all__ = ["LENGTH_UNIT_M", "LegGeometry", "leg_geometry", "mjcf", "servo_rates"
 
 #: The robot file's length unit, 0.1 mm, in metres.
 LENGTH_UNIT_M = 1e-4
+#: A hip stays at least this far (or half the foot's distance) off the body's centre line.
+_HIP_MARGIN_M = 0.01
 _ACTIVATION_S = ACTIVATION_MS / 1000
 
 
@@ -31,27 +34,30 @@ class LegGeometry:
     hip_x: float
     hip_y: float
     side: int            #: +1 left, -1 right
+    reach: float         #: hip axis to foot
     swing_range: float   #: the swing joint turns from 0 (completely forward) to this (completely back)
     foot_dx: float       #: foot offset from the hip at swing 0
     foot_dy: float
 
-    def swing_angle(self, back, reach):
+    def swing_angle(self, back):
         """The swing angle that puts the foot ``back`` (metres) behind completely forward."""
         half = self.swing_range / 2
-        return half - math.asin(max(-1.0, min(1.0, (reach * math.sin(half) - back) / reach)))
+        return half - math.asin(max(-1.0, min(1.0, (self.reach * math.sin(half) - back) / self.reach)))
 
 
 def leg_geometry(robot):
     """The six legs' :class:`LegGeometry`."""
-    reach = robot.physics.leg_reach_mm * 1e-3
     legs = []
     for index, leg in enumerate(robot.legs):
         side = 1 if index in LEFT_LEGS else -1
         half_throw = leg.max_back * LENGTH_UNIT_M / 2
+        inboard = abs(leg.foot_y) * LENGTH_UNIT_M
+        inboard -= min(_HIP_MARGIN_M, inboard / 2)
+        reach = min(robot.physics.leg_reach_mm * 1e-3, math.hypot(half_throw, inboard))
         half_angle = math.asin(half_throw / reach)
         dx, dy = half_throw, side * reach * math.cos(half_angle)
         legs.append(LegGeometry(hip_x=leg.foot_x * LENGTH_UNIT_M - dx, hip_y=leg.foot_y * LENGTH_UNIT_M - dy,
-                                side=side, swing_range=2 * half_angle, foot_dx=dx, foot_dy=dy))
+                                side=side, reach=reach, swing_range=2 * half_angle, foot_dx=dx, foot_dy=dy))
     return tuple(legs)
 
 
@@ -111,7 +117,7 @@ def mjcf(robot):
         label = LEG_LABELS[index]
         leg = robot.legs[index]
         lift_emf, swing_emf = _back_emf(p, rates[index])
-        link_inertia = leg_mass / 2 * (p.leg_reach_mm * 1e-3) ** 2 / 12
+        link_inertia = leg_mass / 2 * g.reach ** 2 / 12
         lines += [
             f'      <body name="{label}_swing" pos="{_f(g.hip_x, g.hip_y, 0)}">',
             f'        <joint name="{label}_swing" type="hinge" axis="0 0 {g.side}" range="0 {_f(g.swing_range)}"'

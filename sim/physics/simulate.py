@@ -69,10 +69,9 @@ class PhysicsRobot:
 
         model, data = self.model, self._data[0]
         mujoco.mj_resetData(model, data)
-        reach = self.robot.physics.leg_reach_mm * 1e-3
         for index, (leg, geometry) in enumerate(zip(self.robot.legs, leg_geometry(self.robot), strict=True)):
             lift = leg.start_up * LENGTH_UNIT_M
-            swing = geometry.swing_angle(leg.start_back * LENGTH_UNIT_M, reach)
+            swing = geometry.swing_angle(leg.start_back * LENGTH_UNIT_M)
             # Actuators 2i and 2i+1 are leg i's lift and swing servos; each starts holding where it stands.
             for actuator, value in ((2 * index, lift), (2 * index + 1, swing)):
                 data.qpos[model.jnt_qposadr[model.actuator_trnid[actuator, 0]]] = value

@@ -6,11 +6,12 @@ import sys
 from pathlib import Path
 
 import mujoco
+import numpy as np
 import pytest
 
 from sim.physics.mjcf import leg_geometry, mjcf, servo_rates
 from sim.robot import parse_robot
-from tests.robots import default_robot_dict
+from tests.robots import default_robot_dict, random_robot
 
 ROOT = Path(__file__).resolve().parents[3]
 
@@ -26,12 +27,12 @@ def test_feet_sit_at_the_files_positions_when_completely_forward():
     for leg, geometry in zip(robot.legs, leg_geometry(robot), strict=True):
         assert geometry.hip_x + geometry.foot_dx == pytest.approx(leg.foot_x * 1e-4)
         assert geometry.hip_y + geometry.foot_dy == pytest.approx(leg.foot_y * 1e-4)
-        reach = robot.physics.leg_reach_mm * 1e-3
+        assert geometry.reach == pytest.approx(robot.physics.leg_reach_mm * 1e-3)
         # Completely back is max_back behind completely forward, on the swing arc.
-        back = reach * math.sin(geometry.swing_range / 2) * 2
+        back = geometry.reach * math.sin(geometry.swing_range / 2) * 2
         assert back == pytest.approx(leg.max_back * 1e-4)
-        assert geometry.swing_angle(leg.max_back * 1e-4, reach) == pytest.approx(geometry.swing_range)
-        assert geometry.swing_angle(0, reach) == pytest.approx(0)
+        assert geometry.swing_angle(leg.max_back * 1e-4) == pytest.approx(geometry.swing_range)
+        assert geometry.swing_angle(0) == pytest.approx(0)
 
 
 def test_compiled_model_has_the_files_ranges_and_rates():
@@ -83,3 +84,16 @@ def test_servo_force_falls_to_zero_at_the_no_load_speed():
     assert model.joint("R1_lift").damping[0] * 2 * max(up, down) == pytest.approx(16)
     data["physics"] = {"motor_speed_factor": 0}
     assert mujoco.MjModel.from_xml_string(mjcf(parse_robot(data))).joint("R1_lift").damping[0] == 0
+
+
+def test_random_robots_compile_and_keep_their_hips_on_their_side():
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        robot = random_robot(rng)
+        model = mujoco.MjModel.from_xml_string(mjcf(robot))
+        for leg, geometry in zip(robot.legs, leg_geometry(robot), strict=True):
+            assert geometry.hip_y * leg.foot_y > 0
+            assert geometry.hip_x + geometry.foot_dx == pytest.approx(leg.foot_x * 1e-4)
+            assert geometry.hip_y + geometry.foot_dy == pytest.approx(leg.foot_y * 1e-4)
+            assert 2 * geometry.reach * math.sin(geometry.swing_range / 2) == pytest.approx(leg.max_back * 1e-4)
+        assert model.nu == 12

@@ -1,13 +1,16 @@
 """Physics rollouts: the bundled gaits rank as they should, mirror images mirror, results repeat exactly."""
 
+import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from sim.activation import mirror
 from sim.physics.simulate import PhysicsRobot, simulate
 from sim.robot import default_robot
 from sim.sequence import ActivationSequence, load_sequence
+from tests.robots import random_robot
 
 GAITS = Path(__file__).resolve().parents[3] / "examples" / "gaits"
 #: The tripod with the right legs' horizontal servos held forward: only the left legs push, so it turns right.
@@ -62,3 +65,12 @@ def test_rows_must_have_one_length(robot):
 def test_nthread_checked():
     with pytest.raises(ValueError, match="got 0"):
         PhysicsRobot(default_robot(), nthread=0)
+
+
+def test_random_robots_simulate_to_finite_results():
+    rng = np.random.default_rng(3)
+    for _ in range(4):
+        results = PhysicsRobot(random_robot(rng)).run(rng.integers(0, 4096, size=(2, 30)).tolist())
+        for result in results:
+            assert all(math.isfinite(v) for v in (result.distance_cm, result.lateral_cm, result.heading_deg))
+            assert abs(result.distance_cm) < 100
