@@ -17,7 +17,7 @@ $(STAMP): pyproject.toml
 
 # The whole pipeline on the bundled default robot: evolve a gait, compare and show it, compile its ROM image,
 # simulate the HDL cycle-accurately against the model, verify the Verilog at the real clock in CXXRTL, build an
-# iCEstick bitstream, and write the HTML report. Everything lands under $(OUT)/.
+# iCEstick bitstream, walk it in the MuJoCo physics stand-in, and write the HTML report. Everything lands under $(OUT)/.
 BEST = $(OUT)/evolve/best.json
 run: $(STAMP)
 	rm -rf $(OUT)
@@ -28,6 +28,7 @@ run: $(STAMP)
 	$(GAITKIT) hdl-sim $(BEST) --activations 10
 	$(GAITKIT) verify $(BEST) --full-rate --activations 50
 	$(GAITKIT) build $(BEST) --board icestick -o $(OUT)/bitstream-icestick
+	$(GAITKIT) physics $(BEST)
 	$(GAITKIT) report $(OUT)/evolve
 
 lint: $(STAMP)

@@ -8,6 +8,7 @@ from bench_cga import bench_cga
 from bench_compiler import bench_compiler
 from bench_fpga import bench_fpga
 from bench_hdl import bench_hdl
+from bench_physics import bench_physics
 
 from sim.batch import total_movement
 from sim.model import simulate
@@ -44,3 +45,4 @@ if __name__ == "__main__":
     bench_hdl()
     bench_fpga()
     bench_cga()
+    bench_physics()

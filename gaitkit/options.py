@@ -2,8 +2,8 @@
 
 import click
 
-__all__ = ["activation_time_option", "activations_option", "clock_option", "gait_argument", "load_plan_option",
-           "load_robot_option", "robot_option"]
+__all__ = ["activation_time_option", "activations_option", "clock_option", "gait_argument", "json_option",
+           "load_plan_option", "load_robot_option", "robot_option"]
 
 
 def robot_option(function):
@@ -52,3 +52,8 @@ def load_plan_option(robot, clock_hz, activation_ms=100):
     except (TypeError, ValueError) as exc:
         option = "--activation-ms" if "activation_us" in str(exc) else "--clock"
         raise InputError(option, None, str(exc)) from None
+
+
+def json_option(function):
+    """``--json``: print the result as JSON (parameter ``as_json``)."""
+    return click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")(function)

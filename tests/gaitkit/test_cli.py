@@ -21,7 +21,7 @@ def test_help_lists_commands():
 def test_help_does_not_import_heavy_packages():
     code = ("import sys; from gaitkit.cli import main\n"
             "try:\n    main(['--help'])\nexcept SystemExit:\n    pass\n"
-            "heavy = [m for m in ('numpy', 'amaranth') if m in sys.modules]\n"
+            "heavy = [m for m in ('numpy', 'amaranth', 'mujoco', 'matplotlib') if m in sys.modules]\n"
             "print(heavy, file=sys.stderr)")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=60)
     assert result.stderr.strip().splitlines()[-1] == "[]"
@@ -72,3 +72,4 @@ def test_bad_robot_one_line_exit_2(tmp_path):
 def test_bad_option_exit_2():
     result = gaitkit("simulate", GAITS / "tripod.json", "--activations", 0)
     assert result.returncode == 2
+
