@@ -31,6 +31,15 @@ def test_bad_physics_table_one_line_exit_2(tmp_path):
     assert "Traceback" not in result.stderr
 
 
+def model_distances(*names):
+    """Each bundled gait's model distance (cm, 300 activations) on the default robot."""
+    from sim.model import distance, subunits_to_cm
+    from sim.robot import default_robot
+    from sim.sequence import load_sequence
+
+    return {name: subunits_to_cm(distance(default_robot(), load_sequence(GAITS / f"{name}.json"))) for name in names}
+
+
 def write_experiment(directory, gaits, distances):
     """A minimal experiment directory: population-K/snapshots/gen-NNNNNN.json and experiment.json."""
     for (population, generation), name in gaits.items():
@@ -43,7 +52,7 @@ def write_experiment(directory, gaits, distances):
 
 def test_physics_compare_writes_correlation(tmp_path):
     write_experiment(tmp_path, {(1, 100): "wave", (1, 200): "tripod", (2, 100): "random", (2, 200): "tripod"},
-                     {"wave": 45.0, "tripod": 300.0, "random": -205.02})
+                     model_distances("wave", "tripod", "random"))
     result = gaitkit("physics-compare", tmp_path)
     assert result.returncode == 0, result.stderr
     report = json.loads((tmp_path / "physics.json").read_text())
@@ -58,7 +67,7 @@ def test_physics_compare_writes_correlation(tmp_path):
 
 
 def test_physics_compare_refuses_another_robots_distances(tmp_path):
-    write_experiment(tmp_path, {(1, 100): "wave"}, {"wave": 44.0})
+    write_experiment(tmp_path, {(1, 100): "wave"}, {"wave": model_distances("wave")["wave"] - 1})
     result = gaitkit("physics-compare", tmp_path)
     assert result.returncode == 2
     assert "gen-000100.json: distance_cm" in result.stderr and result.stderr.strip().count("\n") == 0
