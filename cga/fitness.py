@@ -13,17 +13,18 @@ from functools import lru_cache
 import numba
 import numpy as np
 
-from sim.model import FITNESS_ACTIVATIONS, PAIRS, SUBUNITS
+from sim.model import FITNESS_ACTIVATIONS, PAIRS, SUBUNITS, half_rate
 
 from .expansion import affect
 from .population import Genomes
 
 __all__ = ["evaluate", "evaluate_sequences", "robot_arrays"]
 
-_LEG_FIELDS = ("foot_x", "foot_y", "max_up", "max_down", "max_back", "start_up", "start_back",
-               "rate_up", "rate_down", "rate_back", "rate_forward")
+_LEG_FIELDS = ("foot_x", "foot_y", "max_up", "max_down", "max_back", "start_up", "start_back")
+_RATES = ("rate_up", "rate_down", "rate_back", "rate_forward")
+#: Then each rate's first half, then its second half (sim.model.half_rate): column _RATE_X + 4 * half.
 (_FOOT_X, _FOOT_Y, _MAX_UP, _MAX_DOWN, _MAX_BACK, _START_UP, _START_BACK,
- _RATE_UP, _RATE_DOWN, _RATE_BACK, _RATE_FORWARD) = range(len(_LEG_FIELDS))
+ _RATE_UP, _RATE_DOWN, _RATE_BACK, _RATE_FORWARD) = range(len(_LEG_FIELDS) + len(_RATES))
 _COM_X, _COM_Y, _TOLERANCE, _PENALTY, _WEIGHT, _MARGIN = range(6)
 #: SUBUNITS // n for n = 0..6 grounded legs (0 for none), so the kernel divides by table lookup.
 _SHARE = np.array([0] + [SUBUNITS // n for n in range(1, 7)], dtype=np.int64)
@@ -43,7 +44,9 @@ if "NUMBA_THREADING_LAYER" not in os.environ:
 @lru_cache(maxsize=64)
 def robot_arrays(robot):
     """The robot as the kernel's two int64 arrays: legs (6, fields) and body (com x, com y, tolerance, ...)."""
-    legs = np.array([[getattr(leg, f) for f in _LEG_FIELDS] for leg in robot.legs], dtype=np.int64)
+    legs = np.array([[getattr(leg, f) for f in _LEG_FIELDS]
+                     + [half_rate(getattr(leg, r), half) for half in (0, 1) for r in _RATES]
+                     for leg in robot.legs], dtype=np.int64)
     body = np.array([robot.com_x, robot.com_y, robot.contact_tolerance, robot.balance_penalty,
                      robot.asymmetry_weight, robot.balance_margin], dtype=np.int64)
     return legs, body
@@ -85,14 +88,14 @@ def _supported(legs, body, feet_x, mask):
 
 
 @numba.njit(cache=True, inline="always")
-def _step(legs, body, word, up, back, grounded, feet_x):
-    """One activation (sim.model.step); updates ``up`` and ``back`` in place, returns the movement."""
+def _half_step(legs, body, word, half, up, back, grounded, feet_x):
+    """Half an activation (sim.model._half_step); updates ``up`` and ``back`` in place, returns the movement."""
     low = np.int64(1) << 62
     for i in range(6):
         if (word >> (11 - 2 * i)) & 1:
-            u = min(up[i] + legs[i, _RATE_UP], legs[i, _MAX_UP])
+            u = min(up[i] + legs[i, _RATE_UP + 4 * half], legs[i, _MAX_UP])
         else:
-            u = max(up[i] - legs[i, _RATE_DOWN], legs[i, _MAX_DOWN])
+            u = max(up[i] - legs[i, _RATE_DOWN + 4 * half], legs[i, _MAX_DOWN])
         up[i] = u
         low = min(low, u)
     count = 0
@@ -106,9 +109,9 @@ def _step(legs, body, word, up, back, grounded, feet_x):
     pushed = right = left = right_count = left_count = 0
     for i in range(6):
         if (word >> (10 - 2 * i)) & 1:
-            h = min(back[i] + legs[i, _RATE_BACK], legs[i, _MAX_BACK])
+            h = min(back[i] + legs[i, _RATE_BACK + 4 * half], legs[i, _MAX_BACK])
         else:
-            h = max(back[i] - legs[i, _RATE_FORWARD], 0)
+            h = max(back[i] - legs[i, _RATE_FORWARD + 4 * half], 0)
         if grounded[i]:
             pushed += h - back[i]
             if i % 2 == 0:
@@ -120,11 +123,18 @@ def _step(legs, body, word, up, back, grounded, feet_x):
         back[i] = h
     movement = _SHARE[count] * pushed
     if not balanced:
-        movement -= SUBUNITS * body[_PENALTY]
+        movement -= SUBUNITS // 2 * body[_PENALTY]
     if right_count and left_count:
         difference = _SHARE[right_count] * right - _SHARE[left_count] * left
         movement -= body[_WEIGHT] * abs(difference) // 2
     return movement
+
+
+@numba.njit(cache=True, inline="always")
+def _step(legs, body, word, up, back, grounded, feet_x):
+    """One activation (sim.model.step): both halves; updates ``up`` and ``back`` in place."""
+    return (_half_step(legs, body, word, 0, up, back, grounded, feet_x)
+            + _half_step(legs, body, word, 1, up, back, grounded, feet_x))
 
 
 @numba.njit(cache=True)

@@ -11,7 +11,7 @@ from functools import lru_cache
 import numpy as np
 
 from .activation import ACTIVATION_BITS, LEFT_LEGS, LEG_COUNT, RIGHT_LEGS
-from .model import PAIRS, SUBUNITS
+from .model import PAIRS, SUBUNITS, half_rate
 
 __all__ = ["BatchResult", "evaluate", "expand", "total_movement"]
 
@@ -28,6 +28,7 @@ class BatchResult:
     """Per sequence ``b`` and activation ``t``: the state after it and the Figure 3 quantities."""
 
     up: np.ndarray            #: (B, N, 6) vertical positions after each activation
+    # grounded, belly_down: at each activation's end; balanced: in both halves; thrust and movement: summed
     back: np.ndarray          #: (B, N, 6) horizontal positions after each activation
     grounded: np.ndarray      #: (B, N, 6) bool
     belly_down: np.ndarray    #: (B, N) bool
@@ -41,23 +42,31 @@ class BatchResult:
 def _leg_arrays(robot):
     fields = ("foot_x", "foot_y", "max_up", "max_down", "max_back", "start_up", "start_back",
               "rate_up", "rate_down", "rate_back", "rate_forward")
-    return {f: np.array([getattr(leg, f) for leg in robot.legs], dtype=np.int64) for f in fields}
+    arrays = {f: np.array([getattr(leg, f) for leg in robot.legs], dtype=np.int64) for f in fields}
+    for half in (0, 1):
+        arrays[f"raised{half}"] = np.array([half_rate(r, half) for r in arrays["rate_up"]])
+        arrays[f"lowered{half}"] = -np.array([half_rate(r, half) for r in arrays["rate_down"]])
+        arrays[f"pushed{half}"] = np.array([half_rate(r, half) for r in arrays["rate_back"]])
+        arrays[f"returned{half}"] = -np.array([half_rate(r, half) for r in arrays["rate_forward"]])
+    return arrays
 
 
 def _positions(legs, vertical_bits, horizontal_bits, count):
+    """Leg positions at every half-activation boundary: index 2t is activation t's start, 2t+1 its middle."""
     batch = vertical_bits.shape[0]
     up = np.broadcast_to(legs["start_up"], (batch, LEG_COUNT)).copy()
     back = np.broadcast_to(legs["start_back"], (batch, LEG_COUNT)).copy()
-    ups = np.empty((batch, count, LEG_COUNT), dtype=np.int64)
-    backs = np.empty((batch, count + 1, LEG_COUNT), dtype=np.int64)
-    backs[:, 0] = back
-    raised, lowered = legs["rate_up"], -legs["rate_down"]
-    pushed, returned = legs["rate_back"], -legs["rate_forward"]
+    ups = np.empty((batch, 2 * count + 1, LEG_COUNT), dtype=np.int64)
+    backs = np.empty((batch, 2 * count + 1, LEG_COUNT), dtype=np.int64)
+    ups[:, 0], backs[:, 0] = up, back
     for t in range(count):
-        up = np.clip(up + np.where(vertical_bits[:, t], raised, lowered), legs["max_down"], legs["max_up"])
-        back = np.clip(back + np.where(horizontal_bits[:, t], pushed, returned), 0, legs["max_back"])
-        ups[:, t] = up
-        backs[:, t + 1] = back
+        for half in (0, 1):
+            up = np.clip(up + np.where(vertical_bits[:, t], legs[f"raised{half}"], legs[f"lowered{half}"]),
+                         legs["max_down"], legs["max_up"])
+            back = np.clip(back + np.where(horizontal_bits[:, t], legs[f"pushed{half}"], legs[f"returned{half}"]),
+                           0, legs["max_back"])
+            ups[:, 2 * t + 1 + half] = up
+            backs[:, 2 * t + 1 + half] = back
     return ups, backs
 
 
@@ -99,17 +108,25 @@ def evaluate(robot, activations):
     vertical_bits = ((activations[..., None] >> _VERTICAL_SHIFTS) & 1).astype(bool)
     horizontal_bits = ((activations[..., None] >> _HORIZONTAL_SHIFTS) & 1).astype(bool)
     ups, backs = _positions(legs, vertical_bits, horizontal_bits, count)
-    before, after = backs[:, :-1], backs[:, 1:]
+    # The first half runs from each activation's start (2t) to its middle (2t+1), the second on to its end.
+    first = _half(robot, legs, ups[:, 1::2], backs[:, 0:-1:2], backs[:, 1::2])
+    second = _half(robot, legs, ups[:, 2::2], backs[:, 1::2], backs[:, 2::2])
+    return BatchResult(up=ups[:, 2::2], back=backs[:, 2::2], grounded=second.grounded,
+                       belly_down=second.belly_down, balanced=first.balanced & second.balanced,
+                       thrust_right=first.thrust_right + second.thrust_right,
+                       thrust_left=first.thrust_left + second.thrust_left,
+                       movement=first.movement + second.movement)
 
+
+def _half(robot, legs, ups, before, after):
+    """Figure 3's steps 1-6 over one half of every activation (positions after it, feet before it)."""
     lowest = ups.min(axis=-1)
     belly_down = lowest >= 0
     grounded = ~belly_down[..., None] & (ups < 0) & (ups <= lowest[..., None] + robot.contact_tolerance)
     balanced = _balance(robot, grounded, legs["foot_x"] - before)
-
     delta = np.where(grounded, after - before, 0)
-    grounded_count = grounded.sum(axis=-1)
-    movement = _SHARE[grounded_count] * delta.sum(axis=-1)
-    movement -= np.where(balanced, 0, SUBUNITS * robot.balance_penalty)
+    movement = _SHARE[grounded.sum(axis=-1)] * delta.sum(axis=-1)
+    movement -= np.where(balanced, 0, SUBUNITS // 2 * robot.balance_penalty)
     thrust_right = delta[..., _RIGHT].sum(axis=-1)
     thrust_left = delta[..., _LEFT].sum(axis=-1)
     count_right = grounded[..., _RIGHT].sum(axis=-1)

@@ -51,10 +51,10 @@ class Step:
 
     activation: int
     state: LegsState        #: leg positions after the activation
-    grounded: tuple         #: the probable legs on the ground (bools, leg order)
-    belly_down: bool        #: no foot reached below the belly: the body lies on it
-    balanced: bool          #: the grounded feet's support polygon holds the centre of mass
-    thrust_right: int       #: backward movement of the grounded right legs, summed
+    grounded: tuple         #: the probable legs on the ground at the activation's end (bools, leg order)
+    belly_down: bool        #: at the end no foot reaches below the belly: the body lies on it
+    balanced: bool          #: the support polygon held the centre of mass in both halves
+    thrust_right: int       #: backward movement of the grounded right legs, summed over both halves
     thrust_left: int        #: the same for the left legs
     movement: int           #: forward movement credited, in sixtieths of a length unit
 
@@ -98,37 +98,46 @@ def support_contains_com(robot, feet_x, grounded):
     return not collinear
 
 
-def step(robot, state, activation):
-    """Apply one activation (Figure 3, steps 1-6 in order); returns the new :class:`Step`."""
+def half_rate(rate, half):
+    """The part of a per-activation ``rate`` covered in ``half`` 0 (floor of half) or 1 (the rest).
+
+    Clamped moves in one direction compose, so the two halves end exactly where one whole move would.
+    """
+    first = rate // 2
+    return first if half == 0 else rate - first
+
+
+def _half_step(robot, up, back, activation, half):
+    """Steps 1-6 of Figure 3 over one half of an activation; returns the new positions and the results."""
     legs = robot.legs
     # 1) vertical movement
-    up = []
+    new_up = []
     for i, leg in enumerate(legs):
         if vertical_bit(activation, i):
-            up.append(min(state.up[i] + leg.rate_up, leg.max_up))
+            new_up.append(min(up[i] + half_rate(leg.rate_up, half), leg.max_up))
         else:
-            up.append(max(state.up[i] - leg.rate_down, leg.max_down))
+            new_up.append(max(up[i] - half_rate(leg.rate_down, half), leg.max_down))
     # 2) probable legs on the ground and balance: the rigid body rests on its lowest feet; with no foot
     #    below the belly plane it lies on its belly. Balance uses the feet where they stand before step 3.
-    lowest = min(up)
+    lowest = min(new_up)
     belly_down = lowest >= 0
-    grounded = tuple(not belly_down and u < 0 and u <= lowest + robot.contact_tolerance for u in up)
-    feet_x = [leg.foot_x - state.back[i] for i, leg in enumerate(legs)]
+    grounded = tuple(not belly_down and u < 0 and u <= lowest + robot.contact_tolerance for u in new_up)
+    feet_x = [leg.foot_x - back[i] for i, leg in enumerate(legs)]
     balanced = support_contains_com(robot, feet_x, grounded)
     # 3) horizontal movement
-    back = []
+    new_back = []
     for i, leg in enumerate(legs):
         if horizontal_bit(activation, i):
-            back.append(min(state.back[i] + leg.rate_back, leg.max_back))
+            new_back.append(min(back[i] + half_rate(leg.rate_back, half), leg.max_back))
         else:
-            back.append(max(state.back[i] - leg.rate_forward, 0))
+            new_back.append(max(back[i] - half_rate(leg.rate_forward, half), 0))
     # 4) forward movement: the mean backward movement of the grounded feet
-    delta = [back[i] - state.back[i] for i in range(LEG_COUNT)]
+    delta = [new_back[i] - back[i] for i in range(LEG_COUNT)]
     count = sum(grounded)
     movement = (SUBUNITS // count) * sum(d for d, g in zip(delta, grounded, strict=True) if g) if count else 0
-    # 5) out of balance
+    # 5) out of balance, for half an activation
     if not balanced:
-        movement -= SUBUNITS * robot.balance_penalty
+        movement -= SUBUNITS // 2 * robot.balance_penalty
     # 6) asymmetric thrust: the per-side means of the grounded legs' backward movement differ
     thrust_right = sum(delta[i] for i in RIGHT_LEGS if grounded[i])
     thrust_left = sum(delta[i] for i in LEFT_LEGS if grounded[i])
@@ -138,6 +147,25 @@ def step(robot, state, activation):
         # Per-side means in sixtieths are multiples of 10, so half their difference is exact.
         difference = (SUBUNITS // count_right) * thrust_right - (SUBUNITS // count_left) * thrust_left
         movement -= robot.asymmetry_weight * abs(difference) // 2
+    return new_up, new_back, grounded, belly_down, balanced, thrust_right, thrust_left, movement
+
+
+def step(robot, state, activation):
+    """Apply one activation: Figure 3's steps 1-6 at its middle and at its end; returns the :class:`Step`.
+
+    A servo moves at its rate through the whole 100 ms, so the model looks twice per activation: legs that
+    swap support cross half-way, and only then do the newly lowered feet carry the body.
+    """
+    up, back = state.up, state.back
+    movement = thrust_right = thrust_left = 0
+    balanced = True
+    for half in (0, 1):
+        up, back, grounded, belly_down, half_balanced, right, left, moved = _half_step(robot, up, back,
+                                                                                         activation, half)
+        balanced &= half_balanced
+        thrust_right += right
+        thrust_left += left
+        movement += moved
     new_state = LegsState(tuple(up), tuple(back))
     return Step(activation, new_state, grounded, belly_down, balanced, thrust_right, thrust_left, movement)
 

@@ -6,6 +6,7 @@ from cga.expansion import expand
 from cga.experiment import experiment_document, run_paper_experiment
 from sim.model import distance, fitness
 from sim.robot import default_robot
+from sim.sequence import ActivationSequence
 
 
 @pytest.fixture(scope="module")
@@ -28,14 +29,15 @@ def test_figure_4_is_computed_from_the_snapshots(paper):
     for population in paper.populations:
         best = [s.best_fitness for s in population.stats]
         assert len(best) == 2001 and best == sorted(best)
-    # Every population improves on its random start; four of the five reach the optimum of 300 cm.
+    # Every population improves on its random start; three of the five reach the tripod's 234 cm.
+    tripod = distance(robot, ActivationSequence((), (0x969,) * 3 + (0x696,) * 3))
     assert all(p.snapshots[2000].distance > p.stats[0].best_distance for p in paper.populations)
-    assert sum(p.snapshots[2000].distance == 300 * 6000 for p in paper.populations) >= 3
+    assert sum(p.snapshots[2000].distance == tripod for p in paper.populations) >= 3
     document = experiment_document(paper, "test")
     assert [p["tripod"] for p in document["populations"]] == paper.tripods()
 
 
-@pytest.mark.xfail(strict=True, reason="on the default robot seed 0 ends with 4 tripods of 5: population 2 "
-                                       "stays at a 150 cm local optimum (docs/cga.md, Known limits)")
+@pytest.mark.xfail(strict=True, reason="on the default robot seed 0 ends with 3 tripods of 5: populations 3 "
+                                       "and 5 stay at local optima (docs/cga.md, Known limits)")
 def test_all_five_populations_end_in_a_tripod(paper):
     assert paper.tripods() == [True] * 5

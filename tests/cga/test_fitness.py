@@ -67,7 +67,8 @@ def test_whole_pass_shortcut_is_exact_on_short_cycles():
     for count in (1, 5, 6, 7, 100, 299, 300, 1001):
         expected = [sum(s.movement for s in simulate(robot, seq.activations(count))) for seq in sequences]
         assert evaluate_sequences(robot, sequences, count).tolist() == expected
-    assert evaluate_sequences(robot, sequences[:1], 300)[0] == 300 * 6000
+    # The tripod worked out by hand in tests/sim/test_model.py::test_tripod_distance_by_hand.
+    assert evaluate_sequences(robot, sequences[:1], 300)[0] == 18000 + 99 * 14000
 
 
 def test_parallel_and_serial_kernels_agree():

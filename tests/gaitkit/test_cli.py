@@ -31,7 +31,11 @@ def test_simulate_json():
     result = gaitkit("simulate", GAITS / "tripod.json", "--activations", 300, "--json")
     assert result.returncode == 0, result.stderr
     data = json.loads(result.stdout)
-    assert data["distance_cm"] == 300.0
+    from sim.model import distance, subunits_to_cm
+    from sim.robot import default_robot
+    from sim.sequence import load_sequence
+
+    assert data["distance_cm"] == subunits_to_cm(distance(default_robot(), load_sequence(GAITS / "tripod.json")))
     assert len(data["steps"]) == 300
     assert data["steps"][0]["grounded"] == ["L1", "R2", "L3"]
     assert data["robot"]["sha256"]

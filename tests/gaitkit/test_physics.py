@@ -9,7 +9,12 @@ def test_physics_json():
     result = gaitkit("physics", GAITS / "tripod.json", "--activations", 30, "--json")
     assert result.returncode == 0, result.stderr
     data = json.loads(result.stdout)
-    assert data["model_distance_cm"] == 30.0
+    from sim.model import distance, subunits_to_cm
+    from sim.robot import default_robot
+    from sim.sequence import load_sequence
+
+    tripod = load_sequence(GAITS / "tripod.json")
+    assert data["model_distance_cm"] == subunits_to_cm(distance(default_robot(), tripod, 30))
     assert data["distance_cm"] > 15 and data["upright"] is True
     assert {"lateral_cm", "heading_deg", "max_tilt_deg"} <= data.keys()
     assert data["versions"]["mujoco"] and data["robot"]["sha256"]

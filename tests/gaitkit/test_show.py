@@ -15,6 +15,16 @@ from tests.gaitkit.run_fixtures import write_evolve_dir
 from tests.gaitkit.test_cli import GAITS, ROOT, gaitkit
 
 
+def _tripod_cm():
+    from sim.model import distance, subunits_to_cm
+    from sim.robot import default_robot
+    from sim.sequence import load_sequence
+
+    return subunits_to_cm(distance(default_robot(), load_sequence(GAITS / "tripod.json")))
+
+
+TRIPOD_CM = _tripod_cm()
+
 def test_show_tripod_with_pictures(tmp_path):
     from PIL import Image
 
@@ -25,7 +35,7 @@ def test_show_tripod_with_pictures(tmp_path):
     for leg, label in enumerate(("R1", "L1", "R2", "L2", "R3", "L3")):
         assert f"leg {leg} {label}" in out
     assert "legend: # stance" in out and "class: tripod" in out
-    assert "min legs in stance: 3" in out and "distance: 300.00 cm" in out
+    assert "min legs in stance: 3" in out and f"distance: {TRIPOD_CM:.2f} cm" in out
     image = np.asarray(Image.open(png).convert("RGB"))
     assert image.shape == (320, 800, 3) and image.std() > 10
     assert svg.read_text().lstrip().startswith("<?xml") and "<svg" in svg.read_text()

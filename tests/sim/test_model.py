@@ -36,9 +36,16 @@ def test_many_random_gaits_lose_to_the_hand_written_ones(robot):
         assert distance(robot, seq) < wave
 
 
-def test_tripod_is_full_speed(robot):
-    # Every activation pushes with three grounded legs at the full horizontal rate.
-    assert distance(robot, gait("tripod")) == 300 * SUBUNITS * robot.legs[0].rate_back
+def test_tripod_distance_by_hand(robot):
+    # In sixtieths. An activation that keeps the stance tripod pushes 3 feet x 100 back over two halves:
+    # 2 x (20 x 150) = 6000. An activation that swaps the tripods: at its middle all six feet are half-way
+    # (-100) and all bear load, three pushing +50 and three returning -50: mean 0, and the sides' means
+    # (+50/3 on the right, -50/3 on the left) differ by 2000, half of it taken off: -1000; in its second half
+    # only the new tripod is down and pushes +50 each: +3000. So a 3-activation phase makes
+    # 2000 + 2 x 6000 = 14000, except the very first, which starts with every foot down: 3 x 6000.
+    assert distance(robot, gait("tripod")) == 3 * 6000 + 99 * 14000
+    steps = simulate(robot, gait("tripod").activations(4))
+    assert [s.movement for s in steps] == [6000, 6000, 6000, 2000]
 
 
 def test_standing_still_goes_nowhere(robot):

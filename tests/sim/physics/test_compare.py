@@ -5,6 +5,7 @@ from pathlib import Path
 
 import pytest
 
+from sim.model import distance, subunits_to_cm
 from sim.physics.compare import pearson, run_comparison
 from sim.robot import default_robot
 from sim.sequence import load_sequence
@@ -24,7 +25,8 @@ def test_pearson():
 def test_comparison_pairs_model_and_physics():
     sequences = [load_sequence(GAITS / f"{name}.json") for name in ("tripod", "wave", "standing")]
     comparison = run_comparison(default_robot(), sequences, count=60)
-    assert comparison.model_cm == (60.0, 9.0, 0.0)
+    robot = default_robot()
+    assert comparison.model_cm == tuple(subunits_to_cm(distance(robot, s, 60)) for s in sequences)
     assert len(comparison.physics_cm) == 3 and comparison.physics_cm[0] > comparison.physics_cm[1] > 1
     assert comparison.correlation == pytest.approx(pearson(comparison.model_cm, comparison.physics_cm))
     assert comparison.correlation > 0.9
