@@ -81,6 +81,11 @@ def main(argv=None):
         cli.main(args=argv, prog_name="gaitkit", standalone_mode=False)
     except click.exceptions.Exit as exc:
         sys.exit(exc.exit_code)
+    except click.UsageError as exc:
+        # One line, like every other bad input: the command and what is wrong (``--help`` has the rest).
+        command = exc.ctx.command_path if exc.ctx is not None else "gaitkit"
+        click.echo(f"{command}: error: {exc.format_message()}", err=True)
+        sys.exit(EXIT_BAD_INPUT)
     except click.ClickException as exc:
         exc.show()
         sys.exit(exc.exit_code)

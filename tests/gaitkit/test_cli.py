@@ -77,3 +77,11 @@ def test_bad_option_exit_2():
     result = gaitkit("simulate", GAITS / "tripod.json", "--activations", 0)
     assert result.returncode == 2
 
+
+
+def test_usage_errors_are_one_line_exit_2():
+    for args in (("simulate",), ("simulate", GAITS / "tripod.json", "--bogus"), ("build", GAITS / "tripod.json",
+                                                                                 "--board", "nope", "-o", "x")):
+        result = gaitkit(*args)
+        assert result.returncode == 2
+        assert result.stderr.strip().count("\n") == 0 and ": error: " in result.stderr, result.stderr
