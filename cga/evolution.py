@@ -155,14 +155,6 @@ def init(robot, config, rng):
     return State(0, genomes, evaluate(robot, genomes).reshape(populations, config.population))
 
 
-def _rows(mask, first, second):
-    """Rows of ``first`` where ``mask``, else of ``second``."""
-    return Genomes(np.where(mask[:, None], first.activations, second.activations),
-                   np.where(mask[:, None], first.repetitions, second.repetitions),
-                   np.where(mask, first.coordinators, second.coordinators),
-                   np.where(mask, first.inhibitors, second.inhibitors), first.tail_length)
-
-
 def _by_population(parts, populations, keep=None):
     """Per population, its rows of each part in turn (each part holds S blocks of rows), the first ``keep``."""
     def join(name):
@@ -187,13 +179,7 @@ def ask(state, config, rng):
     parents = parents + (np.arange(populations) * size)[:, None]
     a = state.genomes.take(parents[:, 0::2].ravel())
     b = state.genomes.take(parents[:, 1::2].ravel())
-    kind = rng.random((populations * pairs, 2))
-    by_gene = kind[:, 0] < config.gene_crossover
-    crossed = kind[:, 1] < config.crossover_rate
-    circular_a, circular_b = crossover.circular(a, b, rng)
-    gene_a, gene_b = crossover.gene_by_gene(a, b, rng)
-    child_a = _rows(crossed, _rows(by_gene, gene_a, circular_a), a)
-    child_b = _rows(crossed, _rows(by_gene, gene_b, circular_b), b)
+    child_a, child_b = crossover.recombine(a, b, rng, config.gene_crossover, config.crossover_rate)
     children = _by_population([child_a, child_b], populations, count)
     children = mutation.mutate(children, config.layout, config.mutation_rate, rng, config.affecter_rate)
     children = repair(children, config.layout, rng)

@@ -17,6 +17,10 @@ __all__ = ["flip_bits", "mutate", "replace_genes"]
 
 #: Each inhibitor group: (first bit from the top, size): leg 0's five pairs, leg 1's four, ...
 _INHIBITOR_GROUPS = ((0, 5), (5, 4), (9, 3), (12, 2), (14, 1))
+#: The coordinators' six per-leg bit pairs, as (top bit, size) parts.
+_COORDINATOR_PAIRS = tuple((2 * leg, 2) for leg in range(6))
+_PART_ARRAYS = {parts: tuple(np.array(column, dtype=np.int64) for column in zip(*parts, strict=True))
+                for parts in (_INHIBITOR_GROUPS, _COORDINATOR_PAIRS)}
 
 
 def replace_genes(genomes, layout, rate, rng):
@@ -37,14 +41,12 @@ def _flip(values, bits, rate, rng):
 
 def _flip_parts(values, parts, rate, rng):
     """Flip, with probability ``rate`` per part, one random bit of each (top bit, size) part of 15/12 bits."""
-    width = sum(size for _, size in parts)
+    tops, sizes = _PART_ARRAYS[parts]
+    width = int(sizes.sum())
     draws = rng.random((len(values), len(parts), 2))
-    hit, pick = draws[..., 0] < rate, draws[..., 1]
-    mask = np.zeros(len(values), dtype=np.int64)
-    for k, (top, size) in enumerate(parts):
-        bit = width - 1 - top - (pick[:, k] * size).astype(np.int64)
-        mask |= np.where(hit[:, k], np.int64(1) << bit, 0)
-    return values ^ mask
+    bit = width - 1 - tops - (draws[..., 1] * sizes).astype(np.int64)
+    # The parts are disjoint, so the sum of their one-bit masks is their union.
+    return values ^ np.where(draws[..., 0] < rate, np.int64(1) << bit, 0).sum(axis=1)
 
 
 def flip_bits(genomes, layout, rate, rng, affecter_rate=None):
@@ -54,7 +56,7 @@ def flip_bits(genomes, layout, rate, rng, affecter_rate=None):
     repetition_bits = layout.max_repetitions.bit_length()
     activations = _flip(genomes.activations, ACTIVATION_BITS, rate, rng)
     repetitions = np.minimum(_flip(genomes.repetitions, repetition_bits, rate, rng), layout.max_repetitions)
-    coordinators = _flip_parts(genomes.coordinators, tuple((2 * leg, 2) for leg in range(6)), affecter_rate, rng)
+    coordinators = _flip_parts(genomes.coordinators, _COORDINATOR_PAIRS, affecter_rate, rng)
     inhibitors = _flip_parts(genomes.inhibitors, _INHIBITOR_GROUPS, affecter_rate, rng)
     return Genomes(activations, repetitions, coordinators, inhibitors, genomes.tail_length)
 
