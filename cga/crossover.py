@@ -2,11 +2,12 @@
 
 Both take two :class:`~cga.population.Genomes` of equal size, pair row ``k`` of one with row ``k`` of the
 other, and return two children per pair that between them hold exactly the parents' material: at every
-gene member, bit and affecter, ``{child_a, child_b} == {parent_a, parent_b}``.
+gene member, bit and affecter, ``{child_a, child_b} == {parent_a, parent_b}``. :func:`recombine` chooses
+between them (or copying) per pair; all three draw their uniforms with one call per kind and cross in one
+compiled loop over the pairs.
 """
 
-from dataclasses import dataclass
-
+import numba
 import numpy as np
 
 from sim.activation import ACTIVATION_MASK
@@ -14,55 +15,62 @@ from sim.activation import ACTIVATION_MASK
 from .chromosome import COORDINATOR_MASK, INHIBITOR_MASK
 from .population import Genomes
 
-__all__ = ["Masks", "apply", "circular", "circular_masks", "gene_by_gene", "gene_by_gene_masks", "recombine",
-           "swap"]
+__all__ = ["circular", "gene_by_gene", "recombine"]
 
 
-@dataclass(frozen=True)
-class Masks:
-    """Which material each pair swaps: activation bits (pairs, genes), repetitions (pairs, genes) bool, and
-    coordinator and inhibitor bits (pairs,). A crossover is its masks; :func:`apply` makes the children."""
-
-    activations: np.ndarray
-    repetitions: np.ndarray
-    coordinators: np.ndarray
-    inhibitors: np.ndarray
-
-
-def swap(a, b, take_b):
-    """Children of ``a`` and ``b`` where ``take_b`` (bool, broadcast) marks the entries swapped."""
-    return np.where(take_b, b, a), np.where(take_b, a, b)
-
-
+@numba.njit(cache=True, inline="always")
 def _mix(a, b, mask):
     """Bitwise: child one takes ``a``'s bits outside ``mask`` and ``b``'s inside, child two the rest."""
     return (a & ~mask) | (b & mask), (b & ~mask) | (a & mask)
 
 
-def apply(a, b, masks):
-    """The two children of each pair of ``a`` and ``b`` under ``masks``."""
-    act_a, act_b = _mix(a.activations, b.activations, masks.activations)
-    rep_a, rep_b = swap(a.repetitions, b.repetitions, masks.repetitions)
-    coord_a, coord_b = _mix(a.coordinators, b.coordinators, masks.coordinators)
-    inhib_a, inhib_b = _mix(a.inhibitors, b.inhibitors, masks.inhibitors)
-    tail = a.tail_length
-    return Genomes(act_a, rep_a, coord_a, inhib_a, tail), Genomes(act_b, rep_b, coord_b, inhib_b, tail)
+@numba.njit(cache=True)
+def _cross(a_act, a_rep, a_coord, a_inhib, b_act, b_rep, b_coord, b_inhib, kind, ring, genes, affecters, tail,
+           gene_crossover, crossover_rate):
+    """In place on copies of the parents (``a_*`` become child one, ``b_*`` child two), per pair:
+    copied unless ``kind[p, 1] < crossover_rate``, then gene-by-gene if ``kind[p, 0] < gene_crossover``,
+    else circular (uniforms ``ring[p]``: tail point, section start, section length, two affecter swaps)."""
+    width = a_act.shape[1]
+    cycle = width - tail
+    for p in range(a_act.shape[0]):
+        if not kind[p, 1] < crossover_rate:
+            continue
+        if kind[p, 0] < gene_crossover:
+            for g in range(width):
+                d = genes[p, g]
+                mask = np.int64(d[2] * (ACTIVATION_MASK + 1))
+                if d[0] < 0.5:
+                    mask = ACTIVATION_MASK if d[1] < 0.5 else 0
+                a_act[p, g], b_act[p, g] = _mix(a_act[p, g], b_act[p, g], mask)
+                if d[3] < 0.5:
+                    a_rep[p, g], b_rep[p, g] = b_rep[p, g], a_rep[p, g]
+            coordinators = np.int64(affecters[p, 0] * (COORDINATOR_MASK + 1))
+            inhibitors = np.int64(affecters[p, 1] * (INHIBITOR_MASK + 1))
+        else:
+            d = ring[p]
+            point = np.int64(d[0] * (tail + 1))
+            start = np.int64(d[1] * cycle)
+            length = 1 + np.int64(d[2] * (cycle - 1)) if cycle > 1 else 0
+            for g in range(width):
+                if (point <= g < tail) or (g >= tail and (g - tail - start + cycle) % cycle < length):
+                    a_act[p, g], b_act[p, g] = b_act[p, g], a_act[p, g]
+                    a_rep[p, g], b_rep[p, g] = b_rep[p, g], a_rep[p, g]
+            coordinators = COORDINATOR_MASK if d[3] < 0.5 else 0
+            inhibitors = INHIBITOR_MASK if d[4] < 0.5 else 0
+        a_coord[p], b_coord[p] = _mix(a_coord[p], b_coord[p], coordinators)
+        a_inhib[p], b_inhib[p] = _mix(a_inhib[p], b_inhib[p], inhibitors)
 
 
-def circular_masks(pairs, genes, tail, rng):
-    """The masks of :func:`circular` for ``pairs`` pairs of ``genes`` genes, ``tail`` of them the tail."""
-    cycle = genes - tail
-    draws = rng.random((pairs, 5))
-    tail_point = (draws[:, 0:1] * (tail + 1)).astype(np.int64)
-    start = (draws[:, 1:2] * cycle).astype(np.int64)
-    length = 1 + (draws[:, 2:3] * (cycle - 1)).astype(np.int64) if cycle > 1 else np.zeros((pairs, 1), np.int64)
-    affecters = draws[:, 3:5] < 0.5
-    position = np.arange(genes)[None, :]
-    in_tail = (position < tail) & (position >= tail_point)
-    in_section = (position >= tail) & ((position - tail - start) % cycle < length)
-    take_b = in_tail | in_section
-    return Masks(np.where(take_b, ACTIVATION_MASK, 0), take_b, np.where(affecters[:, 0], COORDINATOR_MASK, 0),
-                 np.where(affecters[:, 1], INHIBITOR_MASK, 0))
+def _children(a, b, kind, ring, genes, affecters, gene_crossover, crossover_rate):
+    pairs, width = a.activations.shape
+    kind = np.zeros((pairs, 2)) if kind is None else kind
+    ring = np.zeros((pairs, 5)) if ring is None else ring
+    genes = np.zeros((pairs, width, 4)) if genes is None else genes
+    affecters = np.zeros((pairs, 2)) if affecters is None else affecters
+    one = [a.activations.copy(), a.repetitions.copy(), a.coordinators.copy(), a.inhibitors.copy()]
+    two = [b.activations.copy(), b.repetitions.copy(), b.coordinators.copy(), b.inhibitors.copy()]
+    _cross(*one, *two, kind, ring, genes, affecters, a.tail_length, float(gene_crossover), float(crossover_rate))
+    return Genomes(*one, a.tail_length), Genomes(*two, a.tail_length)
 
 
 def circular(a, b, rng):
@@ -72,18 +80,7 @@ def circular(a, b, rng):
     consecutive genes starting anywhere (wrapping around the end) is swapped. Each affecter is swapped
     with probability 1/2.
     """
-    return apply(a, b, circular_masks(*a.activations.shape, a.tail_length, rng))
-
-
-def gene_by_gene_masks(pairs, genes, rng):
-    """The masks of :func:`gene_by_gene` for ``pairs`` pairs of ``genes`` genes."""
-    draws = rng.random((pairs, genes, 4))
-    by_member, member_swap = draws[..., 0] < 0.5, draws[..., 1] < 0.5
-    bits = (draws[..., 2] * (ACTIVATION_MASK + 1)).astype(np.int64)
-    activation_mask = np.where(by_member, np.where(member_swap, ACTIVATION_MASK, 0), bits)
-    masks = rng.random((pairs, 2))
-    return Masks(activation_mask, draws[..., 3] < 0.5, (masks[:, 0] * (COORDINATOR_MASK + 1)).astype(np.int64),
-                 (masks[:, 1] * (INHIBITOR_MASK + 1)).astype(np.int64))
+    return _children(a, b, None, rng.random((len(a), 5)), None, None, 0.0, 1.0)
 
 
 def gene_by_gene(a, b, rng):
@@ -93,22 +90,14 @@ def gene_by_gene(a, b, rng):
     probability 1/2), otherwise bit by bit (each bit swapped with probability 1/2). The repetitions are
     crossed as members. The affecters are crossed bit by bit.
     """
-    return apply(a, b, gene_by_gene_masks(*a.activations.shape, rng))
+    genes = rng.random((*a.activations.shape, 4))
+    return _children(a, b, None, None, genes, rng.random((len(a), 2)), 1.0, 1.0)
 
 
 def recombine(a, b, rng, gene_crossover=0.25, crossover_rate=1.0):
     """Each pair's children: with probability ``crossover_rate`` recombined, ``gene_crossover`` of those by
     :func:`gene_by_gene`, the others by :func:`circular`; the pairs not recombined are copied."""
-    pairs, genes = a.activations.shape
-    kind = rng.random((pairs, 2))
-    by_gene = kind[:, 0] < gene_crossover
-    crossed = kind[:, 1] < crossover_rate
-    ring = circular_masks(pairs, genes, a.tail_length, rng)
-    gene = gene_by_gene_masks(pairs, genes, rng)
-
-    def pick(circle, by):
-        shape = (-1, *([1] * (circle.ndim - 1)))
-        return np.where(crossed.reshape(shape), np.where(by_gene.reshape(shape), by, circle), np.zeros_like(circle))
-
-    return apply(a, b, Masks(pick(ring.activations, gene.activations), pick(ring.repetitions, gene.repetitions),
-                             pick(ring.coordinators, gene.coordinators), pick(ring.inhibitors, gene.inhibitors)))
+    kind = rng.random((len(a), 2))
+    ring = rng.random((len(a), 5))
+    genes = rng.random((*a.activations.shape, 4))
+    return _children(a, b, kind, ring, genes, rng.random((len(a), 2)), gene_crossover, crossover_rate)
