@@ -6,8 +6,10 @@
   six per-leg bit pairs and the inhibitors' five groups (the pairs of leg 0, of leg 1, ...). A flip that
   takes the repetitions above ``max_repetitions`` clamps them to it.
 
-Each function draws its uniforms with one call per kind and applies them in one compiled loop over the
-chromosomes (:func:`mutate` runs once per generation on every offspring of every population).
+Each chromosome draws one uniform per gene part and per affecter part (and one for the type): the part
+mutates if it is below the rate, and the same uniform divided by the rate (again uniform) picks the bit or
+the new activation. One draw and one compiled loop over all chromosomes (:func:`mutate` runs on every
+offspring of every population each generation).
 """
 
 import numba
@@ -27,12 +29,14 @@ _INHIBITOR_TOPS, _INHIBITOR_SIZES = (np.array(c, dtype=np.int64) for c in zip(*_
 _COORDINATOR_TOPS, _COORDINATOR_SIZES = (np.array(c, dtype=np.int64) for c in zip(*_COORDINATOR_PAIRS, strict=True))
 
 
-@numba.njit(cache=True)
-def _replace_row(activations, repetitions, draws, rate, max_repetitions):
-    for g in range(activations.shape[0]):
-        if draws[g, 0] < rate:
-            activations[g] = np.int64(draws[g, 1] * (ACTIVATION_MASK + 1))
-            repetitions[g] = np.int64(draws[g, 2] * (max_repetitions + 1))
+#: Uniforms per chromosome besides two per gene: the type, the six coordinator pairs, the five inhibitor groups.
+_EXTRA = 1 + len(_COORDINATOR_PAIRS) + len(_INHIBITOR_GROUPS)
+
+
+@numba.njit(cache=True, inline="always")
+def _scaled(u, rate, levels):
+    """Given ``u < rate``, ``u / rate`` is uniform in [0, 1): the level it picks among ``levels``."""
+    return min(np.int64(u / rate * levels), levels - 1)
 
 
 @numba.njit(cache=True)
@@ -43,73 +47,64 @@ def _flip_parts(value, draws, tops, sizes, rate):
         width += sizes[k]
     mask = 0
     for k in range(sizes.shape[0]):
-        if draws[k, 0] < rate:
-            mask |= np.int64(1) << (width - 1 - tops[k] - np.int64(draws[k, 1] * sizes[k]))
+        if draws[k] < rate:
+            mask |= np.int64(1) << (width - 1 - tops[k] - _scaled(draws[k], rate, sizes[k]))
     return value ^ mask
 
 
 @numba.njit(cache=True)
-def _flip_row(activations, repetitions, gene_draws, repetition_draws, rate, max_repetitions):
+def _mutate(activations, repetitions, coordinators, inhibitors, draws, rate, affecter_rate, max_repetitions):
+    """In place, chromosome ``n`` from its uniforms ``draws[n]``: [type, one per gene's activation, one per
+    gene's repetitions, one per coordinator pair, one per inhibitor group]. A part mutates if its uniform
+    is below the rate; the same uniform, rescaled, then picks the bit (or the new activation)."""
+    genes = activations.shape[1]
     repetition_bits = 0
     while max_repetitions >> repetition_bits:
         repetition_bits += 1
-    for g in range(activations.shape[0]):
-        if gene_draws[g, 0] < rate:
-            activations[g] ^= np.int64(1) << np.int64(gene_draws[g, 1] * ACTIVATION_BITS)
-        if repetition_draws[g, 0] < rate:
-            repetitions[g] = min(repetitions[g] ^ (np.int64(1) << np.int64(repetition_draws[g, 1] * repetition_bits)),
-                                 max_repetitions)
-
-
-@numba.njit(cache=True)
-def _mutate(activations, repetitions, coordinators, inhibitors, replace, genes, reps, coords, inhibs, use_replace,
-            rate, affecter_rate, max_repetitions):
-    """In place: each row replaced (``use_replace[n] < 0.5``) or bit-flipped, from the given uniforms."""
     for n in range(activations.shape[0]):
-        if use_replace[n] < 0.5:
-            _replace_row(activations[n], repetitions[n], replace[n], rate, max_repetitions)
-        else:
-            _flip_row(activations[n], repetitions[n], genes[n], reps[n], rate, max_repetitions)
-            coordinators[n] = _flip_parts(coordinators[n], coords[n], _COORDINATOR_TOPS, _COORDINATOR_SIZES,
-                                          affecter_rate)
-            inhibitors[n] = _flip_parts(inhibitors[n], inhibs[n], _INHIBITOR_TOPS, _INHIBITOR_SIZES, affecter_rate)
+        d = draws[n]
+        if d[0] < 0.5:
+            for g in range(genes):
+                if d[1 + g] < rate:
+                    activations[n, g] = _scaled(d[1 + g], rate, ACTIVATION_MASK + 1)
+                    repetitions[n, g] = np.int64(d[1 + genes + g] * (max_repetitions + 1))
+            continue
+        for g in range(genes):
+            if d[1 + g] < rate:
+                activations[n, g] ^= np.int64(1) << _scaled(d[1 + g], rate, ACTIVATION_BITS)
+            if d[1 + genes + g] < rate:
+                flipped = repetitions[n, g] ^ (np.int64(1) << _scaled(d[1 + genes + g], rate, repetition_bits))
+                repetitions[n, g] = min(flipped, max_repetitions)
+        affecters = 1 + 2 * genes
+        coordinators[n] = _flip_parts(coordinators[n], d[affecters:affecters + 6], _COORDINATOR_TOPS,
+                                      _COORDINATOR_SIZES, affecter_rate)
+        inhibitors[n] = _flip_parts(inhibitors[n], d[affecters + 6:], _INHIBITOR_TOPS, _INHIBITOR_SIZES,
+                                    affecter_rate)
 
 
-def _run(genomes, layout, rate, affecter_rate, replace=None, flips=None, use_replace=None):
-    count, width = genomes.activations.shape
-    replace = np.zeros((count, width, 3)) if replace is None else replace
-    flips = [np.zeros((count, width, 2)), np.zeros((count, width, 2)), np.zeros((count, 6, 2)),
-             np.zeros((count, 5, 2))] if flips is None else flips
+def _run(genomes, layout, rate, affecter_rate, rng, kind=None):
+    """Mutate copies of ``genomes``; ``kind`` 0 forces replacement, 1 bit flips, ``None`` picks at random."""
+    draws = rng.random((len(genomes), 2 * genomes.activations.shape[1] + _EXTRA))
+    if kind is not None:
+        draws[:, 0] = kind
     activations, repetitions = genomes.activations.copy(), genomes.repetitions.copy()
     coordinators, inhibitors = genomes.coordinators.copy(), genomes.inhibitors.copy()
-    _mutate(activations, repetitions, coordinators, inhibitors, replace, *flips, use_replace, float(rate),
-            float(affecter_rate), layout.max_repetitions)
+    _mutate(activations, repetitions, coordinators, inhibitors, draws, float(rate), float(affecter_rate),
+            layout.max_repetitions)
     return Genomes(activations, repetitions, coordinators, inhibitors, genomes.tail_length)
-
-
-def _flip_draws(genomes, rng):
-    count, width = genomes.activations.shape
-    return [rng.random((count, width, 2)), rng.random((count, width, 2)), rng.random((count, 6, 2)),
-            rng.random((count, 5, 2))]
 
 
 def replace_genes(genomes, layout, rate, rng):
     """Replace each gene with probability ``rate`` by a random one (activation and repetitions uniform)."""
-    replace = rng.random((*genomes.activations.shape, 3))
-    return _run(genomes, layout, rate, 0.0, replace=replace, use_replace=np.zeros(len(genomes)))
+    return _run(genomes, layout, rate, 0.0, rng, kind=0.0)
 
 
 def flip_bits(genomes, layout, rate, rng, affecter_rate=None):
     """Flip one random bit of each gene part, each with probability ``rate``, and of each affecter part, each
     with probability ``affecter_rate`` (default ``rate``)."""
-    affecter_rate = rate if affecter_rate is None else affecter_rate
-    flips = _flip_draws(genomes, rng)
-    return _run(genomes, layout, rate, affecter_rate, flips=flips, use_replace=np.ones(len(genomes)))
+    return _run(genomes, layout, rate, rate if affecter_rate is None else affecter_rate, rng, kind=1.0)
 
 
 def mutate(genomes, layout, rate, rng, affecter_rate=None):
     """Each chromosome gets one of the two mutation types, chosen with probability 1/2."""
-    affecter_rate = rate if affecter_rate is None else affecter_rate
-    replace = rng.random((*genomes.activations.shape, 3))
-    flips = _flip_draws(genomes, rng)
-    return _run(genomes, layout, rate, affecter_rate, replace, flips, rng.random(len(genomes)))
+    return _run(genomes, layout, rate, rate if affecter_rate is None else affecter_rate, rng)
