@@ -6,7 +6,7 @@ least fitness and the best individual's distance in 300 activations, and at each
 best chromosome.
 """
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -111,7 +111,7 @@ class Run:
         for generator, population in zip(self._generators, self.populations, strict=True):
             generator.bit_generator.state = population.rng_state
         state = evolution.step(self.robot, self.config, self.state, Streams(self._generators))
-        populations = [replace(p, rng_state=g.bit_generator.state)
+        populations = [Population(p.seed, g.bit_generator.state, p.stats, p.snapshots)
                        for p, g in zip(self.populations, self._generators, strict=True)]
         self._committed = (state, self._recorded(state, populations, self.state))
 
@@ -138,12 +138,13 @@ class Run:
                                  state.fitness.min(axis=1).tolist())
         for k, population in enumerate(populations):
             stats = Stats(state.generation, maxima[k], means[k], minima[k], distances[k])
-            population = replace(population, stats=(*population.stats, stats))
+            snapshots = population.snapshots
             if state.generation in self.config.snapshots:
                 snapshot = Snapshot(state.generation, state.genomes.chromosome(rows[k]), stats.best_fitness,
                                     distances[k])
-                population = replace(population, snapshots={**population.snapshots, state.generation: snapshot})
-            recorded.append(population)
+                snapshots = {**snapshots, state.generation: snapshot}
+            # Population(...) rather than dataclasses.replace: this runs for every population every generation.
+            recorded.append(Population(population.seed, population.rng_state, (*population.stats, stats), snapshots))
         return tuple(recorded)
 
     def run(self, progress=None, every=None, on_checkpoint=None):
