@@ -22,7 +22,7 @@ __all__ = ["DEFAULT_SNAPSHOTS", "Config", "Proposal", "State", "ask", "init", "s
 
 #: The paper's intermediate populations, and the final one.
 DEFAULT_SNAPSHOTS = (100, 200, 500, 1000, 2000)
-SELECTIONS = ("proportional", "tournament")
+SELECTIONS = ("proportional", "universal", "tournament")
 SCALINGS = ("sigma", "window")
 
 
@@ -36,7 +36,7 @@ class Config:
     tail_length: int = 1
     cycle_length: int = 12
     max_repetitions: int = 7
-    selection: str = "proportional"      #: or "tournament"
+    selection: str = "proportional"      #: roulette wheel, or "universal" (stochastic universal sampling), "tournament"
     scaling: str = "sigma"               #: fitness scaling of proportional selection, or "window"
     sigma_factor: float = 1.0            #: sigma scaling's weight is 1 + (f - mean) / (sigma_factor * sigma)
     tournament_size: int = 2
@@ -175,7 +175,8 @@ def ask(state, config, rng):
     if config.selection == "tournament":
         parents = selection.tournament(state.fitness, 2 * pairs, rng, config.tournament_size)
     else:
-        parents = selection.proportional(state.fitness, 2 * pairs, rng, config.scaling, config.sigma_factor)
+        spin = selection.universal if config.selection == "universal" else selection.proportional
+        parents = spin(state.fitness, 2 * pairs, rng, config.scaling, config.sigma_factor)
     parents = parents + (np.arange(populations) * size)[:, None]
     a = state.genomes.take(parents[:, 0::2].ravel())
     b = state.genomes.take(parents[:, 1::2].ravel())

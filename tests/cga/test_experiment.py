@@ -37,7 +37,7 @@ def test_figure_4_is_computed_from_the_snapshots(paper):
     assert [p["tripod"] for p in document["populations"]] == paper.tripods()
 
 
-@pytest.mark.xfail(strict=True, reason="on the default robot seed 0 ends with 3 tripods of 5: populations 3 "
-                                       "and 5 stay at local optima (docs/cga.md, Known limits)")
+@pytest.mark.xfail(strict=True, reason="on the default robot seed 0 ends with 4 tripods of 5: population 3 "
+                                       "stays at a local optimum (docs/cga.md, Known limits)")
 def test_all_five_populations_end_in_a_tripod(paper):
     assert paper.tripods() == [True] * 5

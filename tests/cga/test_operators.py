@@ -31,6 +31,21 @@ def test_proportional_selection_follows_windowed_fitness():
     assert set(selection.proportional(np.full(5, -7), 500, rng).tolist()) == set(range(5))
 
 
+def test_universal_sampling_gives_each_its_expected_share_rounded():
+    fitness = np.array([[-100, 0, 100, 300, 50, 7], [5, 5, 5, 5, 5, 5]])
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        chosen = selection.universal(fitness, 60, rng, "window")
+        for population, row in zip(fitness, chosen, strict=True):
+            weights = population - population.min() + 1
+            expected = 60 * weights / weights.sum()
+            counts = np.bincount(row, minlength=6)
+            assert (counts >= np.floor(expected - 1e-9)).all() and (counts <= np.ceil(expected + 1e-9)).all()
+    shuffled = selection.universal(np.arange(8), 800, np.random.default_rng(4))
+    assert (np.diff(shuffled) < 0).any()                    # the pointers' order is not the pairing order
+    assert selection.universal(np.arange(8), 5, np.random.default_rng(5)).shape == (5,)
+
+
 def test_sigma_scaling_ignores_how_bad_the_worst_is():
     # mean 0, sigma 1 for [-1, -1, 1, 1]: weights 0.5, 0.5, 1.5, 1.5 with factor 2.
     chosen = selection.proportional(np.array([-1, -1, 1, 1]) * 1000, 80000, np.random.default_rng(1),
