@@ -22,7 +22,7 @@ __all__ = ["DEFAULT_SNAPSHOTS", "Config", "Proposal", "State", "ask", "init", "s
 
 #: The paper's intermediate populations, and the final one.
 DEFAULT_SNAPSHOTS = (100, 200, 500, 1000, 2000)
-SELECTIONS = ("proportional", "tournament")
+SELECTIONS = ("proportional", "universal", "tournament")
 SCALINGS = ("sigma", "window")
 
 
@@ -36,7 +36,7 @@ class Config:
     tail_length: int = 1
     cycle_length: int = 12
     max_repetitions: int = 7
-    selection: str = "proportional"      #: or "tournament"
+    selection: str = "proportional"      #: roulette wheel, or "universal" (stochastic universal sampling), "tournament"
     scaling: str = "sigma"               #: fitness scaling of proportional selection, or "window"
     sigma_factor: float = 1.0            #: sigma scaling's weight is 1 + (f - mean) / (sigma_factor * sigma)
     tournament_size: int = 2
@@ -155,14 +155,6 @@ def init(robot, config, rng):
     return State(0, genomes, evaluate(robot, genomes).reshape(populations, config.population))
 
 
-def _rows(mask, first, second):
-    """Rows of ``first`` where ``mask``, else of ``second``."""
-    return Genomes(np.where(mask[:, None], first.activations, second.activations),
-                   np.where(mask[:, None], first.repetitions, second.repetitions),
-                   np.where(mask, first.coordinators, second.coordinators),
-                   np.where(mask, first.inhibitors, second.inhibitors), first.tail_length)
-
-
 def _by_population(parts, populations, keep=None):
     """Per population, its rows of each part in turn (each part holds S blocks of rows), the first ``keep``."""
     def join(name):
@@ -183,17 +175,12 @@ def ask(state, config, rng):
     if config.selection == "tournament":
         parents = selection.tournament(state.fitness, 2 * pairs, rng, config.tournament_size)
     else:
-        parents = selection.proportional(state.fitness, 2 * pairs, rng, config.scaling, config.sigma_factor)
+        spin = selection.universal if config.selection == "universal" else selection.proportional
+        parents = spin(state.fitness, 2 * pairs, rng, config.scaling, config.sigma_factor)
     parents = parents + (np.arange(populations) * size)[:, None]
     a = state.genomes.take(parents[:, 0::2].ravel())
     b = state.genomes.take(parents[:, 1::2].ravel())
-    kind = rng.random((populations * pairs, 2))
-    by_gene = kind[:, 0] < config.gene_crossover
-    crossed = kind[:, 1] < config.crossover_rate
-    circular_a, circular_b = crossover.circular(a, b, rng)
-    gene_a, gene_b = crossover.gene_by_gene(a, b, rng)
-    child_a = _rows(crossed, _rows(by_gene, gene_a, circular_a), a)
-    child_b = _rows(crossed, _rows(by_gene, gene_b, circular_b), b)
+    child_a, child_b = crossover.recombine(a, b, rng, config.gene_crossover, config.crossover_rate)
     children = _by_population([child_a, child_b], populations, count)
     children = mutation.mutate(children, config.layout, config.mutation_rate, rng, config.affecter_rate)
     children = repair(children, config.layout, rng)
