@@ -2,10 +2,12 @@
 
 :func:`init` makes and evaluates random populations; :func:`ask` selects parents and makes the offspring
 (recombination, mutation, repair) and picks the individuals for Gene-by-Gene Evaluation; :func:`tell` forms
-the next populations; :func:`step` is ask, evaluate, Gene-by-Gene Evaluation, tell. A :class:`State` holds
-``S`` independent populations stacked (``S = 1`` for one), evaluated with one kernel call. ``rng`` is a
-``numpy.random.Generator`` for one population or a :class:`cga.streams.Streams` of one per population: every
-random choice of a population comes from its own Generator, so it evolves identically alone or among others.
+the next populations; :func:`restart` starts a stalled population again from random individuals; :func:`step`
+is restart, ask, evaluate, Gene-by-Gene Evaluation, tell. A :class:`State` holds ``S`` independent populations
+stacked (``S = 1`` for one), evaluated with one kernel call, and each population's champion (its best
+individual so far), which outlives restarts. ``rng`` is a ``numpy.random.Generator`` for one population or a
+:class:`cga.streams.Streams` of one per population: every random choice of a population comes from its own
+Generator, so it evolves identically alone or among others.
 """
 
 from dataclasses import asdict, dataclass, fields
@@ -18,7 +20,7 @@ from .fitness import evaluate
 from .population import Genomes, random_genomes, repair
 from .streams import Streams
 
-__all__ = ["DEFAULT_SNAPSHOTS", "Config", "Proposal", "State", "ask", "init", "step", "tell"]
+__all__ = ["DEFAULT_SNAPSHOTS", "Config", "Proposal", "State", "ask", "init", "restart", "step", "tell"]
 
 #: The paper's intermediate populations, and the final one.
 DEFAULT_SNAPSHOTS = (100, 200, 500, 1000, 2000)
@@ -46,11 +48,14 @@ class Config:
     affecter_rate: float = 0.05          #: per part of the coordinators and inhibitors (bit flip)
     elite: int = 1                       #: best individuals copied unchanged into the next generation
     gene_evaluation: bool = True         #: Gene-by-Gene Evaluation of one or two individuals per generation
+    #: Not in the paper: a population whose champion has not improved for this many generations starts again
+    #: from random individuals, keeping its champion (0: never). docs/cga.md gives the measurements behind it.
+    restart_after: int = 150
 
     def __post_init__(self):
         object.__setattr__(self, "snapshots", tuple(self.snapshots))
         for name in ("population", "generations", "tail_length", "cycle_length", "max_repetitions",
-                     "tournament_size", "elite"):
+                     "tournament_size", "elite", "restart_after"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int):
                 raise TypeError(f"{name} must be an integer, got {value!r}")
@@ -66,6 +71,8 @@ class Config:
             raise ValueError(f"scaling must be one of {', '.join(SCALINGS)}, got {self.scaling!r}")
         if not self.sigma_factor > 0:
             raise ValueError(f"sigma_factor must be > 0, got {self.sigma_factor!r}")
+        if self.restart_after < 0:
+            raise ValueError(f"restart_after must be 0 (never) or a generation count, got {self.restart_after}")
         if self.tournament_size < 1:
             raise ValueError(f"tournament_size must be at least 1, got {self.tournament_size}")
         for name in ("crossover_rate", "gene_crossover", "mutation_rate", "affecter_rate"):
@@ -105,11 +112,37 @@ class Config:
 @dataclass(frozen=True)
 class State:
     """``S`` populations of ``P`` after ``generation`` generations: genomes (S * P rows, population by
-    population) and fitness (S, P)."""
+    population) and fitness (S, P); per population its champion (the best individual so far, the first of
+    equals to appear), the champion's fitness, the generations since the champion last changed, and the
+    restarts so far (each (S,) or S rows)."""
 
     generation: int
     genomes: Genomes
     fitness: np.ndarray
+    champions: Genomes
+    champion_fitness: np.ndarray
+    stalled: np.ndarray
+    restarts: np.ndarray
+
+    @classmethod
+    def crowned(cls, generation, genomes, fitness, previous=None):
+        """A state whose champions are ``previous``'s, replaced where a population now has a fitter
+        individual (``previous`` None: each population's best now, nothing stalled or restarted)."""
+        populations, size = fitness.shape
+        best = np.arange(populations) * size + np.argmax(fitness, axis=1)
+        best_fitness = fitness.max(axis=1)
+        if previous is None:
+            zeros = np.zeros(populations, dtype=np.int64)
+            return cls(generation, genomes, fitness, genomes.take(best), best_fitness, zeros, zeros)
+        improved = best_fitness > previous.champion_fitness
+        if improved.any():
+            rows = np.arange(populations)
+            champions = Genomes.concatenate([previous.champions, genomes.take(best)]).take(
+                np.where(improved, rows + populations, rows))
+        else:
+            champions = previous.champions
+        return cls(generation, genomes, fitness, champions, np.where(improved, best_fitness, previous.champion_fitness),
+                   np.where(improved, 0, previous.stalled + 1), previous.restarts)
 
     @property
     def populations(self):
@@ -120,19 +153,22 @@ class State:
         return self.fitness.shape[1]
 
     def best(self):
-        """Row of each population's fittest individual (the first of equals), shape (S,)."""
+        """Row of each population's fittest individual now (the first of equals), shape (S,)."""
         return np.arange(self.populations) * self.size + np.argmax(self.fitness, axis=1)
 
     def population(self, k):
         """Population ``k`` alone."""
         return State(self.generation, self.genomes.take(np.arange(k * self.size, (k + 1) * self.size)),
-                     self.fitness[k:k + 1])
+                     self.fitness[k:k + 1], self.champions.take([k]), self.champion_fitness[k:k + 1],
+                     self.stalled[k:k + 1], self.restarts[k:k + 1])
 
     @staticmethod
     def stack(states):
         """Populations of several states (of one generation and size) as one state."""
         return State(states[0].generation, Genomes.concatenate([s.genomes for s in states]),
-                     np.concatenate([s.fitness for s in states]))
+                     np.concatenate([s.fitness for s in states]), Genomes.concatenate([s.champions for s in states]),
+                     *(np.concatenate([getattr(s, name) for s in states])
+                       for name in ("champion_fitness", "stalled", "restarts")))
 
 
 @dataclass(frozen=True)
@@ -152,7 +188,27 @@ def init(robot, config, rng):
     """Generation 0: random populations (every field uniform in its range), evaluated."""
     populations = _count(rng)
     genomes = random_genomes(config.layout, populations * config.population, rng)
-    return State(0, genomes, evaluate(robot, genomes).reshape(populations, config.population))
+    return State.crowned(0, genomes, evaluate(robot, genomes).reshape(populations, config.population))
+
+
+def restart(robot, config, state, rng):
+    """``state`` with every population stalled for ``config.restart_after`` generations replaced by random
+    individuals (evaluated; its champion kept, its stall count reset). Only the restarted populations draw."""
+    if not config.restart_after:
+        return state
+    due = np.flatnonzero(state.stalled >= config.restart_after)
+    if not len(due):
+        return state
+    streams = rng.subset(due) if isinstance(rng, Streams) else rng
+    fresh = random_genomes(config.layout, len(due) * state.size, streams)
+    fresh_fitness = evaluate(robot, fresh).reshape(len(due), state.size)
+    parts = [state.population(k) for k in range(state.populations)]
+    for i, k in enumerate(due):
+        old = parts[k]
+        parts[k] = State(old.generation, fresh.take(np.arange(i * state.size, (i + 1) * state.size)),
+                         fresh_fitness[i:i + 1], old.champions, old.champion_fitness, old.stalled * 0,
+                         old.restarts + 1)
+    return State.stack(parts)
 
 
 def _by_population(parts, populations, keep=None):
@@ -212,11 +268,12 @@ def tell(state, config, proposal, fitness, refined=None, refined_fitness=None):
     elite_rows = (elite + (np.arange(populations) * size)[:, None]).ravel()
     genomes = _by_population([state.genomes.take(elite_rows), offspring], populations)
     fitness = np.concatenate([elite_fitness, fitness.reshape(populations, -1)], axis=1)
-    return State(state.generation + 1, genomes, fitness)
+    return State.crowned(state.generation + 1, genomes, fitness, state)
 
 
 def step(robot, config, state, rng):
-    """One generation of every population in ``state``: ask, evaluate, Gene-by-Gene Evaluation, tell."""
+    """One generation of every population in ``state``: restart, ask, evaluate, Gene-by-Gene Evaluation, tell."""
+    state = restart(robot, config, state, rng)
     proposal = ask(state, config, rng)
     fitness, traces = evaluate(robot, proposal.offspring, trace=proposal.targets)
     refined = refined_fitness = None

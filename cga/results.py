@@ -21,7 +21,7 @@ __all__ = ["CHECKPOINT", "FORMAT", "STATS_HEADER", "VERSION", "result_document",
 FORMAT = "gaitkit-evolve-result"
 VERSION = 1
 CHECKPOINT = "checkpoint.json"
-STATS_HEADER = "generation,best_fitness,mean_fitness,min_fitness,best_distance_cm"
+STATS_HEADER = "generation,best_fitness,mean_fitness,min_fitness,best_distance_cm,restarts"
 
 
 def result_document(snapshot, seed, config, robot, version):
@@ -47,7 +47,7 @@ def stats_csv(stats):
     lines = [STATS_HEADER]
     for s in stats:
         lines.append(f"{s.generation},{s.best_fitness},{s.mean_fitness:.3f},{s.min_fitness},"
-                     f"{subunits_to_cm(s.best_distance):.4f}")
+                     f"{subunits_to_cm(s.best_distance):.4f},{s.restarts}")
     return "\n".join(lines) + "\n"
 
 

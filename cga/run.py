@@ -1,9 +1,9 @@
 """A run: several independent populations evolved side by side, with per-generation statistics and snapshots.
 
 :class:`Run` drives the pure :func:`cga.evolution.step`; it owns each population's Generator (seeded from
-the population's seed) and records, for every generation from 0 (the random start) on, the best, mean and
-least fitness and the best individual's distance in 300 activations, and at each snapshot generation the
-best chromosome.
+the population's seed) and records, for every generation from 0 (the random start) on, the champion's fitness
+(the best so far), the mean and least fitness of the population now, the champion's distance in 300
+activations and the restarts so far, and at each snapshot generation the champion.
 """
 
 from dataclasses import dataclass, field
@@ -24,15 +24,16 @@ class Stats:
     """One generation of one population."""
 
     generation: int
-    best_fitness: int
-    mean_fitness: float
-    min_fitness: int
-    best_distance: int      #: subunits in 300 activations
+    best_fitness: int       #: the champion's: the best so far, over restarts
+    mean_fitness: float     #: of the population now
+    min_fitness: int        #: of the population now
+    best_distance: int      #: the champion's, subunits in 300 activations
+    restarts: int           #: restarts of the population so far
 
 
 @dataclass(frozen=True)
 class Snapshot:
-    """The best individual of a population at one generation."""
+    """The champion (best individual so far) of a population at one generation."""
 
     generation: int
     chromosome: object      #: :class:`cga.chromosome.Chromosome`
@@ -101,10 +102,9 @@ class Run:
         return self.generation >= self.config.generations
 
     def best(self, k=0):
-        """The best individual of population ``k`` in the current generation, as a :class:`Snapshot`."""
-        row = self.state.best()[k]
-        return Snapshot(self.generation, self.state.genomes.chromosome(row),
-                        int(self.state.fitness.ravel()[row]), self.populations[k].stats[-1].best_distance)
+        """The champion of population ``k`` as of the current generation, as a :class:`Snapshot`."""
+        return Snapshot(self.generation, self.state.champions.chromosome(k), int(self.state.champion_fitness[k]),
+                        self.populations[k].stats[-1].best_distance)
 
     def advance(self):
         """One generation of every population."""
@@ -117,31 +117,30 @@ class Run:
 
     def _recorded(self, state, populations, previous=None):
         """``populations`` with ``state``'s statistics (and snapshots) added."""
-        rows = state.best()
-        bests = state.genomes.take(rows)
+        champions = state.champions
         distances = [None] * len(populations)
         if previous is not None:
-            # A best individual carried over unchanged (the elite) keeps its distance.
-            before = previous.genomes.take(previous.best())
-            same = ((bests.activations == before.activations).all(axis=1)
-                    & (bests.repetitions == before.repetitions).all(axis=1)
-                    & (bests.coordinators == before.coordinators) & (bests.inhibitors == before.inhibitors))
+            # A champion carried over unchanged keeps its distance.
+            before = previous.champions
+            same = ((champions.activations == before.activations).all(axis=1)
+                    & (champions.repetitions == before.repetitions).all(axis=1)
+                    & (champions.coordinators == before.coordinators) & (champions.inhibitors == before.inhibitors))
             for k in np.flatnonzero(same):
                 distances[k] = populations[k].stats[-1].best_distance
         fresh = [k for k, d in enumerate(distances) if d is None]
         if fresh:
-            for k, d in zip(fresh, evaluate(self.robot, bests.take(fresh), DISTANCE_ACTIVATIONS).tolist(),
+            for k, d in zip(fresh, evaluate(self.robot, champions.take(fresh), DISTANCE_ACTIVATIONS).tolist(),
                             strict=True):
                 distances[k] = d
         recorded = []
-        maxima, means, minima = (state.fitness.max(axis=1).tolist(), state.fitness.mean(axis=1).tolist(),
+        maxima, means, minima = (state.champion_fitness.tolist(), state.fitness.mean(axis=1).tolist(),
                                  state.fitness.min(axis=1).tolist())
+        restarts = state.restarts.tolist()
         for k, population in enumerate(populations):
-            stats = Stats(state.generation, maxima[k], means[k], minima[k], distances[k])
+            stats = Stats(state.generation, maxima[k], means[k], minima[k], distances[k], restarts[k])
             snapshots = population.snapshots
             if state.generation in self.config.snapshots:
-                snapshot = Snapshot(state.generation, state.genomes.chromosome(rows[k]), stats.best_fitness,
-                                    distances[k])
+                snapshot = Snapshot(state.generation, champions.chromosome(k), stats.best_fitness, distances[k])
                 snapshots = {**snapshots, state.generation: snapshot}
             # Population(...) rather than dataclasses.replace: this runs for every population every generation.
             recorded.append(Population(population.seed, population.rng_state, (*population.stats, stats), snapshots))

@@ -30,6 +30,12 @@ class Streams:
     def __len__(self):
         return len(self.generators)
 
+    def subset(self, indices):
+        """Streams of the populations at ``indices`` alone, drawing from the same Generators (after whatever
+        this one has buffered: every population's buffer holds equally many draws, so a population draws
+        the same numbers alone or among others)."""
+        return Streams([self.generators[i] for i in indices])
+
     def random(self, size):
         """Uniform floats in [0, 1) of shape ``size``; the first axis is split among the populations."""
         size = (size,) if isinstance(size, int | np.integer) else tuple(size)

@@ -3,13 +3,22 @@
 import click
 
 __all__ = ["activation_time_option", "activations_option", "clock_option", "gait_argument", "json_option",
-           "load_plan_option", "load_robot_option", "robot_option"]
+           "load_plan_option", "load_robot_option", "restart_option", "robot_option"]
 
 
 def robot_option(function):
     """``--robot FILE``: the robot description (default: the bundled ServoBot)."""
     return click.option("--robot", "robot_path", type=click.Path(dir_okay=False), default=None,
                         help="Robot description TOML (default: the bundled nominal ServoBot).")(function)
+
+
+def restart_option(function):
+    """``--restart-after N``: generations without a new champion before a population starts again (0: never)."""
+    # The default is written out rather than read from cga.evolution.Config, whose import (numba) would slow
+    # every command's start; tests/gaitkit/test_evolve.py checks the two agree.
+    return click.option("--restart-after", type=int, default=None,
+                        help="Start a population again from random individuals, keeping its best so far, after N "
+                             "generations without a new best (0: never, the paper's algorithm; default 150).")(function)
 
 
 def load_robot_option(robot_path):

@@ -11,6 +11,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
+from cga import results
 from sim.errors import InputError
 from sim.sequence import ActivationSequence
 
@@ -20,7 +21,7 @@ __all__ = ["EVOLVE_FORMAT", "EXPERIMENT_FORMAT", "STATS_HEADER", "EvolveRun", "E
 
 EVOLVE_FORMAT = "gaitkit-evolve-result"
 EXPERIMENT_FORMAT = "gaitkit-experiment"
-STATS_HEADER = ("generation", "best_fitness", "mean_fitness", "min_fitness", "best_distance_cm")
+STATS_HEADER = tuple(results.STATS_HEADER.split(","))
 _SNAPSHOT_NAME = re.compile(r"gen-(\d+)\.json")
 
 
@@ -122,7 +123,7 @@ def _load_stats(file):
             raise InputError(file, f"line {number}", f"expected {len(STATS_HEADER)} values, got {len(row)}")
         for name, text in zip(STATS_HEADER, row, strict=True):
             try:
-                value = int(text) if name in ("generation",) else float(text)
+                value = int(text) if name in ("generation", "restarts") else float(text)
             except ValueError:
                 raise InputError(file, f"line {number}: {name}", f"not a number: {text!r}") from None
             if not math.isfinite(value):

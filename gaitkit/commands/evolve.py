@@ -4,7 +4,7 @@ from pathlib import Path
 
 import click
 
-from ..options import load_robot_option, robot_option
+from ..options import load_robot_option, restart_option, robot_option
 
 __all__ = ["command", "parse_snapshots", "robot_for_resume", "summary"]
 
@@ -30,7 +30,7 @@ def parse_snapshots(text, generations, option="--snapshots"):
     return tuple(values)
 
 
-def make_config(population, generations, snapshots):
+def make_config(population, generations, snapshots, restart_after=None):
     """The CGA config for the command-line options; :class:`InputError` names the bad option."""
     from cga.evolution import Config
     from sim.errors import InputError
@@ -39,8 +39,12 @@ def make_config(population, generations, snapshots):
         raise InputError(None, "--population", f"must be at least 2, got {population}")
     if generations < 1:
         raise InputError(None, "--generations", f"must be at least 1, got {generations}")
+    if restart_after is None:
+        restart_after = Config.restart_after
+    elif restart_after < 0:
+        raise InputError(None, "--restart-after", f"must be 0 (never) or a generation count, got {restart_after}")
     return Config(population=population, generations=generations,
-                  snapshots=parse_snapshots(snapshots, generations))
+                  snapshots=parse_snapshots(snapshots, generations), restart_after=restart_after)
 
 
 def robot_for_resume(recorded, robot_path, source):
@@ -105,13 +109,15 @@ def summary(run):
 @click.option("--snapshots", default=None,
               help="Comma-separated generations whose best individual is kept (default 100,200,500,1000,2000 "
                    "within the run, and the last).")
+@restart_option
 @click.option("--checkpoint-every", type=int, default=CHECKPOINT_EVERY, show_default=True,
               help="Write DIR/checkpoint.json every N generations (and on Ctrl-C).")
 @click.option("--out", "out", type=click.Path(file_okay=False), default=None, help="Output directory DIR.")
 @click.option("--resume", type=click.Path(file_okay=False), default=None,
               help="Continue the interrupted run in DIR from its checkpoint.")
 @click.option("--overwrite", is_flag=True, help="Replace an earlier run in --out DIR.")
-def command(robot_path, seed, generations, population, snapshots, checkpoint_every, out, resume, overwrite):
+def command(robot_path, seed, generations, population, snapshots, restart_after, checkpoint_every, out, resume,
+            overwrite):
     """Evolve a gait with the Cyclic Genetic Algorithm and write DIR/best.json, DIR/snapshots/ and
     DIR/stats.csv. The same seed and options give byte-identical files."""
     from cga import checkpoint
@@ -129,7 +135,7 @@ def command(robot_path, seed, generations, population, snapshots, checkpoint_eve
         if out is not None and Path(out) != Path(resume):
             raise InputError(None, "--out", "give either --out DIR or --resume DIR")
         for name, value in (("--seed", seed), ("--generations", generations), ("--population", population),
-                            ("--snapshots", snapshots)):
+                            ("--snapshots", snapshots), ("--restart-after", restart_after)):
             if value is not None:
                 raise InputError(None, name, "cannot change on --resume (the checkpoint holds the run's settings)")
         directory = Path(resume)
@@ -139,7 +145,7 @@ def command(robot_path, seed, generations, population, snapshots, checkpoint_eve
             raise InputError(None, "--out", "missing: give --out DIR (or --resume DIR)")
         directory = Path(out)
         generations = 2000 if generations is None else generations
-        config = make_config(64 if population is None else population, generations, snapshots)
+        config = make_config(64 if population is None else population, generations, snapshots, restart_after)
         robot = load_robot_option(robot_path)
         if not overwrite and any((directory / name).exists() for name in (CHECKPOINT, "best.json")):
             raise InputError(directory, None, "holds an earlier run: continue it with --resume, or --overwrite it")

@@ -4,7 +4,7 @@ from pathlib import Path
 
 import click
 
-from ..options import load_robot_option, robot_option
+from ..options import load_robot_option, restart_option, robot_option
 
 __all__ = ["command"]
 
@@ -19,10 +19,11 @@ __all__ = ["command"]
 @click.option("--snapshots", default=None,
               help="Comma-separated snapshot generations (default 100,200,500,1000,2000 within the run, "
                    "and the last).")
+@restart_option
 @click.option("--out", "out", type=click.Path(file_okay=False), required=True, help="Output directory DIR.")
 @click.option("--physics", is_flag=True,
               help="Also run every snapshot gait in physics (MuJoCo): Figures 4 and 5, Pearson r in experiment.json.")
-def command(name, robot_path, seed, populations, population, generations, snapshots, out, physics):
+def command(name, robot_path, seed, populations, population, generations, snapshots, restart_after, out, physics):
     """Run the paper's experiment (5 populations x 64 individuals x 2000 generations) and print, per
     snapshot generation, the best gaits' mean distance in 300 activations (Figure 4, model side), and
     whether each final gait is a tripod. Writes DIR/population-1 ... (each like an evolve DIR) and
@@ -41,7 +42,7 @@ def command(name, robot_path, seed, populations, population, generations, snapsh
 
     if populations < 1:
         raise InputError(None, "--populations", f"must be at least 1, got {populations}")
-    config = make_config(population, generations, snapshots)
+    config = make_config(population, generations, snapshots, restart_after)
     robot = load_robot_option(robot_path)
     directory = Path(out)
     if (directory / "experiment.json").exists():
@@ -72,7 +73,9 @@ def command(name, robot_path, seed, populations, population, generations, snapsh
         click.echo(f"{generation:>10}  {mean:8.2f}  {cells}")
     for k, (population, entry) in enumerate(zip(result.populations, document["populations"], strict=True), 1):
         verdict = "tripod" if entry["tripod"] else "NOT a tripod"
-        click.echo(f"population {k} (seed {population.seed}): {entry['final_distance_cm']:.2f} cm, {verdict}")
+        restarts = population.stats[-1].restarts
+        click.echo(f"population {k} (seed {population.seed}): {entry['final_distance_cm']:.2f} cm, {verdict} "
+                   f"({restarts} restart{'' if restarts == 1 else 's'})")
     if physics:
         click.echo("Figures 4 and 5 (physics): " + ", ".join(str(p) for p in figures))
         echo_report(document["physics"])

@@ -17,7 +17,7 @@ from sim.sequence import ActivationSequence
 
 __all__ = ["write_evolve_dir", "write_experiment_dir"]
 
-STATS_HEADER = ["generation", "best_fitness", "mean_fitness", "min_fitness", "best_distance_cm"]
+STATS_HEADER = ["generation", "best_fitness", "mean_fitness", "min_fitness", "best_distance_cm", "restarts"]
 
 
 def _robot_record(robot):
@@ -63,7 +63,7 @@ def write_evolve_dir(path, robot, seed, generations=30, snapshots=(5, 10, 30), s
         if physics:
             result["physics_distance_cm"] = _unpenalised_cm(robot, best)
         writer.writerow([generation, int(fitness.max()), float(fitness.mean()), int(fitness.min()),
-                         result["distance_cm"]])
+                         result["distance_cm"], 0])
         if generation in snapshots:
             (path / "snapshots" / f"gen-{generation:06d}.json").write_text(json.dumps(result))
         parents = population[order[: size // 2]]

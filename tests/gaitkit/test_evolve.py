@@ -46,7 +46,8 @@ def test_evolve_writes_results_that_the_model_confirms(tmp_path):
     assert json.loads((out / "snapshots" / "gen-000030.json").read_text()) == best
     with open(out / "stats.csv") as handle:
         rows = list(csv.DictReader(handle))
-    assert list(rows[0]) == ["generation", "best_fitness", "mean_fitness", "min_fitness", "best_distance_cm"]
+    assert list(rows[0]) == ["generation", "best_fitness", "mean_fitness", "min_fitness", "best_distance_cm",
+                             "restarts"]
     assert [int(r["generation"]) for r in rows] == list(range(31))
     assert int(rows[-1]["best_fitness"]) == best["fitness"]
     best_fitness = [int(r["best_fitness"]) for r in rows]
@@ -85,6 +86,8 @@ def test_resume_after_sigkill_and_ctrl_c_matches_an_uninterrupted_run(tmp_path):
     generations = 400
     reference = gaitkit("evolve", "--generations", generations, "--seed", 3, "--out", tmp_path / "whole")
     assert reference.returncode == 0, reference.stderr
+    # The resumed runs must also pass through a restart of the population (the champion outlives it).
+    assert int((tmp_path / "whole" / "stats.csv").read_text().splitlines()[-1].split(",")[-1]) >= 1
     for name, sig, expected in (("killed", signal.SIGKILL, -signal.SIGKILL), ("interrupted", signal.SIGINT, 130)):
         out = tmp_path / name
         code, stderr = _interrupted(out, sig, generations)
@@ -105,6 +108,7 @@ def test_resume_after_sigkill_and_ctrl_c_matches_an_uninterrupted_run(tmp_path):
     (("--generations", "50", "--snapshots", "10,60"), "--snapshots: snapshot generation outside the run's 1..50"),
     (("--snapshots", "200,100"), "--snapshots: snapshot generations must increase"),
     (("--checkpoint-every", "0"), "--checkpoint-every: must be at least 1"),
+    (("--restart-after", "-1"), "--restart-after: must be 0 (never) or a generation count, got -1"),
 ])
 def test_bad_options_one_line_exit_2_nothing_written(tmp_path, args, words):
     out = tmp_path / "out"
@@ -113,6 +117,17 @@ def test_bad_options_one_line_exit_2_nothing_written(tmp_path, args, words):
     assert result.stderr.strip().count("\n") == 0 and words in result.stderr
     assert "Traceback" not in result.stderr
     assert not out.exists()
+
+
+def test_restart_option_default_is_the_config_default(tmp_path):
+    from cga.evolution import Config
+
+    help_text = " ".join(gaitkit("evolve", "--help").stdout.split())
+    assert f"default {Config.restart_after})" in help_text
+    out = tmp_path / "run"
+    assert gaitkit("evolve", *SMALL, "--restart-after", "0", "--out", out).returncode == 0
+    assert json.loads((out / "best.json").read_text())["config"]["restart_after"] == 0
+    assert gaitkit("evolve", "--resume", out, "--restart-after", "5").returncode == 2
 
 
 def test_bad_robot_and_resume_without_checkpoint(tmp_path):
