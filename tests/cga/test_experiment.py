@@ -28,7 +28,7 @@ def test_figure_4_is_computed_from_the_snapshots(paper):
         assert mean == pytest.approx(sum(s.distance for s in snapshots) / 5 / 6000)
     for population in paper.populations:
         best = [s.best_fitness for s in population.stats]
-        assert len(best) == 2001 and best == sorted(best)
+        assert len(best) == 2001 and best == sorted(best)   # the champion's: never lost, also over restarts
     # Every population improves on its random start; three of the five reach the tripod's 234 cm.
     tripod = distance(robot, ActivationSequence((), (0x969,) * 3 + (0x696,) * 3))
     assert all(p.snapshots[2000].distance > p.stats[0].best_distance for p in paper.populations)
@@ -37,7 +37,7 @@ def test_figure_4_is_computed_from_the_snapshots(paper):
     assert [p["tripod"] for p in document["populations"]] == paper.tripods()
 
 
-@pytest.mark.xfail(strict=True, reason="on the default robot seed 0 ends with 4 tripods of 5: population 3 "
-                                       "stays at a local optimum (docs/cga.md, Known limits)")
 def test_all_five_populations_end_in_a_tripod(paper):
+    # As in the paper. Without restarts population 3 stays at a 134 cm local optimum (docs/cga.md).
     assert paper.tripods() == [True] * 5
+    assert all(p.stats[-1].restarts > 0 for p in paper.populations)
