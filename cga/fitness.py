@@ -2,9 +2,10 @@
 
 A third implementation of one definition (after ``sim.model`` and ``sim.batch``); the tests check it agrees
 with the scalar reference exactly, on random sequences, chromosomes and robots. It plays the genes directly
-(no expanded arrays), runs chromosomes in parallel on every core, and, once the state at the start of a cycle
-pass equals the state at the start of the previous pass, adds the remaining whole passes without simulating
-them (exact: the model is deterministic, so from an equal state a pass moves the robot equally).
+(no expanded arrays), runs chromosomes in parallel on every core, and skips what repeats exactly (the model is
+deterministic, so from an equal state the same activations move the robot equally): once the state at the start
+of a cycle pass equals the state at the start of the previous pass, the remaining whole passes are added
+without simulating them, and once an activation leaves the state unchanged, so are its remaining repetitions.
 """
 
 import os
@@ -137,6 +138,30 @@ def _step(legs, body, word, up, back, grounded, feet_x):
             + _half_step(legs, body, word, 1, up, back, grounded, feet_x))
 
 
+@numba.njit(cache=True, inline="always")
+def _gene(legs, body, word, repetitions, up, back, grounded, feet_x, before, t, count, trace, record):
+    """Up to ``repetitions`` activations of ``word`` from step ``t`` (stopping at ``count``); returns the
+    movement and the new ``t``. Once a step leaves the state as it found it (every leg at its limit or
+    at rest), the remaining repetitions repeat that step exactly, so they are added without simulating."""
+    moved = 0
+    left = min(repetitions, count - t)
+    while left:
+        for i in range(6):
+            before[i] = up[i]
+            before[6 + i] = back[i]
+        movement = _step(legs, body, word, up, back, grounded, feet_x)
+        same = True
+        for i in range(6):
+            same &= up[i] == before[i] and back[i] == before[6 + i]
+        runs = left if same else 1
+        if record:
+            trace[t:t + runs] = movement
+        moved += runs * movement
+        t += runs
+        left -= runs
+    return moved, t
+
+
 @numba.njit(cache=True)
 def _play(legs, body, activations, repetitions, coordinators, inhibitors, tail, count, trace):
     """Total movement of one chromosome over ``count`` activations; per-step movement into ``trace`` if sized."""
@@ -149,17 +174,15 @@ def _play(legs, body, activations, repetitions, coordinators, inhibitors, tail, 
     back = legs[:, _START_BACK].copy()
     grounded = np.zeros(6, dtype=np.bool_)
     feet_x = np.empty(6, dtype=np.int64)
+    before = np.empty(12, dtype=np.int64)
     total = 0
     t = 0
     for k in range(tail):
-        for _ in range(repetitions[k]):
-            if t == count:
-                return total
-            movement = _step(legs, body, words[k], up, back, grounded, feet_x)
-            if record:
-                trace[t] = movement
-            total += movement
-            t += 1
+        if t == count:
+            return total
+        moved, t = _gene(legs, body, words[k], repetitions[k], up, back, grounded, feet_x, before, t, count, trace,
+                         record)
+        total += moved
     period = 0
     for k in range(tail, genes):
         period += repetitions[k]
@@ -184,14 +207,11 @@ def _play(legs, body, activations, repetitions, coordinators, inhibitors, tail, 
         saved_back[:] = back
         last = 0
         for k in range(tail, genes):
-            for _ in range(repetitions[k]):
-                if t == count:
-                    break
-                movement = _step(legs, body, words[k], up, back, grounded, feet_x)
-                if record:
-                    trace[t] = movement
-                last += movement
-                t += 1
+            if t == count:
+                break
+            moved, t = _gene(legs, body, words[k], repetitions[k], up, back, grounded, feet_x, before, t, count,
+                             trace, record)
+            last += moved
         total += last
         passes += 1
     return total
