@@ -68,9 +68,10 @@ def loads(text, robot, source="<checkpoint>"):
         raise ValueError(f"not a version-{VERSION} {FORMAT} file")
     config = evolution.Config.from_json(document["config"])
     data = document["state"]
+    counters = (np.array(data[name], dtype=np.int64) for name in ("champion_fitness", "stalled", "restarts"))
     state = evolution.State(int(document["generation"]), _genomes(data, config.tail_length),
                             np.array(data["fitness"], dtype=np.int64), _genomes(data["champions"], config.tail_length),
-                            *(np.array(data[name], dtype=np.int64) for name in ("champion_fitness", "stalled", "restarts")))
+                            *counters)
     count = len(document["populations"])
     if state.fitness.shape != (count, config.population):
         raise ValueError(f"fitness of shape {state.fitness.shape} does not match the populations")

@@ -93,8 +93,10 @@ def summary(run):
 
     best = run.best(0)
     sequence = expand(best.chromosome)
+    restarts = run.populations[0].stats[-1].restarts
     return [
-        f"best of generation {best.generation}: fitness {best.fitness} (100 activations), "
+        f"best in {best.generation} generations ({restarts} restart{'' if restarts == 1 else 's'}): "
+        f"fitness {best.fitness} (100 activations), "
         f"distance {subunits_to_cm(best.distance):.2f} cm (300 activations), "
         f"tripod: {'yes' if is_tripod(run.robot, sequence) else 'no'}",
         "expanded: [" + ", ".join(f"0x{a:03X}" if a >= 0 else str(a) for a in sequence.marked()) + "]",

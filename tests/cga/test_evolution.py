@@ -44,7 +44,7 @@ def test_same_seed_same_run_and_populations_independent_of_company(config):
     again = Run.start(robot, config, [8]).run()
     together = Run.start(robot, config, [7, 8, 9]).run()
     assert alone.populations[0].stats == again.populations[0].stats
-    assert (alone.populations[0].stats[-1].restarts > 0) == bool(config.restart_after)
+    assert (alone.populations[0].stats[-1].restarts > 0) == (config is RESTLESS)    # 150 is beyond SMALL's 25
     assert alone.populations[0].stats == together.populations[1].stats
     assert alone.populations[0].snapshots == together.populations[1].snapshots
     assert together.populations[0].stats != together.populations[1].stats
