@@ -9,6 +9,7 @@ the same config reproduces it alone.
 
 from dataclasses import dataclass
 
+from sim.analysis import analyse
 from sim.model import subunits_to_cm
 
 from .evolution import Config
@@ -50,8 +51,16 @@ class ExperimentResult:
                 for g in self.snapshot_generations}
 
     def tripods(self):
-        """For each population, whether its final best gait is a tripod."""
+        """For each population, whether its final best gait is a tripod (:mod:`cga.tripod`: the two tripods
+        alternately support the robot)."""
         return [is_tripod(self.run.robot, expand(self.run.best(k).chromosome)) for k in range(len(self.populations))]
+
+    def classes(self):
+        """For each population, the class :func:`sim.analysis.analyse` gives its final best gait. Stricter than
+        :meth:`tripods` for a tripod: both tripods touch down and lift off half a stride apart, so a tripod
+        whose two halves stand unequally long is "other" there."""
+        return [analyse(self.run.robot, expand(self.run.best(k).chromosome)).classification
+                for k in range(len(self.populations))]
 
 
 def run_paper_experiment(robot, config=None, seed=0, populations=PAPER_POPULATIONS, progress=None):
@@ -71,13 +80,15 @@ def experiment_document(result, version):
     from .checkpoint import robot_identity
 
     tripods = result.tripods()
+    classes = result.classes()
     return {
         "format": FORMAT,
         "version": 1,
         "snapshots": list(result.snapshot_generations),
         "mean_distance_cm": {str(g): d for g, d in result.mean_distance_cm().items()},
         "populations": [{"seed": p.seed, "final_distance_cm": subunits_to_cm(result.run.best(k).distance),
-                         "tripod": t} for k, (p, t) in enumerate(zip(result.populations, tripods, strict=True))],
+                         "tripod": t, "class": c, "restarts": p.stats[-1].restarts}
+                        for k, (p, t, c) in enumerate(zip(result.populations, tripods, classes, strict=True))],
         "config": result.run.config.to_json(),
         "robot": robot_identity(result.run.robot),
         "seed": result.seed,

@@ -73,9 +73,9 @@ def command(name, robot_path, seed, populations, population, generations, snapsh
         click.echo(f"{generation:>10}  {mean:8.2f}  {cells}")
     for k, (population, entry) in enumerate(zip(result.populations, document["populations"], strict=True), 1):
         verdict = "tripod" if entry["tripod"] else "NOT a tripod"
-        restarts = population.stats[-1].restarts
+        restarts = entry["restarts"]
         click.echo(f"population {k} (seed {population.seed}): {entry['final_distance_cm']:.2f} cm, {verdict} "
-                   f"({restarts} restart{'' if restarts == 1 else 's'})")
+                   f"(gait class: {entry['class']}; {restarts} restart{'' if restarts == 1 else 's'})")
     if physics:
         click.echo("Figures 4 and 5 (physics): " + ", ".join(str(p) for p in figures))
         echo_report(document["physics"])
