@@ -3,9 +3,10 @@
 A third implementation of one definition (after ``sim.model`` and ``sim.batch``); the tests check it agrees
 with the scalar reference exactly, on random sequences, chromosomes and robots. It plays the genes directly
 (no expanded arrays), runs chromosomes in parallel on every core, and skips what repeats exactly (the model is
-deterministic, so from an equal state the same activations move the robot equally): once the state at the start
-of a cycle pass equals the state at the start of the previous pass, the remaining whole passes are added
-without simulating them, and once an activation leaves the state unchanged, so are its remaining repetitions.
+deterministic, so from an equal state the same activations move the robot equally): once the state at a gene
+boundary of a cycle pass equals the state at that boundary of the previous pass, the rest of the pass and every
+remaining whole pass are added without simulating them, and once an activation leaves the state unchanged, so
+are its remaining repetitions.
 """
 
 import os
@@ -188,32 +189,56 @@ def _play(legs, body, activations, repetitions, coordinators, inhibitors, tail, 
         period += repetitions[k]
     if period == 0:
         return total
-    saved_up = up.copy()
-    saved_back = back.copy()
+    # The state at each gene boundary of this pass and of the previous whole pass, and the movement so far
+    # within the pass (double-buffered: pass n writes row n % 2 and reads the other).
+    cycle = genes - tail
+    marks = np.empty((2, cycle, 12), dtype=np.int64)
+    sums = np.empty((2, cycle), dtype=np.int64)
+    start_up = np.empty(6, dtype=np.int64)
+    start_back = np.empty(6, dtype=np.int64)
+    previous_total = 0
+    known = False
     passes = 0
-    last = 0
     while t < count:
-        if passes and not record and t + period <= count:
-            same = True
-            for i in range(6):
-                same &= up[i] == saved_up[i] and back[i] == saved_back[i]
-            if same:
-                whole = (count - t) // period
-                total += whole * last
-                t += whole * period
-                if t == count:
-                    break
-        saved_up[:] = up
-        saved_back[:] = back
-        last = 0
-        for k in range(tail, genes):
+        start_t = t
+        start_up[:] = up
+        start_back[:] = back
+        current, previous = passes % 2, 1 - passes % 2
+        moved = 0
+        repeating = False
+        for j in range(cycle):
             if t == count:
                 break
-            moved, t = _gene(legs, body, words[k], repetitions[k], up, back, grounded, feet_x, before, t, count,
-                             trace, record)
-            last += moved
-        total += last
+            if known and not record and start_t + period <= count:
+                same = True
+                for i in range(6):
+                    same &= up[i] == marks[previous, j, i] and back[i] == marks[previous, j, 6 + i]
+                if same:
+                    # From an equal state the rest of the pass repeats the previous pass's rest, and ends
+                    # where the previous pass ended: where this one began. So every later pass is this one.
+                    moved += previous_total - sums[previous, j]
+                    t = start_t + period
+                    up[:] = start_up
+                    back[:] = start_back
+                    repeating = True
+                    break
+            for i in range(6):
+                marks[current, j, i] = up[i]
+                marks[current, j, 6 + i] = back[i]
+            sums[current, j] = moved
+            gained, t = _gene(legs, body, words[tail + j], repetitions[tail + j], up, back, grounded, feet_x, before,
+                              t, count, trace, record)
+            moved += gained
+        total += moved
         passes += 1
+        if repeating:
+            whole = (count - t) // period
+            total += whole * moved
+            t += whole * period
+            known = False           # what is left is less than a pass: simulated
+        else:
+            known = t == start_t + period
+            previous_total = moved
     return total
 
 

@@ -45,6 +45,19 @@ def test_chromosomes_agree_with_model(seed):
     assert evaluate(robot, genomes).tolist() == expected
 
 
+@pytest.mark.parametrize("seed", range(4))
+def test_shortcuts_are_exact_for_every_count(seed):
+    # Repeated genes reach a fixed point (the repetition shortcut) and passes meet the previous pass's state
+    # at some gene boundary (the pass shortcut); counts that end mid-gene and mid-pass test the edges of both.
+    rng = np.random.default_rng(200 + seed)
+    robot = default_robot() if seed == 0 else random_robot(rng)
+    genomes = random_genomes(Layout(tail_length=seed % 2, cycle_length=4 + seed), 60, rng)
+    for count in (1, 2, 9, 37, 100, 241, 300):
+        expected = [sum(s.movement for s in simulate(robot, expand(genomes.chromosome(i)).activations(count)))
+                    for i in range(len(genomes))]
+        assert evaluate(robot, genomes, count).tolist() == expected, count
+
+
 def test_traces_are_the_per_activation_movements():
     rng = np.random.default_rng(7)
     robot = random_robot(rng)
