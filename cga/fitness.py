@@ -242,9 +242,20 @@ def _play(legs, body, activations, repetitions, coordinators, inhibitors, tail, 
     return total
 
 
+@lru_cache(maxsize=16)
+def _interleaved(count, threads):
+    """An order of ``count`` rows in which each thread's contiguous share of a prange (numba splits the range
+    statically) takes every ``threads``-th row: stacked populations differ in cost (a population just
+    restarted is all random chromosomes, slower to evaluate than a converged one), so contiguous shares
+    would leave one core idle while the other finishes."""
+    return np.concatenate([np.arange(t, count, threads) for t in range(threads)])
+
+
 @numba.njit(cache=True, parallel=True)
-def _play_parallel(legs, body, activations, repetitions, coordinators, inhibitors, tail, count, totals, rows, traces):
-    for b in numba.prange(activations.shape[0]):
+def _play_parallel(legs, body, activations, repetitions, coordinators, inhibitors, tail, count, totals, rows, traces,
+                   order):
+    for c in numba.prange(activations.shape[0]):
+        b = order[c]
         trace = traces[rows[b]] if rows[b] >= 0 else traces[0, :0]
         totals[b] = _play(legs, body, activations[b], repetitions[b], coordinators[b], inhibitors[b], tail,
                           count, trace)
@@ -281,9 +292,12 @@ def evaluate(robot, genomes, count=FITNESS_ACTIVATIONS, trace=None):
     rows[traced] = np.arange(len(traced))
     traces = np.zeros((max(len(traced), 1), count if len(traced) else 0), dtype=np.int64)
     if len(genomes):
-        kernel = _play_parallel if len(genomes) * count >= PARALLEL_STEPS else _play_serial
-        kernel(legs, body, genomes.activations, genomes.repetitions, genomes.coordinators, genomes.inhibitors,
-               genomes.tail_length, count, totals, rows, traces)
+        arguments = (legs, body, genomes.activations, genomes.repetitions, genomes.coordinators, genomes.inhibitors,
+                     genomes.tail_length, count, totals, rows, traces)
+        if len(genomes) * count >= PARALLEL_STEPS:
+            _play_parallel(*arguments, _interleaved(len(genomes), numba.get_num_threads()))
+        else:
+            _play_serial(*arguments)
     if trace is None:
         return totals
     return totals, traces[:len(traced)]
