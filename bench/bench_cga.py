@@ -21,9 +21,10 @@ def bench_cga():
     robot = default_robot()
     config = Config()
     run_paper_experiment(robot, Config(generations=3, snapshots=(3,)))   # load the compiled kernels
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     result = run_paper_experiment(robot, config)
     wall = time.perf_counter() - start
+    cores = (time.process_time() - cpu) / wall
     populations = len(result.populations)
     # Every offspring is evaluated once per generation, plus the random start (GBGE and the per-generation
     # 300-activation distance of the best add about 2 %).
@@ -50,6 +51,10 @@ def bench_cga():
           f"{sum(result.tripods())}/{populations} tripods")
     print(f"cga/paper-rate {evaluations / wall:12,.0f} evaluations/s of {FITNESS_ACTIVATIONS} activations "
           f"(about {evaluations:,} in all)")
+    # CPU time over wall time: how much the kernel's second thread actually ran (2.0 at best on 2 cores).
+    print(f"cga/cores      {cores:12.2f}     cores busy on average in the experiment (process CPU time / wall time)")
+    print(f"cga/restarts   {sum(p.stats[-1].restarts for p in result.populations):12d}     restarts over the "
+          f"{populations} populations (restart_after = {config.restart_after})")
     print(f"cga/kernel     {kernel_rate:12,.0f} evaluations/s  (random chromosomes, batch of 320, all cores)")
     print(f"cga/scalar     {scalar_rate:12,.0f} evaluations/s  (sim.model.fitness)")
     print(f"cga/ratio      {kernel_rate / scalar_rate:12.0f} x  kernel over scalar; "
