@@ -9,8 +9,10 @@ import json
 
 import numpy as np
 
+from sim.activation import ACTIVATION_MASK
+
 from . import evolution
-from .chromosome import parse_chromosome
+from .chromosome import COORDINATOR_MASK, INHIBITOR_MASK, parse_chromosome
 from .population import Genomes
 from .run import Population, Run, Snapshot, Stats
 
@@ -35,9 +37,29 @@ def _genomes_json(genomes):
             "coordinators": genomes.coordinators.tolist(), "inhibitors": genomes.inhibitors.tolist()}
 
 
-def _genomes(data, tail_length):
-    return Genomes(np.array(data["activations"]), np.array(data["repetitions"]), np.array(data["coordinators"]),
-                   np.array(data["inhibitors"]), tail_length)
+def _genomes(data, layout, name):
+    genomes = Genomes(np.array(data["activations"]), np.array(data["repetitions"]), np.array(data["coordinators"]),
+                      np.array(data["inhibitors"]), layout.tail_length)
+    if genomes.activations.shape[1] != layout.genes:
+        raise ValueError(f"{name}: {genomes.activations.shape[1]} genes, the config's layout has {layout.genes}")
+    for field, values, high in (("activations", genomes.activations, ACTIVATION_MASK),
+                                ("repetitions", genomes.repetitions, layout.max_repetitions),
+                                ("coordinators", genomes.coordinators, COORDINATOR_MASK),
+                                ("inhibitors", genomes.inhibitors, INHIBITOR_MASK)):
+        if values.size and not (values.min() >= 0 and values.max() <= high):
+            raise ValueError(f"{name}.{field}: values must lie in 0..{high}")
+    if len(genomes) and (genomes.cycle_repetitions.sum(axis=1) == 0).any():
+        raise ValueError(f"{name}: a chromosome's cycle expands to no activation")
+    return genomes
+
+
+def _stalled(best_fitness):
+    """Generations since the best fitness last rose, from the per-generation bests."""
+    last = 0
+    for generation in range(1, len(best_fitness)):
+        if best_fitness[generation] > best_fitness[generation - 1]:
+            last = generation
+    return len(best_fitness) - 1 - last
 
 
 def dumps(run, extra=None):
@@ -64,23 +86,37 @@ def loads(text, robot, source="<checkpoint>"):
     """A :class:`Run` (and the parsed document) from checkpoint text, on ``robot`` (whose digest the caller
     checks). Raises ``ValueError``, ``KeyError`` or ``TypeError`` on a malformed checkpoint."""
     document = json.loads(text)
-    if document.get("format") != FORMAT or document.get("version") != VERSION:
-        raise ValueError(f"not a version-{VERSION} {FORMAT} file")
-    config = evolution.Config.from_json(document["config"])
+    version = document.get("version")
+    if document.get("format") != FORMAT or version not in (1, VERSION):
+        raise ValueError(f"not a version-1 or version-{VERSION} {FORMAT} file")
     data = document["state"]
-    counters = (np.array(data[name], dtype=np.int64) for name in ("champion_fitness", "stalled", "restarts"))
-    state = evolution.State(int(document["generation"]), _genomes(data, config.tail_length),
-                            np.array(data["fitness"], dtype=np.int64), _genomes(data["champions"], config.tail_length),
-                            *counters)
+    if version == 1:
+        # Before restarts: the run goes on without them, as it began, and its champions are the populations'
+        # best now (with elitism, the best so far).
+        config = evolution.Config.from_json({**document["config"], "restart_after": 0})
+    else:
+        config = evolution.Config.from_json(document["config"])
+    genomes = _genomes(data, config.layout, "state")
+    fitness = np.array(data["fitness"], dtype=np.int64)
     count = len(document["populations"])
-    if state.fitness.shape != (count, config.population):
-        raise ValueError(f"fitness of shape {state.fitness.shape} does not match the populations")
-    for name in ("champion_fitness", "stalled", "restarts"):
-        if getattr(state, name).shape != (count,) or len(state.champions) != count:
-            raise ValueError(f"{name} does not match the {count} populations")
+    if fitness.shape != (count, config.population) or len(genomes) != count * config.population:
+        raise ValueError(f"fitness of shape {fitness.shape} does not match the populations")
+    if version == 1:
+        state = evolution.State.crowned(int(document["generation"]), genomes, fitness)
+        stalled = [_stalled([row[1] for row in p["stats"]]) for p in document["populations"]]
+        state = evolution.State(state.generation, genomes, fitness, state.champions, state.champion_fitness,
+                                np.array(stalled, dtype=np.int64), state.restarts)
+    else:
+        counters = (np.array(data[name], dtype=np.int64) for name in ("champion_fitness", "stalled", "restarts"))
+        state = evolution.State(int(document["generation"]), genomes, fitness,
+                                _genomes(data["champions"], config.layout, "state.champions"), *counters)
+        for name in ("champion_fitness", "stalled", "restarts"):
+            if getattr(state, name).shape != (count,) or len(state.champions) != count:
+                raise ValueError(f"{name} does not match the {count} populations")
     populations = []
     for p in document["populations"]:
-        stats = tuple(Stats(int(g), int(b), float(m), int(n), int(d), int(r)) for g, b, m, n, d, r in p["stats"])
+        rows = [row if version > 1 else [*row, 0] for row in p["stats"]]
+        stats = tuple(Stats(int(g), int(b), float(m), int(n), int(d), int(r)) for g, b, m, n, d, r in rows)
         snapshots = {int(s["generation"]): Snapshot(int(s["generation"]), parse_chromosome(s["chromosome"], source),
                                                     int(s["fitness"]), int(s["distance"]))
                      for s in p["snapshots"]}

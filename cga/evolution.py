@@ -193,7 +193,8 @@ def init(robot, config, rng):
 
 def restart(robot, config, state, rng):
     """``state`` with every population stalled for ``config.restart_after`` generations replaced by random
-    individuals (evaluated; its champion kept, its stall count reset). Only the restarted populations draw."""
+    individuals (evaluated; its champion kept unless one of them is fitter, its stall count reset). Only the
+    restarted populations draw."""
     if not config.restart_after:
         return state
     due = np.flatnonzero(state.stalled >= config.restart_after)
@@ -205,9 +206,10 @@ def restart(robot, config, state, rng):
     parts = [state.population(k) for k in range(state.populations)]
     for i, k in enumerate(due):
         old = parts[k]
-        parts[k] = State(old.generation, fresh.take(np.arange(i * state.size, (i + 1) * state.size)),
-                         fresh_fitness[i:i + 1], old.champions, old.champion_fitness, old.stalled * 0,
-                         old.restarts + 1)
+        crowned = State.crowned(old.generation, fresh.take(np.arange(i * state.size, (i + 1) * state.size)),
+                                fresh_fitness[i:i + 1], old)
+        parts[k] = State(crowned.generation, crowned.genomes, crowned.fitness, crowned.champions,
+                         crowned.champion_fitness, old.stalled * 0, old.restarts + 1)
     return State.stack(parts)
 
 

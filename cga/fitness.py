@@ -145,7 +145,7 @@ def _gene(legs, body, word, repetitions, up, back, grounded, feet_x, before, t, 
     movement and the new ``t``. Once a step leaves the state as it found it (every leg at its limit or
     at rest), the remaining repetitions repeat that step exactly, so they are added without simulating."""
     moved = 0
-    left = min(repetitions, count - t)
+    left = max(min(repetitions, count - t), 0)     # as range(): a negative count plays nothing
     while left:
         for i in range(6):
             before[i] = up[i]

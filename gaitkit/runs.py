@@ -11,7 +11,6 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from cga import results
 from sim.errors import InputError
 from sim.sequence import ActivationSequence
 
@@ -21,7 +20,10 @@ __all__ = ["EVOLVE_FORMAT", "EXPERIMENT_FORMAT", "STATS_HEADER", "EvolveRun", "E
 
 EVOLVE_FORMAT = "gaitkit-evolve-result"
 EXPERIMENT_FORMAT = "gaitkit-experiment"
-STATS_HEADER = tuple(results.STATS_HEADER.split(","))
+# Written out rather than read from cga.results, whose import (numba) would slow every command's start;
+# tests/gaitkit/test_report.py checks they agree. Directories from before restarts lack the last column.
+STATS_HEADER = ("generation", "best_fitness", "mean_fitness", "min_fitness", "best_distance_cm", "restarts")
+_STATS_HEADERS = (STATS_HEADER, STATS_HEADER[:-1])
 _SNAPSHOT_NAME = re.compile(r"gen-(\d+)\.json")
 
 
@@ -115,13 +117,14 @@ def _load_stats(file):
             rows = list(csv.reader(handle))
     except OSError as exc:
         raise InputError(file, None, f"cannot read: {exc.strerror or exc}") from None
-    if not rows or tuple(rows[0]) != STATS_HEADER:
+    if not rows or tuple(rows[0]) not in _STATS_HEADERS:
         raise InputError(file, "header", f"expected {','.join(STATS_HEADER)}, got {','.join(rows[0]) if rows else ''}")
-    columns = {name: [] for name in STATS_HEADER}
+    header = tuple(rows[0])
+    columns = {name: [] for name in header}
     for number, row in enumerate(rows[1:], start=2):
-        if len(row) != len(STATS_HEADER):
-            raise InputError(file, f"line {number}", f"expected {len(STATS_HEADER)} values, got {len(row)}")
-        for name, text in zip(STATS_HEADER, row, strict=True):
+        if len(row) != len(header):
+            raise InputError(file, f"line {number}", f"expected {len(header)} values, got {len(row)}")
+        for name, text in zip(header, row, strict=True):
             try:
                 value = int(text) if name in ("generation", "restarts") else float(text)
             except ValueError:

@@ -83,6 +83,43 @@ def test_checkpoint_resume_continues_identically(config):
     assert checkpoint.dumps(resumed) == checkpoint.dumps(whole)
 
 
+def test_version_1_checkpoints_resume_without_restarts():
+    import json
+
+    robot = default_robot()
+    config = Config(population=12, generations=25, snapshots=(5, 25), restart_after=0)
+    whole = Run.start(robot, config, [2, 3]).run()
+    part = Run.start(robot, config, [2, 3])
+    for _ in range(11):
+        part.advance()
+    document = json.loads(checkpoint.dumps(part))
+    document["version"] = 1
+    del document["config"]["restart_after"]
+    for name in ("champions", "champion_fitness", "stalled", "restarts"):
+        del document["state"][name]
+    for population in document["populations"]:
+        population["stats"] = [row[:5] for row in population["stats"]]
+    resumed, _ = checkpoint.loads(json.dumps(document), robot)
+    assert resumed.config == config
+    assert checkpoint.dumps(resumed.run()) == checkpoint.dumps(whole)
+
+
+@pytest.mark.parametrize(("change", "words"), [
+    (lambda s: s["repetitions"][0].__setitem__(1, 8), "state.repetitions: values must lie in 0..7"),
+    (lambda s: s["repetitions"][0].__setitem__(1, -1), "state.repetitions: values must lie in 0..7"),
+    (lambda s: s["champions"]["inhibitors"].__setitem__(0, 1 << 15), "state.champions.inhibitors"),
+    (lambda s: [row.append(1) for row in s["activations"] + s["repetitions"]], "state: 14 genes"),
+])
+def test_checkpoint_rejects_values_out_of_range(change, words):
+    import json
+
+    robot = default_robot()
+    document = json.loads(checkpoint.dumps(Run.start(robot, SMALL, [2])))
+    change(document["state"])
+    with pytest.raises(ValueError, match=words.replace(".", r"\.")):
+        checkpoint.loads(json.dumps(document), robot)
+
+
 def _same(a, b):
     return all((getattr(a, n) == getattr(b, n)).all() for n in ("activations", "repetitions", "coordinators",
                                                                   "inhibitors"))
@@ -99,7 +136,12 @@ def test_restart_replaces_only_stalled_populations_and_keeps_their_champions():
     after = restart(robot, config, state, Streams(generators))
     assert after.restarts.tolist() == [1, 0, 1] and after.stalled.tolist() == [0, 3, 0]
     assert generators[1].bit_generator.state == untouched          # a population not restarted draws nothing
-    assert _same(after.champions, state.champions) and (after.champion_fitness == state.champion_fitness).all()
+    # Each champion is kept, unless a restarted population's random start holds a fitter individual.
+    for k in range(3):
+        fresh = after.fitness[k].max() if k != 1 else state.champion_fitness[k]
+        assert after.champion_fitness[k] == max(state.champion_fitness[k], fresh)
+        if after.champion_fitness[k] == state.champion_fitness[k]:
+            assert _same(after.champions.take([k]), state.champions.take([k]))
     assert _same(after.population(1).genomes, state.population(1).genomes)
     for k in (0, 2):
         assert not _same(after.population(k).genomes, state.population(k).genomes)
@@ -107,6 +149,12 @@ def test_restart_replaces_only_stalled_populations_and_keeps_their_champions():
     assert evaluate(robot, after.genomes).reshape(3, 12).tolist() == after.fitness.tolist()
     assert (after.genomes.cycle_repetitions.sum(axis=1) > 0).all()
     assert restart(robot, Config(**{**config.to_json(), "restart_after": 0}), state, Streams(generators)) is state
+    # A restarted population whose random start holds a fitter individual crowns it (it could be lost with no elite).
+    weak = State(state.generation, state.genomes, state.fitness, state.champions, state.champion_fitness * 0 - 10**9,
+                 np.array([4, 0, 0]), state.restarts)
+    after = restart(robot, config, weak, Streams([np.random.default_rng(s) for s in (1, 2, 3)]))
+    assert after.champion_fitness[0] == after.fitness[0].max()
+    assert (after.champion_fitness[1:] == -10**9).all()
 
 
 def test_champion_is_the_best_ever_seen_through_restarts():

@@ -65,6 +65,20 @@ def test_evolve_report_default_location(tmp_path):
     assert (run / "report" / "gait-run.png").is_file() and (run / "report" / "figure4.png").is_file()
 
 
+def test_stats_header_is_the_cgas_and_older_directories_still_load(tmp_path):
+    from cga.results import STATS_HEADER
+    from gaitkit import runs
+
+    assert ",".join(runs.STATS_HEADER) == STATS_HEADER
+    run = tmp_path / "run"
+    write_evolve_dir(run, default_robot(), seed=5, generations=6, snapshots=(6,))
+    stats = run / "stats.csv"
+    # An evolve directory from before restarts: no restarts column.
+    stats.write_text("\n".join(line.rsplit(",", 1)[0] for line in stats.read_text().splitlines()) + "\n")
+    assert runs.load_output(run).stats["generation"] == list(range(1, 7))
+    assert gaitkit("report", run).returncode == 0
+
+
 def test_report_flags_recorded_numbers_the_model_disagrees_with(tmp_path):
     run = tmp_path / "run"
     write_evolve_dir(run, default_robot(), seed=6, generations=3, snapshots=(3,))
