@@ -5,6 +5,7 @@ bit-generator state, the current chromosomes and fitness, its champion, stall co
 statistics and snapshots so far.
 """
 
+import dataclasses
 import json
 
 import numpy as np
@@ -102,10 +103,9 @@ def loads(text, robot, source="<checkpoint>"):
     if fitness.shape != (count, config.population) or len(genomes) != count * config.population:
         raise ValueError(f"fitness of shape {fitness.shape} does not match the populations")
     if version == 1:
-        state = evolution.State.crowned(int(document["generation"]), genomes, fitness)
         stalled = [_stalled([row[1] for row in p["stats"]]) for p in document["populations"]]
-        state = evolution.State(state.generation, genomes, fitness, state.champions, state.champion_fitness,
-                                np.array(stalled, dtype=np.int64), state.restarts)
+        state = dataclasses.replace(evolution.State.crowned(int(document["generation"]), genomes, fitness),
+                                    stalled=np.array(stalled, dtype=np.int64))
     else:
         counters = (np.array(data[name], dtype=np.int64) for name in ("champion_fitness", "stalled", "restarts"))
         state = evolution.State(int(document["generation"]), genomes, fitness,

@@ -10,7 +10,7 @@ individual so far), which outlives restarts. ``rng`` is a ``numpy.random.Generat
 Generator, so it evolves identically alone or among others.
 """
 
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, fields, replace
 
 import numpy as np
 
@@ -109,6 +109,11 @@ class Config:
         return cls(**data)
 
 
+def _best_rows(fitness):
+    """Row of each population's fittest individual (the first of equals) in stacked (S, P) ``fitness``."""
+    return np.arange(fitness.shape[0]) * fitness.shape[1] + np.argmax(fitness, axis=1)
+
+
 @dataclass(frozen=True)
 class State:
     """``S`` populations of ``P`` after ``generation`` generations: genomes (S * P rows, population by
@@ -128,8 +133,8 @@ class State:
     def crowned(cls, generation, genomes, fitness, previous=None):
         """A state whose champions are ``previous``'s, replaced where a population now has a fitter
         individual (``previous`` None: each population's best now, nothing stalled or restarted)."""
-        populations, size = fitness.shape
-        best = np.arange(populations) * size + np.argmax(fitness, axis=1)
+        populations = fitness.shape[0]
+        best = _best_rows(fitness)
         best_fitness = fitness.max(axis=1)
         if previous is None:
             zeros = np.zeros(populations, dtype=np.int64)
@@ -154,7 +159,7 @@ class State:
 
     def best(self):
         """Row of each population's fittest individual now (the first of equals), shape (S,)."""
-        return np.arange(self.populations) * self.size + np.argmax(self.fitness, axis=1)
+        return _best_rows(self.fitness)
 
     def population(self, k):
         """Population ``k`` alone."""
@@ -208,8 +213,7 @@ def restart(robot, config, state, rng):
         old = parts[k]
         crowned = State.crowned(old.generation, fresh.take(np.arange(i * state.size, (i + 1) * state.size)),
                                 fresh_fitness[i:i + 1], old)
-        parts[k] = State(crowned.generation, crowned.genomes, crowned.fitness, crowned.champions,
-                         crowned.champion_fitness, old.stalled * 0, old.restarts + 1)
+        parts[k] = replace(crowned, stalled=old.stalled * 0, restarts=old.restarts + 1)
     return State.stack(parts)
 
 

@@ -50,17 +50,20 @@ class ExperimentResult:
         return {g: sum(subunits_to_cm(p.snapshots[g].distance) for p in self.populations) / len(self.populations)
                 for g in self.snapshot_generations}
 
+    def final_gaits(self):
+        """Each population's final best gait, expanded to its activation sequence."""
+        return [expand(self.run.best(k).chromosome) for k in range(len(self.populations))]
+
     def tripods(self):
         """For each population, whether its final best gait is a tripod (:mod:`cga.tripod`: the two tripods
         alternately support the robot)."""
-        return [is_tripod(self.run.robot, expand(self.run.best(k).chromosome)) for k in range(len(self.populations))]
+        return [is_tripod(self.run.robot, gait) for gait in self.final_gaits()]
 
     def classes(self):
         """For each population, the class :func:`sim.analysis.analyse` gives its final best gait. Stricter than
         :meth:`tripods` for a tripod: both tripods touch down and lift off half a stride apart, so a tripod
         whose two halves stand unequally long is "other" there."""
-        return [analyse(self.run.robot, expand(self.run.best(k).chromosome)).classification
-                for k in range(len(self.populations))]
+        return [analyse(self.run.robot, gait).classification for gait in self.final_gaits()]
 
 
 def run_paper_experiment(robot, config=None, seed=0, populations=PAPER_POPULATIONS, progress=None):

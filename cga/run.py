@@ -120,12 +120,9 @@ class Run:
         champions = state.champions
         distances = [None] * len(populations)
         if previous is not None:
-            # A champion carried over unchanged keeps its distance.
-            before = previous.champions
-            same = ((champions.activations == before.activations).all(axis=1)
-                    & (champions.repetitions == before.repetitions).all(axis=1)
-                    & (champions.coordinators == before.coordinators) & (champions.inhibitors == before.inhibitors))
-            for k in np.flatnonzero(same):
+            # A champion is only ever replaced by a fitter one, so an unchanged fitness is an unchanged
+            # champion, which keeps its distance.
+            for k in np.flatnonzero(state.champion_fitness == previous.champion_fitness):
                 distances[k] = populations[k].stats[-1].best_distance
         fresh = [k for k, d in enumerate(distances) if d is None]
         if fresh:
