@@ -15,7 +15,13 @@ from sim.activation import ACTIVATION_MASK
 from .chromosome import COORDINATOR_MASK, INHIBITOR_MASK
 from .population import Genomes
 
-__all__ = ["circular", "gene_by_gene", "recombine"]
+__all__ = ["circular", "cross_pairs", "gene_by_gene", "recombine", "uniforms_per_pair"]
+
+
+def uniforms_per_pair(genes):
+    """Uniforms :func:`recombine` draws per pair of ``genes``-gene parents: kind 2, circular 5, per gene 4,
+    affecters 2 (in that order, one call each)."""
+    return 2 + 5 + 4 * genes + 2
 
 
 @numba.njit(cache=True, inline="always")
@@ -25,7 +31,7 @@ def _mix(a, b, mask):
 
 
 @numba.njit(cache=True)
-def _cross(a_act, a_rep, a_coord, a_inhib, b_act, b_rep, b_coord, b_inhib, kind, ring, genes, affecters, tail,
+def cross_pairs(a_act, a_rep, a_coord, a_inhib, b_act, b_rep, b_coord, b_inhib, kind, ring, genes, affecters, tail,
            gene_crossover, crossover_rate):
     """In place on copies of the parents (``a_*`` become child one, ``b_*`` child two), per pair:
     copied unless ``kind[p, 1] < crossover_rate``, then gene-by-gene if ``kind[p, 0] < gene_crossover``,
@@ -69,7 +75,7 @@ def _children(a, b, kind, ring, genes, affecters, gene_crossover, crossover_rate
     affecters = np.zeros((pairs, 2)) if affecters is None else affecters
     one = [a.activations.copy(), a.repetitions.copy(), a.coordinators.copy(), a.inhibitors.copy()]
     two = [b.activations.copy(), b.repetitions.copy(), b.coordinators.copy(), b.inhibitors.copy()]
-    _cross(*one, *two, kind, ring, genes, affecters, a.tail_length, float(gene_crossover), float(crossover_rate))
+    cross_pairs(*one, *two, kind, ring, genes, affecters, a.tail_length, float(gene_crossover), float(crossover_rate))
     return Genomes(*one, a.tail_length), Genomes(*two, a.tail_length)
 
 

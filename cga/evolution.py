@@ -12,20 +12,21 @@ Generator, so it evolves identically alone or among others.
 
 from dataclasses import asdict, dataclass, fields, replace
 
+import numba
 import numpy as np
 
 from . import crossover, gene_evaluation, mutation, selection
 from .chromosome import Layout
 from .fitness import evaluate
-from .population import Genomes, random_genomes, repair
+from .population import Genomes, random_genomes, repair_rows
 from .streams import Streams
 
 __all__ = ["DEFAULT_SNAPSHOTS", "Config", "Proposal", "State", "ask", "init", "restart", "step", "tell"]
 
 #: The paper's intermediate populations, and the final one.
 DEFAULT_SNAPSHOTS = (100, 200, 500, 1000, 2000)
-SELECTIONS = ("proportional", "universal", "tournament")
-SCALINGS = ("sigma", "window")
+SELECTIONS = selection.METHODS
+SCALINGS = selection.SCALINGS
 
 
 @dataclass(frozen=True)
@@ -217,64 +218,153 @@ def restart(robot, config, state, rng):
     return State.stack(parts)
 
 
-def _by_population(parts, populations, keep=None):
-    """Per population, its rows of each part in turn (each part holds S blocks of rows), the first ``keep``."""
-    def join(name):
-        arrays = [getattr(p, name) for p in parts]
-        blocks = [a.reshape(populations, -1, *a.shape[1:]) for a in arrays]
-        joined = np.concatenate(blocks, axis=1)[:, :keep]
-        return joined.reshape(-1, *joined.shape[2:])
+def _segments(config, genes):
+    """The uniforms :func:`ask` draws per population, in order: selection, recombination, mutation, repair,
+    Gene-by-Gene Evaluation picks. The same as drawing them operator by operator, one call each."""
+    count = config.population - config.elite
+    pairs = (count + 1) // 2
+    return np.array([selection.uniforms_needed(config.selection, 2 * pairs, config.tournament_size),
+                     pairs * crossover.uniforms_per_pair(genes), count * mutation.uniforms_per_chromosome(genes),
+                     count * 2, 3 if config.gene_evaluation else 0], dtype=np.int64)
 
-    return Genomes(join("activations"), join("repetitions"), join("coordinators"), join("inhibitors"),
-                   parts[0].tail_length)
+
+@numba.njit(cache=True)
+def _breed(activations, repetitions, coordinators, inhibitors, fitness, uniforms, segments, count, method, sigma,
+           sigma_factor, tournament_size, tail, gene_crossover, crossover_rate, mutation_rate, affecter_rate,
+           max_repetitions, picks, made):
+    """:func:`ask` on arrays: the (S * count) children of S populations, and into ``picks``/``made`` the GBGE
+    picks (rows within each population's children)."""
+    populations, size = fitness.shape
+    genes = activations.shape[1]
+    pairs = (count + 1) // 2
+    starts = np.zeros(segments.shape[0] + 1, dtype=np.int64)
+    for k in range(segments.shape[0]):
+        starts[k + 1] = starts[k] + segments[k]
+    rows = populations * pairs
+    a_act, b_act = np.empty((rows, genes), dtype=np.int64), np.empty((rows, genes), dtype=np.int64)
+    a_rep, b_rep = np.empty((rows, genes), dtype=np.int64), np.empty((rows, genes), dtype=np.int64)
+    a_coord, b_coord = np.empty(rows, dtype=np.int64), np.empty(rows, dtype=np.int64)
+    a_inhib, b_inhib = np.empty(rows, dtype=np.int64), np.empty(rows, dtype=np.int64)
+    kind, ring = np.empty((rows, 2)), np.empty((rows, 5))
+    per_gene, affecters = np.empty((rows, genes, 4)), np.empty((rows, 2))
+    parents = np.empty(2 * pairs, dtype=np.int64)
+    for k in range(populations):
+        u = uniforms[k]
+        selection.select(fitness[k], u[starts[0]:starts[1]], 2 * pairs, method, sigma, sigma_factor, tournament_size,
+                         parents)
+        for p in range(pairs):
+            row, a, b = k * pairs + p, k * size + parents[2 * p], k * size + parents[2 * p + 1]
+            a_act[row], a_rep[row], a_coord[row], a_inhib[row] = (activations[a], repetitions[a], coordinators[a],
+                                                                  inhibitors[a])
+            b_act[row], b_rep[row], b_coord[row], b_inhib[row] = (activations[b], repetitions[b], coordinators[b],
+                                                                  inhibitors[b])
+        # recombine()'s four draws, each (pairs, ...) in turn
+        at = starts[1]
+        for part in (kind.reshape(-1), ring.reshape(-1), per_gene.reshape(-1), affecters.reshape(-1)):
+            width = part.shape[0] // populations
+            part[k * width:(k + 1) * width] = u[at:at + width]
+            at += width
+    crossover.cross_pairs(a_act, a_rep, a_coord, a_inhib, b_act, b_rep, b_coord, b_inhib, kind, ring, per_gene,
+                          affecters, tail, gene_crossover, crossover_rate)
+    children = populations * count
+    c_act, c_rep = np.empty((children, genes), dtype=np.int64), np.empty((children, genes), dtype=np.int64)
+    c_coord, c_inhib = np.empty(children, dtype=np.int64), np.empty(children, dtype=np.int64)
+    width = segments[2] // max(count, 1)
+    draws = np.empty((children, width))
+    repair_draws = np.empty((children, 2))
+    for k in range(populations):
+        # Each population's children: the first children of its pairs, then the second, the first ``count``.
+        for n in range(count):
+            row, pair = k * count + n, k * pairs + n % pairs
+            first = n < pairs
+            c_act[row] = a_act[pair] if first else b_act[pair]
+            c_rep[row] = a_rep[pair] if first else b_rep[pair]
+            c_coord[row] = a_coord[pair] if first else b_coord[pair]
+            c_inhib[row] = a_inhib[pair] if first else b_inhib[pair]
+        draws.reshape(-1)[k * count * width:(k + 1) * count * width] = uniforms[k, starts[2]:starts[3]]
+        repair_draws.reshape(-1)[k * count * 2:(k + 1) * count * 2] = uniforms[k, starts[3]:starts[4]]
+    mutation.mutate_rows(c_act, c_rep, c_coord, c_inhib, draws, mutation_rate, affecter_rate, max_repetitions)
+    repair_rows(c_rep, repair_draws, tail, genes - tail, max_repetitions)
+    if segments[4]:
+        pick_draws = np.empty((populations, 3))
+        for k in range(populations):
+            pick_draws[k] = uniforms[k, starts[4]:starts[5]]
+        gene_evaluation.pick_rows(pick_draws, count, picks, made)
+    return c_act, c_rep, c_coord, c_inhib
 
 
 def ask(state, config, rng):
-    """Select parents, recombine each pair, mutate each child, repair empty cycles, pick GBGE targets."""
-    populations, size = state.populations, state.size
-    count = size - config.elite
-    pairs = (count + 1) // 2
-    if config.selection == "tournament":
-        parents = selection.tournament(state.fitness, 2 * pairs, rng, config.tournament_size)
-    else:
-        spin = selection.universal if config.selection == "universal" else selection.proportional
-        parents = spin(state.fitness, 2 * pairs, rng, config.scaling, config.sigma_factor)
-    parents = parents + (np.arange(populations) * size)[:, None]
-    a = state.genomes.take(parents[:, 0::2].ravel())
-    b = state.genomes.take(parents[:, 1::2].ravel())
-    child_a, child_b = crossover.recombine(a, b, rng, config.gene_crossover, config.crossover_rate)
-    children = _by_population([child_a, child_b], populations, count)
-    children = mutation.mutate(children, config.layout, config.mutation_rate, rng, config.affecter_rate)
-    children = repair(children, config.layout, rng)
-    if config.gene_evaluation:
-        picks, made = gene_evaluation.pick(populations, count, rng)
-        targets = (picks + (np.arange(populations) * count)[:, None])[made]
-    else:
-        targets = np.zeros(0, dtype=np.int64)
-    return Proposal(children, targets)
+    """Select parents, recombine each pair, mutate each child, repair empty cycles, pick GBGE targets.
+
+    Each population draws one block of uniforms (:func:`_segments`) and the operators' compiled cores
+    (:func:`cga.selection.select`, :func:`cga.crossover.cross_pairs`, :func:`cga.mutation.mutate_rows`,
+    :func:`cga.population.repair_rows`, :func:`cga.gene_evaluation.pick_rows`) run on it in one call.
+    """
+    populations, count = state.populations, state.size - config.elite
+    genomes = state.genomes
+    segments = _segments(config, genomes.activations.shape[1])
+    uniforms = rng.random((populations, int(segments.sum())))
+    picks = np.zeros((populations, 2), dtype=np.int64)
+    made = np.zeros((populations, 2), dtype=np.bool_)
+    children = _breed(genomes.activations, genomes.repetitions, genomes.coordinators, genomes.inhibitors,
+                      state.fitness, uniforms, segments, count, selection.METHODS.index(config.selection),
+                      config.scaling == "sigma", float(config.sigma_factor), config.tournament_size,
+                      genomes.tail_length, float(config.gene_crossover), float(config.crossover_rate),
+                      float(config.mutation_rate), float(config.affecter_rate), config.max_repetitions, picks, made)
+    targets = (picks + (np.arange(populations) * count)[:, None])[made]
+    return Proposal(Genomes(*children, genomes.tail_length), targets)
+
+
+@numba.njit(cache=True)
+def _survivors(activations, repetitions, coordinators, inhibitors, fitness, offspring_activations,
+               offspring_repetitions, offspring_coordinators, offspring_inhibitors, offspring_fitness, targets,
+               refined_activations, refined_repetitions, refined_fitness, elite):
+    """:func:`tell` on arrays: the next populations' genomes and (S, P) fitness."""
+    populations, size = fitness.shape
+    count = size - elite
+    offspring_fitness = offspring_fitness.copy()
+    offspring_activations = offspring_activations.copy()
+    offspring_repetitions = offspring_repetitions.copy()
+    for n in range(targets.shape[0]):
+        row = targets[n]
+        if refined_fitness[n] >= offspring_fitness[row]:
+            offspring_activations[row] = refined_activations[n]
+            offspring_repetitions[row] = refined_repetitions[n]
+            offspring_fitness[row] = refined_fitness[n]
+    rows = populations * size
+    genes = activations.shape[1]
+    act, rep = np.empty((rows, genes), dtype=np.int64), np.empty((rows, genes), dtype=np.int64)
+    coord, inhib = np.empty(rows, dtype=np.int64), np.empty(rows, dtype=np.int64)
+    next_fitness = np.empty((populations, size), dtype=np.int64)
+    for k in range(populations):
+        order = np.argsort(-fitness[k], kind="mergesort")
+        for n in range(size):
+            row = k * size + n
+            source = k * size + order[n] if n < elite else k * count + n - elite
+            if n < elite:
+                act[row], rep[row], coord[row], inhib[row] = (activations[source], repetitions[source],
+                                                              coordinators[source], inhibitors[source])
+                next_fitness[k, n] = fitness[k, order[n]]
+            else:
+                act[row], rep[row] = offspring_activations[source], offspring_repetitions[source]
+                coord[row], inhib[row] = offspring_coordinators[source], offspring_inhibitors[source]
+                next_fitness[k, n] = offspring_fitness[source]
+    return act, rep, coord, inhib, next_fitness
 
 
 def tell(state, config, proposal, fitness, refined=None, refined_fitness=None):
     """The next populations: each one's elite from ``state``, then its offspring, each refined target kept
     if it is not worse than the original."""
-    offspring, fitness = proposal.offspring, np.asarray(fitness, dtype=np.int64)
-    if refined is not None and len(proposal.targets):
-        keep = np.asarray(refined_fitness) >= fitness[proposal.targets]
-        rows = proposal.targets[keep]
-        improved = refined.take(np.flatnonzero(keep))
-        activations, repetitions = offspring.activations.copy(), offspring.repetitions.copy()
-        activations[rows], repetitions[rows] = improved.activations, improved.repetitions
-        offspring = Genomes(activations, repetitions, offspring.coordinators, offspring.inhibitors,
-                            offspring.tail_length)
-        fitness = fitness.copy()
-        fitness[rows] = np.asarray(refined_fitness)[keep]
-    populations, size = state.populations, state.size
-    elite = np.argsort(-state.fitness, axis=1, kind="stable")[:, :config.elite]
-    elite_fitness = np.take_along_axis(state.fitness, elite, axis=1)
-    elite_rows = (elite + (np.arange(populations) * size)[:, None]).ravel()
-    genomes = _by_population([state.genomes.take(elite_rows), offspring], populations)
-    fitness = np.concatenate([elite_fitness, fitness.reshape(populations, -1)], axis=1)
-    return State.crowned(state.generation + 1, genomes, fitness, state)
+    offspring, genomes = proposal.offspring, state.genomes
+    targets = proposal.targets if refined is not None else np.zeros(0, dtype=np.int64)
+    if refined is None:
+        refined, refined_fitness = offspring.take(targets), np.zeros(0, dtype=np.int64)
+    *arrays, next_fitness = _survivors(
+        genomes.activations, genomes.repetitions, genomes.coordinators, genomes.inhibitors, state.fitness,
+        offspring.activations, offspring.repetitions, offspring.coordinators, offspring.inhibitors,
+        np.asarray(fitness, dtype=np.int64), targets, refined.activations, refined.repetitions,
+        np.asarray(refined_fitness, dtype=np.int64), config.elite)
+    return State.crowned(state.generation + 1, Genomes(*arrays, genomes.tail_length), next_fitness, state)
 
 
 def step(robot, config, state, rng):

@@ -10,236 +10,207 @@ are its remaining repetitions.
 """
 
 import os
+from dataclasses import fields
 from functools import lru_cache
 
 import numba
 import numpy as np
 
-from sim.model import FITNESS_ACTIVATIONS, PAIRS, SUBUNITS, half_rate
+from sim.model import FITNESS_ACTIVATIONS, SUBUNITS
 
 from .expansion import affect
+from .legs import PENALTY, TOLERANCE, WEIGHT, compile_robot, supported
 from .population import Genomes
 
-__all__ = ["evaluate", "evaluate_sequences", "robot_arrays"]
-
-_LEG_FIELDS = ("foot_x", "foot_y", "max_up", "max_down", "max_back", "start_up", "start_back")
-_RATES = ("rate_up", "rate_down", "rate_back", "rate_forward")
-#: Then each rate's first half, then its second half (sim.model.half_rate): column _RATE_X + 4 * half.
-(_FOOT_X, _FOOT_Y, _MAX_UP, _MAX_DOWN, _MAX_BACK, _START_UP, _START_BACK,
- _RATE_UP, _RATE_DOWN, _RATE_BACK, _RATE_FORWARD) = range(len(_LEG_FIELDS) + len(_RATES))
-_COM_X, _COM_Y, _TOLERANCE, _PENALTY, _WEIGHT, _MARGIN = range(6)
-#: SUBUNITS // n for n = 0..6 grounded legs (0 for none), so the kernel divides by table lookup.
-_SHARE = np.array([0] + [SUBUNITS // n for n in range(1, 7)], dtype=np.int64)
-#: For each set of grounded legs (bit i = leg i), the pairs among them (candidate edges), padded with -1.
-_PAIRS = np.array(PAIRS, dtype=np.int64)
-_PAIRS_OF = np.array([[k for k, (a, b) in enumerate(PAIRS) if mask >> a & 1 and mask >> b & 1]
-                      + [-1] * sum(not (mask >> a & 1 and mask >> b & 1) for a, b in PAIRS)
-                      for mask in range(64)], dtype=np.int64)
+__all__ = ["evaluate", "evaluate_sequences", "kernel_tables"]
 
 _affect = numba.njit(cache=True)(affect)
 
 if "NUMBA_THREADING_LAYER" not in os.environ:
-    # Numba's own thread pool: on a busy 2-core machine OpenMP's spinning workers cost several times more.
-    numba.config.THREADING_LAYER = "workqueue"
+    # OpenMP where it loads: a run makes thousands of short parallel calls, and waking numba's own workqueue
+    # pool costs about 165 us a call on a 2-core machine against OpenMP's 10 (its workers spin briefly).
+    numba.config.THREADING_LAYER = "default"
+    numba.config.THREADING_LAYER_PRIORITY = ["omp", "workqueue", "tbb"]
+
+#: SUBUNITS // n for n = 0..6 grounded legs (0 for none), so the kernel divides by table lookup.
+_SHARE = np.array([0] + [SUBUNITS // n for n in range(1, 7)], dtype=np.int64)
 
 
-@lru_cache(maxsize=64)
-def robot_arrays(robot):
-    """The robot as the kernel's two int64 arrays: legs (6, fields) and body (com x, com y, tolerance, ...)."""
-    legs = np.array([[getattr(leg, f) for f in _LEG_FIELDS]
-                     + [half_rate(getattr(leg, r), half) for half in (0, 1) for r in _RATES]
-                     for leg in robot.legs], dtype=np.int64)
-    body = np.array([robot.com_x, robot.com_y, robot.contact_tolerance, robot.balance_penalty,
-                     robot.asymmetry_weight, robot.balance_margin], dtype=np.int64)
-    return legs, body
+#: id(robot) -> (robot, its kernel tables): by identity, because hashing a robot (every leg's every field) on
+#: each of the thousands of calls in a run costs more than some evaluations.
+_TABLES = {}
 
 
-@numba.njit(cache=True, inline="always")
-def _supported(legs, body, feet_x, mask):
-    """sim.model.support_contains_com: the CoM balance_margin inside a non-degenerate support polygon."""
-    px, py, margin = body[_COM_X], body[_COM_Y], body[_MARGIN]
-    collinear = True
-    for slot in range(_PAIRS_OF.shape[1]):
-        k = _PAIRS_OF[mask, slot]
-        if k < 0:
-            break
-        a, b = _PAIRS[k, 0], _PAIRS[k, 1]
-        ax, ay = feet_x[a], legs[a, _FOOT_Y]
-        dx, dy = feet_x[b] - ax, legs[b, _FOOT_Y] - ay
-        if dx == 0 and dy == 0:
-            continue
-        left = right = True
-        for i in range(6):
-            if (mask >> i) & 1:
-                side = dx * (legs[i, _FOOT_Y] - ay) - dy * (feet_x[i] - ax)
-                if side < 0:
-                    left = False
-                elif side > 0:
-                    right = False
-        if left and right:
-            continue
-        collinear = False
-        if not (left or right):
-            continue
-        com = dx * (py - ay) - dy * (px - ax)
-        if right:
-            com = -com
-        if com < 0 or com * com < margin * margin * (dx * dx + dy * dy):
-            return False
-    return not collinear
-
-
-@numba.njit(cache=True, inline="always")
-def _half_step(legs, body, word, half, up, back, grounded, feet_x):
-    """Half an activation (sim.model._half_step); updates ``up`` and ``back`` in place, returns the movement."""
-    low = np.int64(1) << 62
-    for i in range(6):
-        if (word >> (11 - 2 * i)) & 1:
-            u = min(up[i] + legs[i, _RATE_UP + 4 * half], legs[i, _MAX_UP])
-        else:
-            u = max(up[i] - legs[i, _RATE_DOWN + 4 * half], legs[i, _MAX_DOWN])
-        up[i] = u
-        low = min(low, u)
-    count = 0
-    mask = 0
-    for i in range(6):
-        grounded[i] = low < 0 and up[i] < 0 and up[i] <= low + body[_TOLERANCE]
-        count += grounded[i]
-        mask |= grounded[i] << i
-        feet_x[i] = legs[i, _FOOT_X] - back[i]
-    balanced = count >= 3 and _supported(legs, body, feet_x, mask)
-    pushed = right = left = right_count = left_count = 0
-    for i in range(6):
-        if (word >> (10 - 2 * i)) & 1:
-            h = min(back[i] + legs[i, _RATE_BACK + 4 * half], legs[i, _MAX_BACK])
-        else:
-            h = max(back[i] - legs[i, _RATE_FORWARD + 4 * half], 0)
-        if grounded[i]:
-            pushed += h - back[i]
-            if i % 2 == 0:
-                right += h - back[i]
-                right_count += 1
-            else:
-                left += h - back[i]
-                left_count += 1
-        back[i] = h
-    movement = _SHARE[count] * pushed
-    if not balanced:
-        movement -= SUBUNITS // 2 * body[_PENALTY]
-    if right_count and left_count:
-        difference = _SHARE[right_count] * right - _SHARE[left_count] * left
-        movement -= body[_WEIGHT] * abs(difference) // 2
-    return movement
-
-
-@numba.njit(cache=True, inline="always")
-def _step(legs, body, word, up, back, grounded, feet_x):
-    """One activation (sim.model.step): both halves; updates ``up`` and ``back`` in place."""
-    return (_half_step(legs, body, word, 0, up, back, grounded, feet_x)
-            + _half_step(legs, body, word, 1, up, back, grounded, feet_x))
-
-
-@numba.njit(cache=True, inline="always")
-def _gene(legs, body, word, repetitions, up, back, grounded, feet_x, before, t, count, trace, record):
-    """Up to ``repetitions`` activations of ``word`` from step ``t`` (stopping at ``count``); returns the
-    movement and the new ``t``. Once a step leaves the state as it found it (every leg at its limit or
-    at rest), the remaining repetitions repeat that step exactly, so they are added without simulating."""
-    moved = 0
-    left = max(min(repetitions, count - t), 0)     # as range(): a negative count plays nothing
-    while left:
-        for i in range(6):
-            before[i] = up[i]
-            before[6 + i] = back[i]
-        movement = _step(legs, body, word, up, back, grounded, feet_x)
-        same = True
-        for i in range(6):
-            same &= up[i] == before[i] and back[i] == before[6 + i]
-        runs = left if same else 1
-        if record:
-            trace[t:t + runs] = movement
-        moved += runs * movement
-        t += runs
-        left -= runs
-    return moved, t
+def kernel_tables(robot):
+    """The robot as the kernel's tuple of arrays (:class:`cga.legs.Legs`' fields, in order)."""
+    entry = _TABLES.get(id(robot))
+    if entry is None or entry[0] is not robot:
+        if len(_TABLES) >= 64:
+            _TABLES.clear()
+        legs = compile_robot(robot)
+        entry = _TABLES[id(robot)] = (robot, tuple(getattr(legs, f.name) for f in fields(legs)))
+    return entry[1]
 
 
 @numba.njit(cache=True)
-def _play(legs, body, activations, repetitions, coordinators, inhibitors, tail, count, trace):
-    """Total movement of one chromosome over ``count`` activations; per-step movement into ``trace`` if sized."""
-    record = trace.shape[0] == count and count > 0
-    genes = activations.shape[0]
+def _play_rows(tables, activations, repetitions, coordinators, inhibitors, tail, count, totals, rows, traces, order,
+               first, last):
+    """Into ``totals[b]``, for each row ``b`` of ``order[first:last]``, the chromosome's movement over ``count``
+    activations; its per-step movement into ``traces[rows[b]]`` where ``rows[b] >= 0``.
+
+    One function with no calls taking arrays in its loops: numba counts references to each array handed to
+    a function, atomically, and that cost more than the steps themselves (and, on arrays shared between
+    threads, kept the second core waiting on the first).
+    """
+    (up, up_next, up_start, back, back_next, back_moved, back_start, foot_x, foot_y, body, support, base,
+     stride) = tables
+    genes = activations.shape[1]
+    cycle = genes - tail
     words = np.empty(genes, dtype=np.int64)
-    for k in range(genes):
-        words[k] = _affect(activations[k], coordinators, inhibitors)
-    up = legs[:, _START_UP].copy()
-    back = legs[:, _START_BACK].copy()
-    grounded = np.zeros(6, dtype=np.bool_)
+    # The leg numbers (cga.legs): u vertical, h horizontal; as one row of 12 where the state is compared.
+    u = np.empty(6, dtype=np.int64)
+    h = np.empty(6, dtype=np.int64)
+    ups = np.empty(6, dtype=np.int64)
     feet_x = np.empty(6, dtype=np.int64)
     before = np.empty(12, dtype=np.int64)
-    total = 0
-    t = 0
-    for k in range(tail):
-        if t == count:
-            return total
-        moved, t = _gene(legs, body, words[k], repetitions[k], up, back, grounded, feet_x, before, t, count, trace,
-                         record)
-        total += moved
-    period = 0
-    for k in range(tail, genes):
-        period += repetitions[k]
-    if period == 0:
-        return total
     # The state at each gene boundary of this pass and of the previous whole pass, and the movement so far
-    # within the pass (double-buffered: pass n writes row n % 2 and reads the other).
-    cycle = genes - tail
-    marks = np.empty((2, cycle, 12), dtype=np.int64)
-    sums = np.empty((2, cycle), dtype=np.int64)
-    start_up = np.empty(6, dtype=np.int64)
-    start_back = np.empty(6, dtype=np.int64)
-    previous_total = 0
-    known = False
-    passes = 0
-    while t < count:
-        start_t = t
-        start_up[:] = up
-        start_back[:] = back
-        current, previous = passes % 2, 1 - passes % 2
-        moved = 0
-        repeating = False
-        for j in range(cycle):
-            if t == count:
-                break
-            if known and not record and start_t + period <= count:
+    # within the pass (double-buffered: pass n writes row n % 2 and reads the other), and where it began.
+    marks = np.empty((2, max(cycle, 1), 12), dtype=np.int64)
+    sums = np.empty((2, max(cycle, 1)), dtype=np.int64)
+    start = np.empty(12, dtype=np.int64)
+    tolerance, penalty, weight = body[TOLERANCE], SUBUNITS // 2 * body[PENALTY], body[WEIGHT]
+    table = support.shape[0] > 0
+    for c in range(first, last):
+        b = order[c]
+        row = rows[b]
+        record = row >= 0 and count > 0
+        for g in range(genes):
+            words[g] = _affect(activations[b, g], coordinators[b], inhibitors[b])
+        period = 0
+        for g in range(tail, genes):
+            period += max(repetitions[b, g], 0)
+        for i in range(6):
+            u[i] = up_start[i]
+            h[i] = back_start[i]
+        total = moved = previous_total = 0
+        t = start_t = passes = current = 0
+        known = in_pass = False
+        g = 0
+        while t < count:
+            if g == genes:                                  # a pass ends where it wrapped
+                total += moved
+                passes += 1
+                in_pass = False
+                known = t == start_t + period
+                previous_total = moved
+                g = tail
+            if g >= tail:
+                if period == 0:
+                    break
+                j = g - tail
+                if not in_pass:
+                    in_pass = True
+                    start_t = t
+                    moved = 0
+                    current = passes % 2
+                    for i in range(6):
+                        start[i] = u[i]
+                        start[6 + i] = h[i]
+                if known and not record and start_t + period <= count:
+                    same = True
+                    for i in range(6):
+                        same &= u[i] == marks[1 - current, j, i] and h[i] == marks[1 - current, j, 6 + i]
+                    if same:
+                        # From an equal state the rest of the pass repeats the previous pass's rest, and ends
+                        # where the previous pass ended: where this one began. So every later pass is this one.
+                        moved += previous_total - sums[1 - current, j]
+                        t = start_t + period
+                        for i in range(6):
+                            u[i] = start[i]
+                            h[i] = start[6 + i]
+                        whole = (count - t) // period
+                        total += (whole + 1) * moved
+                        t += whole * period
+                        moved = 0
+                        passes += 1
+                        known = in_pass = False     # what is left is less than a pass: simulated
+                        g = tail
+                        continue
+                for i in range(6):
+                    marks[current, j, i] = u[i]
+                    marks[current, j, 6 + i] = h[i]
+                sums[current, j] = moved
+            word = words[g]
+            left = max(min(repetitions[b, g], count - t), 0)     # as range(): a negative count plays nothing
+            gained = 0
+            while left:
+                for i in range(6):
+                    before[i] = u[i]
+                    before[6 + i] = h[i]
+                movement = 0
+                for half in range(2):
+                    # sim.model._half_step: 1) vertical moves; 2) the grounded legs and their balance, the feet
+                    # where they stand before 3) the horizontal moves; 4-6) the movement credited.
+                    low = np.int64(1) << 62
+                    for i in range(6):
+                        k = up_next[i, u[i], (word >> (11 - 2 * i)) & 1, half]
+                        u[i] = k
+                        ups[i] = up[i, k]
+                        low = min(low, ups[i])
+                    ceiling = low + tolerance
+                    mask = count_right = count_left = 0
+                    for i in range(6):
+                        grounded = (ups[i] < 0) & (ups[i] <= ceiling)
+                        mask |= np.int64(grounded) << i
+                        if i % 2 == 0:
+                            count_right += grounded
+                        else:
+                            count_left += grounded
+                    grounded_count = count_right + count_left
+                    balanced = False
+                    if grounded_count >= 3:
+                        if table:
+                            s = base[mask]
+                            for i in range(6):
+                                s += h[i] * stride[mask, i]
+                            balanced = support[s] != 0
+                        else:
+                            for i in range(6):
+                                feet_x[i] = foot_x[i] - back[i, h[i]]
+                            balanced = supported(foot_y, body, feet_x, mask)
+                    right = left_thrust = 0
+                    for i in range(6):
+                        bit = (word >> (10 - 2 * i)) & 1
+                        thrust = back_moved[i, h[i], bit, half] * ((mask >> i) & 1)
+                        h[i] = back_next[i, h[i], bit, half]
+                        if i % 2 == 0:
+                            right += thrust
+                        else:
+                            left_thrust += thrust
+                    movement += _SHARE[grounded_count] * (right + left_thrust)
+                    if not balanced:
+                        movement -= penalty
+                    if count_right and count_left:
+                        movement -= weight * abs(_SHARE[count_right] * right - _SHARE[count_left] * left_thrust) // 2
+                # Once a step leaves the state as it found it (every leg at a limit or at rest), the remaining
+                # repetitions repeat that step exactly, so they are added without simulating.
                 same = True
                 for i in range(6):
-                    same &= up[i] == marks[previous, j, i] and back[i] == marks[previous, j, 6 + i]
-                if same:
-                    # From an equal state the rest of the pass repeats the previous pass's rest, and ends
-                    # where the previous pass ended: where this one began. So every later pass is this one.
-                    moved += previous_total - sums[previous, j]
-                    t = start_t + period
-                    up[:] = start_up
-                    back[:] = start_back
-                    repeating = True
-                    break
-            for i in range(6):
-                marks[current, j, i] = up[i]
-                marks[current, j, 6 + i] = back[i]
-            sums[current, j] = moved
-            gained, t = _gene(legs, body, words[tail + j], repetitions[tail + j], up, back, grounded, feet_x, before,
-                              t, count, trace, record)
-            moved += gained
-        total += moved
-        passes += 1
-        if repeating:
-            whole = (count - t) // period
-            total += whole * moved
-            t += whole * period
-            known = False           # what is left is less than a pass: simulated
-        else:
-            known = t == start_t + period
-            previous_total = moved
-    return total
+                    same &= u[i] == before[i] and h[i] == before[6 + i]
+                runs = left if same else 1
+                if record:
+                    traces[row, t:t + runs] = movement
+                gained += runs * movement
+                t += runs
+                left -= runs
+            if g >= tail:
+                moved += gained
+            else:
+                total += gained
+            g += 1
+        if in_pass:
+            total += moved
+        totals[b] = total
 
 
 @lru_cache(maxsize=16)
@@ -252,21 +223,12 @@ def _interleaved(count, threads):
 
 
 @numba.njit(cache=True, parallel=True)
-def _play_parallel(legs, body, activations, repetitions, coordinators, inhibitors, tail, count, totals, rows, traces,
-                   order):
-    for c in numba.prange(activations.shape[0]):
-        b = order[c]
-        trace = traces[rows[b]] if rows[b] >= 0 else traces[0, :0]
-        totals[b] = _play(legs, body, activations[b], repetitions[b], coordinators[b], inhibitors[b], tail,
-                          count, trace)
-
-
-@numba.njit(cache=True)
-def _play_serial(legs, body, activations, repetitions, coordinators, inhibitors, tail, count, totals, rows, traces):
-    for b in range(activations.shape[0]):
-        trace = traces[rows[b]] if rows[b] >= 0 else traces[0, :0]
-        totals[b] = _play(legs, body, activations[b], repetitions[b], coordinators[b], inhibitors[b], tail,
-                          count, trace)
+def _play_parallel(tables, activations, repetitions, coordinators, inhibitors, tail, count, totals, rows, traces, order,
+                   threads):
+    share = (activations.shape[0] + threads - 1) // threads
+    for thread in numba.prange(threads):
+        _play_rows(tables, activations, repetitions, coordinators, inhibitors, tail, count, totals, rows, traces, order,
+                   min(thread * share, activations.shape[0]), min((thread + 1) * share, activations.shape[0]))
 
 
 #: Below this many activation steps a batch runs on one core: waking threads would cost more than it saves.
@@ -285,19 +247,19 @@ def evaluate(robot, genomes, count=FITNESS_ACTIVATIONS, trace=None):
         raise ValueError(f"count must be >= 1, got {count}")
     if len(genomes) and (genomes.cycle_repetitions.sum(axis=1) == 0).any():
         raise ValueError("a chromosome's cycle expands to no activation")
-    legs, body = robot_arrays(robot)
     totals = np.empty(len(genomes), dtype=np.int64)
     rows = np.full(len(genomes), -1, dtype=np.int64)
     traced = np.arange(len(genomes)) if trace is True else np.asarray([] if trace is None else trace, dtype=np.int64)
     rows[traced] = np.arange(len(traced))
     traces = np.zeros((max(len(traced), 1), count if len(traced) else 0), dtype=np.int64)
     if len(genomes):
-        arguments = (legs, body, genomes.activations, genomes.repetitions, genomes.coordinators, genomes.inhibitors,
-                     genomes.tail_length, count, totals, rows, traces)
-        if len(genomes) * count >= PARALLEL_STEPS:
-            _play_parallel(*arguments, _interleaved(len(genomes), numba.get_num_threads()))
+        arguments = (kernel_tables(robot), genomes.activations, genomes.repetitions, genomes.coordinators,
+                     genomes.inhibitors, genomes.tail_length, count, totals, rows, traces)
+        threads = numba.get_num_threads()
+        if len(genomes) * count >= PARALLEL_STEPS and threads > 1:
+            _play_parallel(*arguments, _interleaved(len(genomes), threads), threads)
         else:
-            _play_serial(*arguments)
+            _play_rows(*arguments, _interleaved(len(genomes), 1), 0, len(genomes))
     if trace is None:
         return totals
     return totals, traces[:len(traced)]

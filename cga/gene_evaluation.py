@@ -19,30 +19,54 @@ import numpy as np
 
 from .population import Genomes
 
-__all__ = ["compact", "pick", "refine"]
+__all__ = ["compact", "compact_rows", "pick", "pick_rows", "refine", "refine_rows"]
+
+
+@numba.njit(cache=True)
+def pick_rows(draws, size, picks, made):
+    """:func:`pick` for each population from its three uniforms ``draws[k]``, into ``picks`` and ``made``."""
+    for k in range(draws.shape[0]):
+        first = min(np.int64(draws[k, 0] * size), size - 1)
+        second = np.int64(draws[k, 1] * max(size - 1, 1))
+        second += second >= first
+        picks[k, 0] = first
+        picks[k, 1] = min(second, size - 1)
+        made[k, 0] = True
+        made[k, 1] = draws[k, 2] < 0.5 and size > 1
 
 
 def pick(populations, size, rng):
     """For each of ``populations`` populations of ``size``, one or two distinct individuals (each count with
     probability 1/2): an (S, 2) index array and an (S, 2) mask of the picks made."""
-    draws = rng.random((populations, 3))
-    first = (draws[:, 0] * size).astype(np.int64)
-    second = (draws[:, 1] * max(size - 1, 1)).astype(np.int64)
-    second += second >= first
-    made = np.stack([np.ones(populations, dtype=bool), (draws[:, 2] < 0.5) & (size > 1)], axis=1)
-    return np.stack([first, np.minimum(second, size - 1)], axis=1), made
+    picks = np.empty((populations, 2), dtype=np.int64)
+    made = np.empty((populations, 2), dtype=np.bool_)
+    pick_rows(rng.random((populations, 3)), size, picks, made)
+    return picks, made
+
+
+@numba.njit(cache=True)
+def compact_rows(activations, repetitions, tail):
+    """In place: :func:`compact` on the arrays of chromosomes."""
+    cycle = activations.shape[1] - tail
+    kept_activations = np.empty(cycle, dtype=np.int64)
+    kept_repetitions = np.empty(cycle, dtype=np.int64)
+    for row in range(activations.shape[0]):
+        n = 0
+        for active in (True, False):
+            for g in range(tail, activations.shape[1]):
+                if (repetitions[row, g] != 0) == active:
+                    kept_activations[n] = activations[row, g]
+                    kept_repetitions[n] = repetitions[row, g]
+                    n += 1
+        activations[row, tail:] = kept_activations
+        repetitions[row, tail:] = kept_repetitions
 
 
 def compact(genomes):
     """Move zero-repetition cycle genes behind the active ones (stable); the expansion is unchanged."""
-    tail = genomes.tail_length
-    cycle_reps = genomes.repetitions[:, tail:]
-    order = np.argsort(cycle_reps == 0, axis=1, kind="stable") + tail
-    head = np.broadcast_to(np.arange(tail), (len(genomes), tail))
-    order = np.concatenate([head, order], axis=1)
-    rows = np.arange(len(genomes))[:, None]
-    return Genomes(genomes.activations[rows, order], genomes.repetitions[rows, order], genomes.coordinators,
-                   genomes.inhibitors, tail)
+    activations, repetitions = genomes.activations.copy(), genomes.repetitions.copy()
+    compact_rows(activations, repetitions, genomes.tail_length)
+    return Genomes(activations, repetitions, genomes.coordinators, genomes.inhibitors, genomes.tail_length)
 
 
 @numba.njit(cache=True)
@@ -87,9 +111,15 @@ def _refine(repetitions, traces, tail):
                     reps[gene] = 0
 
 
+@numba.njit(cache=True)
+def refine_rows(activations, repetitions, traces, tail):
+    """In place: :func:`refine` on the arrays of chromosomes."""
+    _refine(repetitions, traces, tail)
+    compact_rows(activations, repetitions, tail)
+
+
 def refine(genomes, traces):
     """The refined (then compacted) chromosomes, given each one's (count,) per-activation movement trace."""
-    repetitions = genomes.repetitions.copy()
-    _refine(repetitions, np.ascontiguousarray(traces, dtype=np.int64), genomes.tail_length)
-    return compact(Genomes(genomes.activations, repetitions, genomes.coordinators, genomes.inhibitors,
-                           genomes.tail_length))
+    activations, repetitions = genomes.activations.copy(), genomes.repetitions.copy()
+    refine_rows(activations, repetitions, np.ascontiguousarray(traces, dtype=np.int64), genomes.tail_length)
+    return Genomes(activations, repetitions, genomes.coordinators, genomes.inhibitors, genomes.tail_length)

@@ -19,7 +19,7 @@ from sim.activation import ACTIVATION_BITS, ACTIVATION_MASK
 
 from .population import Genomes
 
-__all__ = ["flip_bits", "mutate", "replace_genes"]
+__all__ = ["flip_bits", "mutate", "mutate_rows", "replace_genes", "uniforms_per_chromosome"]
 
 #: Each inhibitor group: (first bit from the top, size): leg 0's five pairs, leg 1's four, ...
 _INHIBITOR_GROUPS = ((0, 5), (5, 4), (9, 3), (12, 2), (14, 1))
@@ -31,6 +31,11 @@ _COORDINATOR_TOPS, _COORDINATOR_SIZES = (np.array(c, dtype=np.int64) for c in zi
 
 #: Uniforms per chromosome besides two per gene: the type, the six coordinator pairs, the five inhibitor groups.
 _EXTRA = 1 + len(_COORDINATOR_PAIRS) + len(_INHIBITOR_GROUPS)
+
+
+def uniforms_per_chromosome(genes):
+    """Uniforms :func:`mutate` draws per chromosome of ``genes`` genes."""
+    return 2 * genes + _EXTRA
 
 
 @numba.njit(cache=True, inline="always")
@@ -53,7 +58,7 @@ def _flip_parts(value, draws, tops, sizes, rate):
 
 
 @numba.njit(cache=True)
-def _mutate(activations, repetitions, coordinators, inhibitors, draws, rate, affecter_rate, max_repetitions):
+def mutate_rows(activations, repetitions, coordinators, inhibitors, draws, rate, affecter_rate, max_repetitions):
     """In place, chromosome ``n`` from its uniforms ``draws[n]``: [type, one per gene's activation, one per
     gene's repetitions, one per coordinator pair, one per inhibitor group]. A part mutates if its uniform
     is below the rate; the same uniform, rescaled, then picks the bit (or the new activation)."""
@@ -84,12 +89,12 @@ def _mutate(activations, repetitions, coordinators, inhibitors, draws, rate, aff
 
 def _run(genomes, layout, rate, affecter_rate, rng, kind=None):
     """Mutate copies of ``genomes``; ``kind`` 0 forces replacement, 1 bit flips, ``None`` picks at random."""
-    draws = rng.random((len(genomes), 2 * genomes.activations.shape[1] + _EXTRA))
+    draws = rng.random((len(genomes), uniforms_per_chromosome(genomes.activations.shape[1])))
     if kind is not None:
         draws[:, 0] = kind
     activations, repetitions = genomes.activations.copy(), genomes.repetitions.copy()
     coordinators, inhibitors = genomes.coordinators.copy(), genomes.inhibitors.copy()
-    _mutate(activations, repetitions, coordinators, inhibitors, draws, float(rate), float(affecter_rate),
+    mutate_rows(activations, repetitions, coordinators, inhibitors, draws, float(rate), float(affecter_rate),
             layout.max_repetitions)
     return Genomes(activations, repetitions, coordinators, inhibitors, genomes.tail_length)
 

@@ -2,13 +2,14 @@
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from sim.activation import ACTIVATION_MASK
 
 from .chromosome import COORDINATOR_MASK, INHIBITOR_MASK, Chromosome
 
-__all__ = ["Genomes", "random_genomes", "repair"]
+__all__ = ["Genomes", "random_genomes", "repair", "repair_rows"]
 
 
 @dataclass(frozen=True)
@@ -90,6 +91,22 @@ def random_genomes(layout, count, rng):
     return repair(Genomes(activations, repetitions, coordinators, inhibitors, layout.tail_length), layout, rng)
 
 
+@numba.njit(cache=True)
+def repair_rows(repetitions, draws, tail, cycle_length, max_repetitions):
+    """In place: each row whose cycle repetitions sum to 0 gets, from its two uniforms ``draws[row]``, one cycle
+    gene with 1..``max_repetitions`` repetitions; True if any row needed it."""
+    repaired = False
+    for row in range(repetitions.shape[0]):
+        played = 0
+        for g in range(tail, repetitions.shape[1]):
+            played += repetitions[row, g]
+        if played == 0:
+            position = tail + min(np.int64(draws[row, 0] * cycle_length), cycle_length - 1)
+            repetitions[row, position] = 1 + min(np.int64(draws[row, 1] * max_repetitions), max_repetitions - 1)
+            repaired = True
+    return repaired
+
+
 def repair(genomes, layout, rng):
     """Give every chromosome whose cycle expands to nothing one random cycle gene with 1..max repetitions.
 
@@ -97,10 +114,7 @@ def repair(genomes, layout, rng):
     chromosome whether it needs them or not, so every population consumes its stream alike.
     """
     draws = rng.random((len(genomes), 2))
-    empty = np.flatnonzero(genomes.cycle_repetitions.sum(axis=1) == 0)
-    if not len(empty):
-        return genomes
     repetitions = genomes.repetitions.copy()
-    positions = layout.tail_length + (draws[empty, 0] * layout.cycle_length).astype(np.int64)
-    repetitions[empty, positions] = 1 + (draws[empty, 1] * layout.max_repetitions).astype(np.int64)
+    if not repair_rows(repetitions, draws, layout.tail_length, layout.cycle_length, layout.max_repetitions):
+        return genomes
     return Genomes(genomes.activations, repetitions, genomes.coordinators, genomes.inhibitors, genomes.tail_length)

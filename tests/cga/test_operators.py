@@ -70,8 +70,8 @@ def test_tournament_winner_is_fittest_contender():
     chosen = selection.tournament(fitness, 1000, np.random.default_rng(0), size=10)
     assert (chosen == 0).mean() > 0.6
     rng = np.random.default_rng(4)
-    contenders = np.random.default_rng(4).integers(0, 10, size=(1, 50, 3))
-    assert selection.tournament(fitness, 50, rng, size=3).tolist() == contenders[0].min(axis=1).tolist()
+    contenders = (np.random.default_rng(4).random((50, 3)) * 10).astype(np.int64)
+    assert selection.tournament(fitness, 50, rng, size=3).tolist() == contenders.min(axis=1).tolist()
 
 
 @pytest.mark.parametrize("operator", [crossover.circular, crossover.gene_by_gene])

@@ -1,0 +1,194 @@
+"""The robot compiled for the fitness kernel: each leg's positions as a small automaton, and balance by table.
+
+A leg's vertical and horizontal positions move independently, each by its own bit, clamped at its limits,
+by the half-rates of :func:`sim.model.half_rate`. So the positions one coordinate can take from the start
+posture form a finite set, closed under the four moves (bit 0 or 1, half 0 or 1): :func:`automaton` numbers
+them and tabulates each move as a jump between numbers. The kernel then carries numbers, not positions.
+
+Balance (:func:`sim.model.support_contains_com`) depends only on which legs are grounded and where their
+feet stand, that is, on the grounded legs' horizontal numbers. Where those take few values (the default
+robot: seven per leg) every case is decided once, here, into :class:`Legs` ``.support``: one verdict per
+(grounded mask, horizontal number of each grounded leg). Legs with many positions (rates that do not divide
+the throw evenly) would need too large a table; for them ``.support`` is empty and the kernel decides each
+case as it meets it.
+"""
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numba
+import numpy as np
+
+from sim.model import PAIRS, half_rate
+
+__all__ = ["SUPPORT_TABLE_LIMIT", "Legs", "automaton", "compile_robot", "supported"]
+
+#: The largest balance table built (verdicts, one byte each); beyond it the kernel decides case by case.
+SUPPORT_TABLE_LIMIT = 1 << 22
+
+#: Columns of :attr:`Legs.body`.
+COM_X, COM_Y, TOLERANCE, PENALTY, WEIGHT, MARGIN = range(6)
+#: For each set of grounded legs (bit i = leg i), the pairs among them (candidate edges), padded with -1.
+_PAIRS = np.array(PAIRS, dtype=np.int64)
+_PAIRS_OF = np.array([[k for k, (a, b) in enumerate(PAIRS) if mask >> a & 1 and mask >> b & 1]
+                      + [-1] * sum(not (mask >> a & 1 and mask >> b & 1) for a, b in PAIRS)
+                      for mask in range(64)], dtype=np.int64)
+
+
+@dataclass(frozen=True, eq=False)
+class Legs:
+    """One robot as the kernel's arrays (every leg padded to the largest automaton; ``[leg, number]``)."""
+
+    up: np.ndarray              #: (6, U) vertical position of each number
+    up_next: np.ndarray         #: (6, U, bit, half) number after a vertical half-move
+    up_start: np.ndarray        #: (6,) number of the start posture
+    back: np.ndarray            #: (6, H) horizontal position of each number
+    back_next: np.ndarray       #: (6, H, bit, half)
+    back_moved: np.ndarray      #: (6, H, bit, half) how far that half-move takes the foot back
+    back_start: np.ndarray      #: (6,)
+    foot_x: np.ndarray          #: (6,) foot x completely forward
+    foot_y: np.ndarray          #: (6,)
+    body: np.ndarray            #: com x, com y, contact tolerance, balance penalty, asymmetry weight, margin
+    support: np.ndarray         #: int8 verdicts, empty when too large (see the module docstring)
+    support_base: np.ndarray    #: (64,) where each grounded mask's verdicts start
+    support_stride: np.ndarray  #: (64, 6) per mask, each leg's number's stride (0 for legs not grounded)
+
+
+def _move(position, bit, half, on, off, low, high):
+    if bit:
+        return min(position + half_rate(on, half), high)
+    return max(position - half_rate(off, half), low)
+
+
+def automaton(start, on, off, low, high):
+    """Every position a coordinate reaches from ``start`` moving by ``on`` (bit 1, clamped at ``high``) or
+    ``off`` (bit 0, at ``low``) per activation, half by half: the sorted positions and the (count, 2, 2)
+    table of the number each (bit, half) move leads to."""
+    positions = {start}
+    frontier = [start]
+    while frontier:
+        position = frontier.pop()
+        for bit in (0, 1):
+            for half in (0, 1):
+                moved = _move(position, bit, half, on, off, low, high)
+                if moved not in positions:
+                    positions.add(moved)
+                    frontier.append(moved)
+    positions = sorted(positions)
+    number = {p: k for k, p in enumerate(positions)}
+    jumps = np.array([[[number[_move(p, bit, half, on, off, low, high)] for half in (0, 1)] for bit in (0, 1)]
+                      for p in positions], dtype=np.int64)
+    return positions, jumps
+
+
+def _padded(automata):
+    """Stack per-leg (positions, jumps) padded to the longest (padding repeats the last position)."""
+    size = max(len(p) for p, _ in automata)
+    positions = np.array([p + [p[-1]] * (size - len(p)) for p, _ in automata], dtype=np.int64)
+    jumps = np.zeros((len(automata), size, 2, 2), dtype=np.int64)
+    for leg, (_, table) in enumerate(automata):
+        jumps[leg, :len(table)] = table
+    return positions, jumps
+
+
+@numba.njit(cache=True)
+def supported(foot_y, body, feet_x, mask):
+    """sim.model.support_contains_com for the legs in ``mask`` (at least three) at ``feet_x``."""
+    px, py, margin = body[COM_X], body[COM_Y], body[MARGIN]
+    collinear = True
+    for slot in range(_PAIRS_OF.shape[1]):
+        k = _PAIRS_OF[mask, slot]
+        if k < 0:
+            break
+        a, b = _PAIRS[k, 0], _PAIRS[k, 1]
+        ax, ay = feet_x[a], foot_y[a]
+        dx, dy = feet_x[b] - ax, foot_y[b] - ay
+        if dx == 0 and dy == 0:
+            continue
+        left = right = True
+        for i in range(6):
+            if (mask >> i) & 1:
+                side = dx * (foot_y[i] - ay) - dy * (feet_x[i] - ax)
+                if side < 0:
+                    left = False
+                elif side > 0:
+                    right = False
+        if left and right:
+            continue
+        collinear = False
+        if not (left or right):
+            continue
+        com = dx * (py - ay) - dy * (px - ax)
+        if right:
+            com = -com
+        if com < 0 or com * com < margin * margin * (dx * dx + dy * dy):
+            return False
+    return not collinear
+
+
+@numba.njit(cache=True)
+def _fill(support, base, stride, sizes, back, foot_x, foot_y, body):
+    """Every verdict of the table: for each mask of three or more legs, each combination of their numbers."""
+    feet_x = np.empty(6, dtype=np.int64)
+    for mask in range(64):
+        legs = 0
+        for i in range(6):
+            legs += (mask >> i) & 1
+        if legs < 3:
+            continue
+        count = 1
+        for i in range(6):
+            if (mask >> i) & 1:
+                count *= sizes[i]
+        for case in range(count):
+            rest = case
+            for i in range(6):
+                feet_x[i] = foot_x[i]
+                if (mask >> i) & 1:
+                    feet_x[i] = foot_x[i] - back[i, rest % sizes[i]]
+                    rest //= sizes[i]
+            support[base[mask] + case] = supported(foot_y, body, feet_x, mask)
+    return support
+
+
+def _support_layout(sizes):
+    """Per mask of three or more legs its base offset and per-leg strides (mixed radix, leg 0 fastest)."""
+    base = np.zeros(64, dtype=np.int64)
+    stride = np.zeros((64, 6), dtype=np.int64)
+    total = 0
+    for mask in range(64):
+        if bin(mask).count("1") < 3:
+            continue
+        base[mask] = total
+        step = 1
+        for i in range(6):
+            if mask >> i & 1:
+                stride[mask, i] = step
+                step *= sizes[i]
+        total += step
+    return base, stride, total
+
+
+@lru_cache(maxsize=64)
+def compile_robot(robot, support_limit=SUPPORT_TABLE_LIMIT):
+    """The kernel's :class:`Legs` for ``robot`` (cached: robots are immutable); a balance table only up to
+    ``support_limit`` verdicts."""
+    vertical = [automaton(leg.start_up, leg.rate_up, leg.rate_down, leg.max_down, leg.max_up) for leg in robot.legs]
+    horizontal = [automaton(leg.start_back, leg.rate_back, leg.rate_forward, 0, leg.max_back) for leg in robot.legs]
+    up, up_next = _padded(vertical)
+    back, back_next = _padded(horizontal)
+    foot_x = np.array([leg.foot_x for leg in robot.legs], dtype=np.int64)
+    foot_y = np.array([leg.foot_y for leg in robot.legs], dtype=np.int64)
+    body = np.array([robot.com_x, robot.com_y, robot.contact_tolerance, robot.balance_penalty,
+                     robot.asymmetry_weight, robot.balance_margin], dtype=np.int64)
+    sizes = np.array([len(p) for p, _ in horizontal], dtype=np.int64)
+    base, stride, total = _support_layout(sizes)
+    if total <= support_limit:
+        support = _fill(np.zeros(total, dtype=np.int8), base, stride, sizes, back, foot_x, foot_y, body)
+    else:
+        support = np.zeros(0, dtype=np.int8)
+    start = (np.array([p.index(leg.start_up) for leg, (p, _) in zip(robot.legs, vertical, strict=True)]),
+             np.array([p.index(leg.start_back) for leg, (p, _) in zip(robot.legs, horizontal, strict=True)]))
+    moved = np.take_along_axis(back, back_next.reshape(6, -1), axis=1).reshape(back_next.shape) - back[:, :, None, None]
+    return Legs(up, up_next, start[0].astype(np.int64), back, back_next, moved, start[1].astype(np.int64), foot_x,
+                foot_y, body, support, base, stride)
