@@ -15,13 +15,16 @@ from dataclasses import asdict, dataclass, fields, replace
 import numba
 import numpy as np
 
+from sim.model import DISTANCE_ACTIVATIONS, FITNESS_ACTIVATIONS
+
 from . import crossover, gene_evaluation, mutation, selection
 from .chromosome import Layout
-from .fitness import evaluate
+from .fitness import evaluate, kernel_tables, play_batch, play_rows
 from .population import Genomes, random_genomes, repair_rows
 from .streams import Streams
 
-__all__ = ["DEFAULT_SNAPSHOTS", "Config", "Proposal", "State", "ask", "init", "restart", "step", "tell"]
+__all__ = ["DEFAULT_SNAPSHOTS", "Config", "History", "Proposal", "State", "advance", "ask", "distances", "init",
+           "restart", "step", "tell"]
 
 #: The paper's intermediate populations, and the final one.
 DEFAULT_SNAPSHOTS = (100, 200, 500, 1000, 2000)
@@ -254,10 +257,11 @@ def _breed(activations, repetitions, coordinators, inhibitors, fitness, uniforms
                          parents)
         for p in range(pairs):
             row, a, b = k * pairs + p, k * size + parents[2 * p], k * size + parents[2 * p + 1]
-            a_act[row], a_rep[row], a_coord[row], a_inhib[row] = (activations[a], repetitions[a], coordinators[a],
-                                                                  inhibitors[a])
-            b_act[row], b_rep[row], b_coord[row], b_inhib[row] = (activations[b], repetitions[b], coordinators[b],
-                                                                  inhibitors[b])
+            for g in range(genes):
+                a_act[row, g], a_rep[row, g] = activations[a, g], repetitions[a, g]
+                b_act[row, g], b_rep[row, g] = activations[b, g], repetitions[b, g]
+            a_coord[row], a_inhib[row] = coordinators[a], inhibitors[a]
+            b_coord[row], b_inhib[row] = coordinators[b], inhibitors[b]
         # recombine()'s four draws, each (pairs, ...) in turn
         at = starts[1]
         for part in (kind.reshape(-1), ring.reshape(-1), per_gene.reshape(-1), affecters.reshape(-1)):
@@ -276,11 +280,14 @@ def _breed(activations, repetitions, coordinators, inhibitors, fitness, uniforms
         # Each population's children: the first children of its pairs, then the second, the first ``count``.
         for n in range(count):
             row, pair = k * count + n, k * pairs + n % pairs
-            first = n < pairs
-            c_act[row] = a_act[pair] if first else b_act[pair]
-            c_rep[row] = a_rep[pair] if first else b_rep[pair]
-            c_coord[row] = a_coord[pair] if first else b_coord[pair]
-            c_inhib[row] = a_inhib[pair] if first else b_inhib[pair]
+            if n < pairs:
+                for g in range(genes):
+                    c_act[row, g], c_rep[row, g] = a_act[pair, g], a_rep[pair, g]
+                c_coord[row], c_inhib[row] = a_coord[pair], a_inhib[pair]
+            else:
+                for g in range(genes):
+                    c_act[row, g], c_rep[row, g] = b_act[pair, g], b_rep[pair, g]
+                c_coord[row], c_inhib[row] = b_coord[pair], b_inhib[pair]
         draws.reshape(-1)[k * count * width:(k + 1) * count * width] = uniforms[k, starts[2]:starts[3]]
         repair_draws.reshape(-1)[k * count * 2:(k + 1) * count * 2] = uniforms[k, starts[3]:starts[4]]
     mutation.mutate_rows(c_act, c_rep, c_coord, c_inhib, draws, mutation_rate, affecter_rate, max_repetitions)
@@ -367,13 +374,193 @@ def tell(state, config, proposal, fitness, refined=None, refined_fitness=None):
     return State.crowned(state.generation + 1, Genomes(*arrays, genomes.tail_length), next_fitness, state)
 
 
+@numba.njit(cache=True)
+def _conclude(tables, activations, repetitions, coordinators, inhibitors, fitness, offspring_activations,
+              offspring_repetitions, offspring_coordinators, offspring_inhibitors, offspring_fitness, targets, traces,
+              tail, elite, count, champion_activations, champion_repetitions, champion_coordinators,
+              champion_inhibitors, champion_fitness, stalled):
+    """Gene-by-Gene Evaluation of the ``targets`` (refined from their ``traces``, evaluated over ``count``
+    activations), then :func:`tell`, in one call: the next genomes and fitness, and the champions (updated in
+    place, as is ``stalled``)."""
+    picked, genes = targets.shape[0], activations.shape[1]
+    refined_activations = np.empty((picked, genes), dtype=np.int64)
+    refined_repetitions = np.empty((picked, genes), dtype=np.int64)
+    for n in range(picked):
+        for g in range(genes):
+            refined_activations[n, g] = offspring_activations[targets[n], g]
+            refined_repetitions[n, g] = offspring_repetitions[targets[n], g]
+    gene_evaluation.refine_rows(refined_activations, refined_repetitions, traces, tail)
+    refined_fitness = np.empty(picked, dtype=np.int64)
+    play_rows(tables, refined_activations, refined_repetitions, offspring_coordinators[targets],
+              offspring_inhibitors[targets], tail, count, refined_fitness, np.full(picked, -1, dtype=np.int64),
+              np.zeros((1, 0), dtype=np.int64), np.arange(picked), 0, picked)
+    act, rep, coord, inhib, next_fitness = _survivors(
+        activations, repetitions, coordinators, inhibitors, fitness, offspring_activations, offspring_repetitions,
+        offspring_coordinators, offspring_inhibitors, offspring_fitness, targets, refined_activations,
+        refined_repetitions, refined_fitness, elite)
+    populations, size = next_fitness.shape
+    for k in range(populations):
+        best = np.argmax(next_fitness[k])
+        if next_fitness[k, best] > champion_fitness[k]:
+            row = k * size + best
+            for g in range(genes):
+                champion_activations[k, g], champion_repetitions[k, g] = act[row, g], rep[row, g]
+            champion_coordinators[k], champion_inhibitors[k] = coord[row], inhib[row]
+            champion_fitness[k] = next_fitness[k, best]
+            stalled[k] = 0
+        else:
+            stalled[k] += 1
+    return act, rep, coord, inhib, next_fitness
+
+
 def step(robot, config, state, rng):
-    """One generation of every population in ``state``: restart, ask, evaluate, Gene-by-Gene Evaluation, tell."""
+    """One generation of every population in ``state``: restart, ask, evaluate, Gene-by-Gene Evaluation, tell
+    (the last two in one compiled call, :func:`_conclude`, the same as :func:`cga.gene_evaluation.refine`,
+    :func:`cga.fitness.evaluate` and :func:`tell`)."""
     state = restart(robot, config, state, rng)
     proposal = ask(state, config, rng)
-    fitness, traces = evaluate(robot, proposal.offspring, trace=proposal.targets)
-    refined = refined_fitness = None
-    if len(proposal.targets):
-        refined = gene_evaluation.refine(proposal.offspring.take(proposal.targets), traces)
-        refined_fitness = evaluate(robot, refined)
-    return tell(state, config, proposal, fitness, refined, refined_fitness)
+    offspring = proposal.offspring
+    fitness, traces = evaluate(robot, offspring, trace=proposal.targets)
+    genomes, champions = state.genomes, state.champions
+    champion_arrays = [a.copy() for a in (champions.activations, champions.repetitions, champions.coordinators,
+                                          champions.inhibitors)]
+    champion_fitness, stalled = state.champion_fitness.copy(), state.stalled.copy()
+    *arrays, next_fitness = _conclude(
+        kernel_tables(robot), genomes.activations, genomes.repetitions, genomes.coordinators, genomes.inhibitors,
+        state.fitness, offspring.activations, offspring.repetitions, offspring.coordinators, offspring.inhibitors,
+        fitness, proposal.targets, traces, genomes.tail_length, config.elite, FITNESS_ACTIVATIONS, *champion_arrays,
+        champion_fitness, stalled)
+    return State(state.generation + 1, Genomes(*arrays, genomes.tail_length), next_fitness,
+                 Genomes(*champion_arrays, genomes.tail_length), champion_fitness, stalled, state.restarts)
+
+
+@numba.njit(cache=True)
+def _distance(tables, activations, repetitions, coordinators, inhibitors, tail, count, k, out):
+    """Into ``out[k]``: row ``k``'s movement over ``count`` activations."""
+    play_rows(tables, activations, repetitions, coordinators, inhibitors, tail, count, out,
+              np.full(activations.shape[0], -1, dtype=np.int64), np.zeros((1, 0), dtype=np.int64),
+              np.array([k]), 0, 1)
+
+
+@numba.njit(cache=True)
+def _generations(tables, activations, repetitions, coordinators, inhibitors, fitness, champion_activations,
+                 champion_repetitions, champion_coordinators, champion_inhibitors, champion_fitness, stalled,
+                 distances, uniforms, segments, count, method, sigma, sigma_factor, tournament_size, tail,
+                 gene_crossover, crossover_rate, mutation_rate, affecter_rate, max_repetitions, elite, restart_after,
+                 threads, best, mean, least, distance):
+    """:func:`step` (less the restart) for each generation's block ``uniforms[g]``, stopping before the
+    first generation at which a population is due a restart; champions, ``stalled`` and ``distances`` are
+    updated in place, each generation's statistics written to row g of ``best``, ``mean``, ``least``,
+    ``distance``. Returns the generations made and the populations after them."""
+    populations, size = fitness.shape
+    picks = np.zeros((populations, 2), dtype=np.int64)
+    made = np.zeros((populations, 2), dtype=np.bool_)
+    for generation in range(uniforms.shape[0]):
+        if restart_after > 0:
+            for k in range(populations):
+                if stalled[k] >= restart_after:
+                    return generation, activations, repetitions, coordinators, inhibitors, fitness
+        c_act, c_rep, c_coord, c_inhib = _breed(
+            activations, repetitions, coordinators, inhibitors, fitness, uniforms[generation], segments, count,
+            method, sigma, sigma_factor, tournament_size, tail, gene_crossover, crossover_rate, mutation_rate,
+            affecter_rate, max_repetitions, picks, made)
+        picked = 0
+        for k in range(populations):
+            picked += made[k, 0] + made[k, 1]
+        targets = np.empty(picked, dtype=np.int64)
+        rows = np.full(populations * count, -1, dtype=np.int64)
+        n = 0
+        for k in range(populations):
+            for i in range(2):
+                if made[k, i]:
+                    targets[n] = k * count + picks[k, i]
+                    rows[targets[n]] = n
+                    n += 1
+        offspring_fitness = np.empty(populations * count, dtype=np.int64)
+        traces = np.zeros((max(picked, 1), FITNESS_ACTIVATIONS), dtype=np.int64)
+        play_batch(tables, c_act, c_rep, c_coord, c_inhib, tail, FITNESS_ACTIVATIONS, offspring_fitness, rows, traces,
+                   threads)
+        previous = champion_fitness.copy()
+        activations, repetitions, coordinators, inhibitors, fitness = _conclude(
+            tables, activations, repetitions, coordinators, inhibitors, fitness, c_act, c_rep, c_coord, c_inhib,
+            offspring_fitness, targets, traces[:picked], tail, elite, FITNESS_ACTIVATIONS, champion_activations,
+            champion_repetitions, champion_coordinators, champion_inhibitors, champion_fitness, stalled)
+        for k in range(populations):
+            if champion_fitness[k] != previous[k]:
+                _distance(tables, champion_activations, champion_repetitions, champion_coordinators,
+                          champion_inhibitors, tail, DISTANCE_ACTIVATIONS, k, distances)
+            total = 0
+            for i in range(size):
+                total += fitness[k, i]
+            best[generation, k], mean[generation, k] = champion_fitness[k], total / size
+            least[generation, k], distance[generation, k] = fitness[k].min(), distances[k]
+    return uniforms.shape[0], activations, repetitions, coordinators, inhibitors, fitness
+
+
+@dataclass(frozen=True)
+class History:
+    """What :func:`advance` reports per generation made (rows) and population (columns)."""
+
+    best: np.ndarray        #: the champion's fitness
+    mean: np.ndarray        #: the population's mean fitness (float)
+    least: np.ndarray       #: the population's least fitness
+    distance: np.ndarray    #: the champion's distance in 300 activations
+    restarts: np.ndarray    #: restarts so far
+
+
+def distances(robot, state):
+    """Each population's champion's distance in 300 activations (subunits)."""
+    return evaluate(robot, state.champions, DISTANCE_ACTIVATIONS)
+
+
+def advance(robot, config, state, generators, generations, champion_distances):
+    """``generations`` generations of ``state``, exactly as as many :func:`step` calls with
+    ``Streams(generators)``, each population's Generator left where they would leave it, given the champions'
+    300-activation distances now (:func:`distances`). Returns the state and its :class:`History`.
+
+    The generations run in compiled code, between restarts, on blocks of uniforms drawn in advance (each
+    Generator draws its blocks of all the generations at once); when a restart interrupts, each Generator
+    is set back to just after the blocks used."""
+    populations = state.populations
+    genes = state.genomes.activations.shape[1]
+    segments = _segments(config, genes)
+    block = int(segments.sum())
+    tables = kernel_tables(robot)
+    count = state.size - config.elite
+    distances_now = np.array(champion_distances, dtype=np.int64)
+    records = [np.empty((generations, populations), dtype=dtype) for dtype in (np.int64, float, np.int64, np.int64)]
+    restarts = np.empty((generations, populations), dtype=np.int64)
+    done = 0
+    while done < generations:
+        restarted = restart(robot, config, state, Streams(generators))
+        if restarted is not state:
+            changed = np.flatnonzero(restarted.champion_fitness != state.champion_fitness)
+            if len(changed):
+                distances_now[changed] = evaluate(robot, restarted.champions.take(changed), DISTANCE_ACTIVATIONS)
+            state = restarted
+        left = generations - done
+        saved = [g.bit_generator.state for g in generators]
+        drawn = np.empty((populations, left * block))
+        for row, generator in zip(drawn, generators, strict=True):
+            generator.random(out=row)
+        uniforms = np.ascontiguousarray(drawn.reshape(populations, left, block).transpose(1, 0, 2))
+        genomes, champions = state.genomes, state.champions
+        champion_arrays = [a.copy() for a in (champions.activations, champions.repetitions, champions.coordinators,
+                                              champions.inhibitors)]
+        champion_fitness, stalled = state.champion_fitness.copy(), state.stalled.copy()
+        made, *arrays, fitness = _generations(
+            tables, genomes.activations, genomes.repetitions, genomes.coordinators, genomes.inhibitors,
+            state.fitness, *champion_arrays, champion_fitness, stalled, distances_now, uniforms, segments, count,
+            selection.METHODS.index(config.selection), config.scaling == "sigma", float(config.sigma_factor),
+            config.tournament_size, genomes.tail_length, float(config.gene_crossover), float(config.crossover_rate),
+            float(config.mutation_rate), float(config.affecter_rate), config.max_repetitions, config.elite,
+            config.restart_after, numba.get_num_threads(), *(r[done:] for r in records))
+        restarts[done:done + made] = state.restarts
+        if made < left:
+            for generator, saved_state in zip(generators, saved, strict=True):
+                generator.bit_generator.state = saved_state
+                generator.random(made * block)
+        state = State(state.generation + made, Genomes(*arrays, genomes.tail_length), fitness,
+                      Genomes(*champion_arrays, genomes.tail_length), champion_fitness, stalled, state.restarts)
+        done += made
+    return state, History(*records, restarts)

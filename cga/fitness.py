@@ -11,7 +11,6 @@ are its remaining repetitions.
 
 import os
 from dataclasses import fields
-from functools import lru_cache
 
 import numba
 import numpy as np
@@ -22,7 +21,7 @@ from .expansion import affect
 from .legs import PENALTY, TOLERANCE, WEIGHT, compile_robot, supported
 from .population import Genomes
 
-__all__ = ["evaluate", "evaluate_sequences", "kernel_tables"]
+__all__ = ["evaluate", "evaluate_sequences", "kernel_tables", "play_batch", "play_rows"]
 
 _affect = numba.njit(cache=True)(affect)
 
@@ -53,7 +52,7 @@ def kernel_tables(robot):
 
 
 @numba.njit(cache=True)
-def _play_rows(tables, activations, repetitions, coordinators, inhibitors, tail, count, totals, rows, traces, order,
+def play_rows(tables, activations, repetitions, coordinators, inhibitors, tail, count, totals, rows, traces, order,
                first, last):
     """Into ``totals[b]``, for each row ``b`` of ``order[first:last]``, the chromosome's movement over ``count``
     activations; its per-step movement into ``traces[rows[b]]`` where ``rows[b] >= 0``.
@@ -213,13 +212,18 @@ def _play_rows(tables, activations, repetitions, coordinators, inhibitors, tail,
         totals[b] = total
 
 
-@lru_cache(maxsize=16)
+@numba.njit(cache=True)
 def _interleaved(count, threads):
-    """An order of ``count`` rows in which each thread's contiguous share of a prange (numba splits the range
-    statically) takes every ``threads``-th row: stacked populations differ in cost (a population just
-    restarted is all random chromosomes, slower to evaluate than a converged one), so contiguous shares
-    would leave one core idle while the other finishes."""
-    return np.concatenate([np.arange(t, count, threads) for t in range(threads)])
+    """An order of ``count`` rows in which each thread's contiguous share takes every ``threads``-th row:
+    stacked populations differ in cost (a population just restarted is all random chromosomes, slower to
+    evaluate than a converged one), so contiguous shares would leave one core idle while the other finishes."""
+    order = np.empty(count, dtype=np.int64)
+    n = 0
+    for thread in range(threads):
+        for row in range(thread, count, threads):
+            order[n] = row
+            n += 1
+    return order
 
 
 @numba.njit(cache=True, parallel=True)
@@ -227,12 +231,24 @@ def _play_parallel(tables, activations, repetitions, coordinators, inhibitors, t
                    threads):
     share = (activations.shape[0] + threads - 1) // threads
     for thread in numba.prange(threads):
-        _play_rows(tables, activations, repetitions, coordinators, inhibitors, tail, count, totals, rows, traces, order,
-                   min(thread * share, activations.shape[0]), min((thread + 1) * share, activations.shape[0]))
+        play_rows(tables, activations, repetitions, coordinators, inhibitors, tail, count, totals, rows, traces, order,
+                  min(thread * share, activations.shape[0]), min((thread + 1) * share, activations.shape[0]))
 
 
 #: Below this many activation steps a batch runs on one core: waking threads would cost more than it saves.
 PARALLEL_STEPS = 20000
+
+
+@numba.njit(cache=True)
+def play_batch(tables, activations, repetitions, coordinators, inhibitors, tail, count, totals, rows, traces, threads):
+    """:func:`play_rows` for every row, on ``threads`` threads when the batch is large enough."""
+    batch = activations.shape[0]
+    if threads > 1 and batch * count >= PARALLEL_STEPS:
+        _play_parallel(tables, activations, repetitions, coordinators, inhibitors, tail, count, totals, rows, traces,
+                       _interleaved(batch, threads), threads)
+    else:
+        play_rows(tables, activations, repetitions, coordinators, inhibitors, tail, count, totals, rows, traces,
+                  np.arange(batch), 0, batch)
 
 
 def evaluate(robot, genomes, count=FITNESS_ACTIVATIONS, trace=None):
@@ -253,13 +269,8 @@ def evaluate(robot, genomes, count=FITNESS_ACTIVATIONS, trace=None):
     rows[traced] = np.arange(len(traced))
     traces = np.zeros((max(len(traced), 1), count if len(traced) else 0), dtype=np.int64)
     if len(genomes):
-        arguments = (kernel_tables(robot), genomes.activations, genomes.repetitions, genomes.coordinators,
-                     genomes.inhibitors, genomes.tail_length, count, totals, rows, traces)
-        threads = numba.get_num_threads()
-        if len(genomes) * count >= PARALLEL_STEPS and threads > 1:
-            _play_parallel(*arguments, _interleaved(len(genomes), threads), threads)
-        else:
-            _play_rows(*arguments, _interleaved(len(genomes), 1), 0, len(genomes))
+        play_batch(kernel_tables(robot), genomes.activations, genomes.repetitions, genomes.coordinators,
+                   genomes.inhibitors, genomes.tail_length, count, totals, rows, traces, numba.get_num_threads())
     if trace is None:
         return totals
     return totals, traces[:len(traced)]

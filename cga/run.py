@@ -10,13 +10,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sim.model import DISTANCE_ACTIVATIONS
-
 from . import evolution
-from .fitness import evaluate
 from .streams import Streams
 
-__all__ = ["Population", "Run", "Snapshot", "Stats"]
+__all__ = ["CHUNK", "Population", "Run", "Snapshot", "Stats"]
+
+#: Generations run in one compiled call at most (about a tenth of a second: Ctrl-C and progress wait for it).
+CHUNK = 25
 
 
 @dataclass(frozen=True)
@@ -106,50 +106,54 @@ class Run:
         return Snapshot(self.generation, self.state.champions.chromosome(k), int(self.state.champion_fitness[k]),
                         self.populations[k].stats[-1].best_distance)
 
-    def advance(self):
-        """One generation of every population."""
+    def advance(self, generations=1):
+        """``generations`` more generations of every population (:func:`cga.evolution.advance`)."""
+        generations = min(generations, self.config.generations - self.generation)
+        if generations < 1:
+            return
         for generator, population in zip(self._generators, self.populations, strict=True):
             generator.bit_generator.state = population.rng_state
-        state = evolution.step(self.robot, self.config, self.state, Streams(self._generators))
+        distances = [p.stats[-1].best_distance for p in self.populations]
+        state, history = evolution.advance(self.robot, self.config, self.state, self._generators, generations,
+                                           distances)
         populations = [Population(p.seed, g.bit_generator.state, p.stats, p.snapshots)
                        for p, g in zip(self.populations, self._generators, strict=True)]
-        self._committed = (state, self._recorded(state, populations, self.state))
+        self._committed = (state, self._recorded(state, populations, history))
 
-    def _recorded(self, state, populations, previous=None):
-        """``populations`` with ``state``'s statistics (and snapshots) added."""
-        champions = state.champions
-        distances = [None] * len(populations)
-        if previous is not None:
-            # A champion is only ever replaced by a fitter one, so an unchanged fitness is an unchanged
-            # champion, which keeps its distance.
-            for k in np.flatnonzero(state.champion_fitness == previous.champion_fitness):
-                distances[k] = populations[k].stats[-1].best_distance
-        fresh = [k for k, d in enumerate(distances) if d is None]
-        if fresh:
-            for k, d in zip(fresh, evaluate(self.robot, champions.take(fresh), DISTANCE_ACTIVATIONS).tolist(),
-                            strict=True):
-                distances[k] = d
+    def _recorded(self, state, populations, history=None):
+        """``populations`` with the statistics of the generations up to ``state``'s (from ``history``, or
+        ``state`` alone for generation 0) added, and its snapshot if ``state``'s generation is one."""
+        if history is None:
+            history = evolution.History(state.champion_fitness[None], state.fitness.mean(axis=1)[None],
+                                        state.fitness.min(axis=1)[None], evolution.distances(self.robot, state)[None],
+                                        state.restarts[None])
+        first = state.generation - len(history.best) + 1
+        columns = [getattr(history, name).T.tolist() for name in ("best", "mean", "least", "distance", "restarts")]
         recorded = []
-        maxima, means, minima = (state.champion_fitness.tolist(), state.fitness.mean(axis=1).tolist(),
-                                 state.fitness.min(axis=1).tolist())
-        restarts = state.restarts.tolist()
         for k, population in enumerate(populations):
-            stats = Stats(state.generation, maxima[k], means[k], minima[k], distances[k], restarts[k])
+            stats = tuple(Stats(first + g, *row) for g, row in enumerate(zip(*(c[k] for c in columns), strict=True)))
             snapshots = population.snapshots
             if state.generation in self.config.snapshots:
-                snapshot = Snapshot(state.generation, champions.chromosome(k), stats.best_fitness, distances[k])
+                last = stats[-1]
+                snapshot = Snapshot(state.generation, state.champions.chromosome(k), last.best_fitness,
+                                    last.best_distance)
                 snapshots = {**snapshots, state.generation: snapshot}
-            # Population(...) rather than dataclasses.replace: this runs for every population every generation.
-            recorded.append(Population(population.seed, population.rng_state, (*population.stats, stats), snapshots))
+            recorded.append(Population(population.seed, population.rng_state, population.stats + stats, snapshots))
         return tuple(recorded)
 
     def run(self, progress=None, every=None, on_checkpoint=None):
         """Advance to the configured generation count.
 
-        ``progress(run)`` is called after each generation; ``on_checkpoint(run)`` every ``every`` generations.
+        Generations run in chunks of at most :data:`CHUNK`, each ending at every snapshot generation and
+        every ``every``-th generation; ``progress(run)`` is called after each chunk, ``on_checkpoint(run)``
+        every ``every`` generations.
         """
         while not self.done:
-            self.advance()
+            stops = [self.config.generations, self.generation + CHUNK]
+            stops += [g for g in self.config.snapshots if g > self.generation][:1]
+            if every:
+                stops.append((self.generation // every + 1) * every)
+            self.advance(min(stops) - self.generation)
             if progress is not None:
                 progress(self)
             if on_checkpoint is not None and every and self.generation % every == 0:

@@ -174,3 +174,96 @@ def test_champion_is_the_best_ever_seen_through_restarts():
     from cga.fitness import evaluate
     assert evaluate(robot, state.champions).tolist() == state.champion_fitness.tolist()
     assert state.restarts.sum() >= 2
+
+
+def _operators_by_hand(robot, config, state, rng):
+    """One generation (no restart) composed from the public operators, as the paper describes it: the golden
+    model of :func:`cga.evolution.step`, which runs the same steps in two compiled calls."""
+    from cga import crossover, gene_evaluation, mutation, selection
+    from cga.fitness import evaluate
+    from cga.population import Genomes, repair
+
+    populations, size = state.fitness.shape
+    count = size - config.elite
+    pairs = (count + 1) // 2
+    if config.selection == "tournament":
+        parents = selection.tournament(state.fitness, 2 * pairs, rng, config.tournament_size)
+    else:
+        spin = getattr(selection, config.selection)
+        parents = spin(state.fitness, 2 * pairs, rng, config.scaling, config.sigma_factor)
+    parents = parents + np.arange(populations)[:, None] * size
+    first, second = crossover.recombine(state.genomes.take(parents[:, 0::2].ravel()),
+                                        state.genomes.take(parents[:, 1::2].ravel()), rng, config.gene_crossover,
+                                        config.crossover_rate)
+    rows = [k * pairs + n % pairs + (n >= pairs) * populations * pairs for k in range(populations) for n in range(count)]
+    children = Genomes.concatenate([first, second]).take(rows)
+    children = mutation.mutate(children, config.layout, config.mutation_rate, rng, config.affecter_rate)
+    children = repair(children, config.layout, rng)
+    picks, made = gene_evaluation.pick(populations, count, rng)
+    targets = (picks + np.arange(populations)[:, None] * count)[made]
+    fitness, traces = evaluate(robot, children, trace=targets)
+    refined = gene_evaluation.refine(children.take(targets), traces)
+    refined_fitness = evaluate(robot, refined)
+    keep = refined_fitness >= fitness[targets]
+    activations, repetitions = children.activations.copy(), children.repetitions.copy()
+    activations[targets[keep]], repetitions[targets[keep]] = refined.activations[keep], refined.repetitions[keep]
+    fitness[targets[keep]] = refined_fitness[keep]
+    children = Genomes(activations, repetitions, children.coordinators, children.inhibitors, children.tail_length)
+    elite = np.argsort(-state.fitness, axis=1, kind="stable")[:, :config.elite]
+    next_rows, next_fitness = [], []
+    for k in range(populations):
+        next_rows += [("elite", k * size + e) for e in elite[k]] + [("child", k * count + n) for n in range(count)]
+        next_fitness.append(np.concatenate([state.fitness[k, elite[k]], fitness[k * count:(k + 1) * count]]))
+    genomes = Genomes.concatenate([state.genomes.take([r]) if kind == "elite" else children.take([r])
+                                   for kind, r in next_rows])
+    return State.crowned(state.generation + 1, genomes, np.array(next_fitness), state)
+
+
+@pytest.mark.parametrize("change", [{}, {"selection": "universal", "scaling": "window"},
+                                    {"selection": "tournament", "tournament_size": 3, "elite": 3},
+                                    {"elite": 0, "gene_crossover": 0.7, "crossover_rate": 0.6}])
+def test_step_is_the_operators_in_order(change):
+    robot = random_robot(np.random.default_rng(31))
+    config = Config(population=11, generations=10, snapshots=(10,), restart_after=0, **change)
+    state = init(robot, config, Streams([np.random.default_rng(s) for s in (5, 6, 7)]))
+    for _ in range(4):
+        seeds = [np.random.default_rng(s) for s in range(3)]
+        states = [g.bit_generator.state for g in seeds]
+        twins = [np.random.default_rng() for _ in seeds]
+        for twin, s in zip(twins, states, strict=True):
+            twin.bit_generator.state = s
+        expected = _operators_by_hand(robot, config, state, Streams(seeds))
+        actual = step(robot, config, state, Streams(twins))
+        for name in ("fitness", "champion_fitness", "stalled", "restarts"):
+            assert getattr(actual, name).tolist() == getattr(expected, name).tolist(), name
+        for part in ("genomes", "champions"):
+            for name in ("activations", "repetitions", "coordinators", "inhibitors"):
+                assert getattr(getattr(actual, part), name).tolist() == \
+                    getattr(getattr(expected, part), name).tolist(), (part, name)
+        assert [g.bit_generator.state for g in twins] == [g.bit_generator.state for g in seeds]
+        state = actual
+
+
+@pytest.mark.parametrize("config", [SMALL, RESTLESS], ids=["small", "restless"])
+def test_a_run_in_chunks_is_step_after_step(config):
+    # Run.run advances in compiled chunks of generations on uniforms drawn ahead, set back at each restart;
+    # the reference is evolution.step, one generation at a time, drawing as it goes.
+    from cga.fitness import evaluate
+
+    robot = random_robot(np.random.default_rng(12))
+    run = Run.start(robot, config, [4, 5, 6]).run()
+    generators = [np.random.default_rng(s) for s in (4, 5, 6)]
+    state = init(robot, config, Streams(generators))
+    rows = []
+    for _ in range(config.generations):
+        state = step(robot, config, state, Streams(generators))
+        rows.append((state.champion_fitness.tolist(), state.fitness.mean(axis=1).tolist(),
+                     state.fitness.min(axis=1).tolist(), evaluate(robot, state.champions, 300).tolist(),
+                     state.restarts.tolist()))
+    for k, population in enumerate(run.populations):
+        recorded = [(s.best_fitness, s.mean_fitness, s.min_fitness, s.best_distance, s.restarts)
+                    for s in population.stats[1:]]
+        assert recorded == [tuple(column[k] for column in row) for row in rows]
+        assert population.rng_state == generators[k].bit_generator.state
+    assert sum(run.state.restarts) > 0 if config is RESTLESS else not run.state.restarts.any()
+    assert _same(run.state.genomes, state.genomes) and _same(run.state.champions, state.champions)
