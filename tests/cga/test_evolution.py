@@ -195,7 +195,9 @@ def _operators_by_hand(robot, config, state, rng):
     first, second = crossover.recombine(state.genomes.take(parents[:, 0::2].ravel()),
                                         state.genomes.take(parents[:, 1::2].ravel()), rng, config.gene_crossover,
                                         config.crossover_rate)
-    rows = [k * pairs + n % pairs + (n >= pairs) * populations * pairs for k in range(populations) for n in range(count)]
+    # Each population's children: the first children of its pairs, then the second ones, the first ``count``.
+    rows = [(n >= pairs) * populations * pairs + k * pairs + n % pairs
+            for k in range(populations) for n in range(count)]
     children = Genomes.concatenate([first, second]).take(rows)
     children = mutation.mutate(children, config.layout, config.mutation_rate, rng, config.affecter_rate)
     children = repair(children, config.layout, rng)
