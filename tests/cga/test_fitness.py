@@ -100,3 +100,47 @@ def test_rejects_empty_cycles_and_bad_counts():
         evaluate(robot, genomes)
     with pytest.raises(ValueError, match="got 0"):
         evaluate(robot, genomes, 0)
+
+
+def _uneven_robot(rng):
+    """The default robot with measured-looking legs: throws a few mm apart, so rates do not halve evenly
+    and the legs' automata differ in size, yet stay small enough for the balance table."""
+    from sim.robot import parse_robot
+    from tests.robots import default_robot_dict
+
+    data = default_robot_dict()
+    for leg in data["legs"]:
+        leg["max_back"] = int(rng.choice([300, 300, 290, 310, 280, 330]))
+    data["body"]["com"] = [int(rng.integers(-100, 100)), int(rng.integers(-50, 50))]
+    return parse_robot(data, "<uneven robot>")
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_balance_table_on_uneven_legs_agrees_with_model(seed):
+    from cga.legs import compile_robot
+
+    rng = np.random.default_rng(300 + seed)
+    robot = _uneven_robot(rng)
+    legs = compile_robot(robot)
+    assert len(legs.support) and len({len(set(row)) for row in legs.back}) > 1
+    genomes = random_genomes(Layout(), 150, rng)
+    expected = [fitness(robot, expand(genomes.chromosome(i))) for i in range(len(genomes))]
+    assert evaluate(robot, genomes).tolist() == expected
+
+
+def test_balance_decided_case_by_case_agrees_with_the_table(monkeypatch):
+    import cga.fitness
+    import cga.legs
+
+    robot = default_robot()
+    genomes = random_genomes(Layout(), 300, np.random.default_rng(9))
+    with_table = evaluate(robot, genomes)
+    assert len(cga.legs.compile_robot(robot).support)
+    monkeypatch.setattr(cga.legs, "SUPPORT_TABLE_LIMIT", 0)
+    monkeypatch.setattr(cga.fitness, "_TABLES", {})
+    cga.legs._compiled.cache_clear()
+    assert not len(cga.legs.compile_robot(robot).support)
+    assert evaluate(robot, genomes).tolist() == with_table.tolist()
+    expected = [fitness(robot, expand(genomes.chromosome(i))) for i in range(40)]
+    assert with_table[:40].tolist() == expected
+    cga.legs._compiled.cache_clear()
