@@ -6,6 +6,9 @@ the population's seed) and records, for every generation from 0 (the random star
 activations and the restarts so far, and at each snapshot generation the champion.
 """
 
+import signal
+import threading
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -50,6 +53,24 @@ class Population:
     rng_state: dict             #: ``bit_generator.state`` of the population's Generator
     stats: tuple = ()           #: :class:`Stats` for generations 0, 1, ...
     snapshots: dict = field(default_factory=dict)   #: generation -> :class:`Snapshot`
+
+
+@contextmanager
+def _interrupts_held():
+    """Hold a Ctrl-C (SIGINT) that arrives inside the block and deliver it after: compiled code can call back
+    into Python mid-chunk (numba builds some objects that way), where the KeyboardInterrupt would surface as a
+    SystemError instead of stopping the run between generations. Only the main thread receives signals."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    held = []
+    previous = signal.signal(signal.SIGINT, lambda number, frame: held.append(number))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if held:
+        signal.raise_signal(signal.SIGINT)
 
 
 class Run:
@@ -114,8 +135,9 @@ class Run:
         for generator, population in zip(self._generators, self.populations, strict=True):
             generator.bit_generator.state = population.rng_state
         distances = [p.stats[-1].best_distance for p in self.populations]
-        state, history = evolution.advance(self.robot, self.config, self.state, self._generators, generations,
-                                           distances)
+        with _interrupts_held():
+            state, history = evolution.advance(self.robot, self.config, self.state, self._generators, generations,
+                                               distances)
         populations = [Population(p.seed, g.bit_generator.state, p.stats, p.snapshots)
                        for p, g in zip(self.populations, self._generators, strict=True)]
         self._committed = (state, self._recorded(state, populations, history))
