@@ -31,6 +31,21 @@ if "NUMBA_THREADING_LAYER" not in os.environ:
     numba.config.THREADING_LAYER = "default"
     numba.config.THREADING_LAYER_PRIORITY = ["omp", "workqueue", "tbb"]
 
+#: Slots of play_rows' memo of gene plays (a power of two; a generation's offspring make about 1,500 distinct).
+_MEMO_SLOTS = 1 << 14
+#: Fibonacci hashing's multiplier (2**64 / golden ratio, as a wrapping int64).
+_MIX = np.int64(-7046029254386353131)
+
+
+@numba.njit(cache=True)
+def _bits(largest):
+    """Bits that hold 0..largest."""
+    bits = 0
+    while largest >> bits:
+        bits += 1
+    return bits
+
+
 #: SUBUNITS // n for n = 0..6 grounded legs (0 for none), so the kernel divides by table lookup.
 _SHARE = np.array([0] + [SUBUNITS // n for n in range(1, 7)], dtype=np.int64)
 
@@ -79,6 +94,15 @@ def play_rows(tables, activations, repetitions, coordinators, inhibitors, tail, 
     start = np.empty(12, dtype=np.int64)
     tolerance, penalty, weight = body[TOLERANCE], SUBUNITS // 2 * body[PENALTY], body[WEIGHT]
     table = support.shape[0] > 0
+    # Memo of gene plays, (state, word, repetitions) -> (state after, movement): offspring of one generation
+    # share most of their genes and pass through the same states, so most plays repeat one made before.
+    # Keys pack the 12 leg numbers, the word and the repetitions into one int64 (where they fit).
+    up_bits = _bits(up.shape[1] - 1)
+    back_bits = _bits(back.shape[1] - 1)
+    memo = 6 * (up_bits + back_bits) + 12 + 8 <= 62
+    keys = np.full(_MEMO_SLOTS if memo else 1, -1, dtype=np.int64)
+    ends = np.empty_like(keys)
+    gains = np.empty_like(keys)
     for c in range(first, last):
         b = order[c]
         row = rows[b]
@@ -142,6 +166,23 @@ def play_rows(tables, activations, repetitions, coordinators, inhibitors, tail, 
             word = words[g]
             left = max(min(repetitions[b, g], count - t), 0)     # as range(): a negative count plays nothing
             gained = 0
+            key = slot = -1
+            if memo and not record and 0 < left < 256:
+                key = 0
+                for i in range(6):
+                    key = (((key << up_bits) | u[i]) << back_bits) | h[i]
+                key = (((key << 12) | word) << 8) | left
+                slot = ((key * _MIX) >> 40) & (_MEMO_SLOTS - 1)
+                if keys[slot] == key:
+                    end = ends[slot]
+                    for i in range(5, -1, -1):
+                        h[i] = end & ((1 << back_bits) - 1)
+                        end >>= back_bits
+                        u[i] = end & ((1 << up_bits) - 1)
+                        end >>= up_bits
+                    gained = gains[slot]
+                    t += left
+                    left = key = 0
             while left:
                 for i in range(6):
                     before[i] = u[i]
@@ -202,6 +243,11 @@ def play_rows(tables, activations, repetitions, coordinators, inhibitors, tail, 
                 gained += runs * movement
                 t += runs
                 left -= runs
+            if key > 0:
+                end = 0
+                for i in range(6):
+                    end = (((end << up_bits) | u[i]) << back_bits) | h[i]
+                keys[slot], ends[slot], gains[slot] = key, end, gained
             if g >= tail:
                 moved += gained
             else:

@@ -144,3 +144,24 @@ def test_balance_decided_case_by_case_agrees_with_the_table(monkeypatch):
     expected = [fitness(robot, expand(genomes.chromosome(i))) for i in range(40)]
     assert with_table[:40].tolist() == expected
     cga.legs._compiled.cache_clear()
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_memo_of_gene_plays_is_exact_on_a_family_of_chromosomes(seed):
+    # Offspring of one generation share most genes and states; the kernel's memo replays a gene from an
+    # equal state instead of simulating it. A family of mutants of a few chromosomes makes it replay often.
+    from cga import mutation
+    from cga.legs import compile_robot
+
+    rng = np.random.default_rng(400 + seed)
+    robot = default_robot() if seed == 0 else _uneven_robot(rng)
+    legs = compile_robot(robot)
+    bits = [int(n - 1).bit_length() for n in (legs.up.shape[1], legs.back.shape[1])]
+    assert 6 * sum(bits) + 20 <= 62            # the memo's keys fit: it is in use
+    layout = Layout()
+    family = random_genomes(layout, 4, rng).take(np.repeat(np.arange(4), 60))
+    family = mutation.mutate(family, layout, 0.05, rng)
+    count = (100, 37, 300)[seed]
+    expected = [sum(s.movement for s in simulate(robot, expand(family.chromosome(i)).activations(count)))
+                for i in range(len(family))]
+    assert evaluate(robot, family, count).tolist() == expected
