@@ -32,7 +32,7 @@ def _mix(a, b, mask):
 
 @numba.njit(cache=True)
 def cross_pairs(a_act, a_rep, a_coord, a_inhib, b_act, b_rep, b_coord, b_inhib, kind, ring, genes, affecters, tail,
-           gene_crossover, crossover_rate):
+                gene_crossover, crossover_rate):
     """In place on copies of the parents (``a_*`` become child one, ``b_*`` child two), per pair:
     copied unless ``kind[p, 1] < crossover_rate``, then gene-by-gene if ``kind[p, 0] < gene_crossover``,
     else circular (uniforms ``ring[p]``: tail point, section start, section length, two affecter swaps)."""

@@ -7,7 +7,9 @@ is restart, ask, evaluate, Gene-by-Gene Evaluation, tell. A :class:`State` holds
 stacked (``S = 1`` for one), evaluated with one kernel call, and each population's champion (its best
 individual so far), which outlives restarts. ``rng`` is a ``numpy.random.Generator`` for one population or a
 :class:`cga.streams.Streams` of one per population: every random choice of a population comes from its own
-Generator, so it evolves identically alone or among others.
+Generator, so it evolves identically alone or among others. :func:`advance` makes many generations exactly as
+that many :func:`step` calls would, in compiled code between restarts (what runs use; ``step`` is its
+reference).
 """
 
 from dataclasses import asdict, dataclass, fields, replace
@@ -514,7 +516,7 @@ def distances(robot, state):
 
 
 def advance(robot, config, state, generators, generations, champion_distances):
-    """``generations`` generations of ``state``, exactly as as many :func:`step` calls with
+    """``generations`` generations of ``state``, exactly as that many :func:`step` calls with
     ``Streams(generators)``, each population's Generator left where they would leave it, given the champions'
     300-activation distances now (:func:`distances`). Returns the state and its :class:`History`.
 

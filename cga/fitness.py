@@ -2,11 +2,13 @@
 
 A third implementation of one definition (after ``sim.model`` and ``sim.batch``); the tests check it agrees
 with the scalar reference exactly, on random sequences, chromosomes and robots. It plays the genes directly
-(no expanded arrays), runs chromosomes in parallel on every core, and skips what repeats exactly (the model is
-deterministic, so from an equal state the same activations move the robot equally): once the state at a gene
-boundary of a cycle pass equals the state at that boundary of the previous pass, the rest of the pass and every
-remaining whole pass are added without simulating them, and once an activation leaves the state unchanged, so
-are its remaining repetitions.
+(no expanded arrays) on the robot compiled to leg-position automata and a balance table (:mod:`cga.legs`),
+runs chromosomes in parallel on every core, and skips what repeats exactly (the model is deterministic, so
+from an equal state the same activations move the robot equally): once the state at a gene boundary of a
+cycle pass equals the state at that boundary of the previous pass, the rest of the pass and every remaining
+whole pass are added without simulating them; once an activation leaves the state unchanged, so are its
+remaining repetitions; and a gene played from a state it was played from before in the same call is
+replayed from a memo.
 """
 
 import os
@@ -31,8 +33,11 @@ if "NUMBA_THREADING_LAYER" not in os.environ:
     numba.config.THREADING_LAYER = "default"
     numba.config.THREADING_LAYER_PRIORITY = ["omp", "workqueue", "tbb"]
 
-#: Slots of play_rows' memo of gene plays (a power of two; a generation's offspring make about 1,500 distinct).
-_MEMO_SLOTS = 1 << 14
+#: Slots of play_rows' memo of gene plays (a generation's offspring make about 1,500 distinct plays), and the
+#: fewest rows a call must play to keep one (allocating it costs more than a few rows gain from it).
+_MEMO_BITS = 14
+_MEMO_SLOTS = 1 << _MEMO_BITS
+_MEMO_ROWS = 16
 #: Fibonacci hashing's multiplier (2**64 / golden ratio, as a wrapping int64).
 _MIX = np.int64(-7046029254386353131)
 
@@ -99,7 +104,7 @@ def play_rows(tables, activations, repetitions, coordinators, inhibitors, tail, 
     # Keys pack the 12 leg numbers, the word and the repetitions into one int64 (where they fit).
     up_bits = _bits(up.shape[1] - 1)
     back_bits = _bits(back.shape[1] - 1)
-    memo = 6 * (up_bits + back_bits) + 12 + 8 <= 62
+    memo = 6 * (up_bits + back_bits) + 12 + 8 <= 62 and last - first >= _MEMO_ROWS
     keys = np.full(_MEMO_SLOTS if memo else 1, -1, dtype=np.int64)
     ends = np.empty_like(keys)
     gains = np.empty_like(keys)
@@ -108,7 +113,8 @@ def play_rows(tables, activations, repetitions, coordinators, inhibitors, tail, 
         row = rows[b]
         record = row >= 0 and count > 0
         for g in range(genes):
-            words[g] = _affect(activations[b, g], coordinators[b], inhibitors[b])
+            # The model reads only the 12 activation bits; the memo's keys hold no more.
+            words[g] = _affect(activations[b, g], coordinators[b], inhibitors[b]) & 0xFFF
         period = 0
         for g in range(tail, genes):
             period += max(repetitions[b, g], 0)
@@ -172,7 +178,7 @@ def play_rows(tables, activations, repetitions, coordinators, inhibitors, tail, 
                 for i in range(6):
                     key = (((key << up_bits) | u[i]) << back_bits) | h[i]
                 key = (((key << 12) | word) << 8) | left
-                slot = ((key * _MIX) >> 40) & (_MEMO_SLOTS - 1)
+                slot = ((key * _MIX) >> (64 - _MEMO_BITS)) & (_MEMO_SLOTS - 1)
                 if keys[slot] == key:
                     end = ends[slot]
                     for i in range(5, -1, -1):

@@ -134,8 +134,9 @@ def supported(foot_y, body, feet_x, mask):
 
 
 @numba.njit(cache=True)
-def _fill(support, base, stride, sizes, back, foot_x, foot_y, body):
-    """Every verdict of the table: for each mask of three or more legs, each combination of their numbers."""
+def _fill(support, base, sizes, back, foot_x, foot_y, body):
+    """Every verdict of the table: for each mask of three or more legs, each combination of their numbers
+    (in :func:`_support_layout`'s order: mixed radix, leg 0's number fastest)."""
     feet_x = np.empty(6, dtype=np.int64)
     for mask in range(64):
         legs = 0
@@ -158,8 +159,9 @@ def _fill(support, base, stride, sizes, back, foot_x, foot_y, body):
     return support
 
 
-def _support_layout(sizes):
-    """Per mask of three or more legs its base offset and per-leg strides (mixed radix, leg 0 fastest)."""
+def _support_layout(sizes, limit):
+    """Per mask of three or more legs its base offset and per-leg strides (mixed radix, leg 0 fastest), and
+    the verdicts in all; None if they would be more than ``limit``."""
     base = np.zeros(64, dtype=np.int64)
     stride = np.zeros((64, 6), dtype=np.int64)
     total = 0
@@ -167,11 +169,13 @@ def _support_layout(sizes):
         if bin(mask).count("1") < 3:
             continue
         base[mask] = total
-        step = 1
+        step = 1            # Python integers: with large automata the product outgrows int64
         for i in range(6):
             if mask >> i & 1:
                 stride[mask, i] = step
-                step *= sizes[i]
+                step *= int(sizes[i])
+                if total + step > limit:
+                    return None
         total += step
     return base, stride, total
 
@@ -193,11 +197,12 @@ def _compiled(robot, support_limit):
     body = np.array([robot.com_x, robot.com_y, robot.contact_tolerance, robot.balance_penalty,
                      robot.asymmetry_weight, robot.balance_margin], dtype=np.int64)
     sizes = np.array([len(p) for p, _ in horizontal], dtype=np.int64)
-    base, stride, total = _support_layout(sizes)
-    if total <= support_limit:
-        support = _fill(np.zeros(total, dtype=np.int8), base, stride, sizes, back, foot_x, foot_y, body)
+    layout = _support_layout(sizes, support_limit)
+    if layout is None:
+        support, base, stride = np.zeros(0, dtype=np.int8), np.zeros(64, dtype=np.int64), np.zeros((64, 6), np.int64)
     else:
-        support = np.zeros(0, dtype=np.int8)
+        base, stride, total = layout
+        support = _fill(np.zeros(total, dtype=np.int8), base, sizes, back, foot_x, foot_y, body)
     start = (np.array([p.index(leg.start_up) for leg, (p, _) in zip(robot.legs, vertical, strict=True)]),
              np.array([p.index(leg.start_back) for leg, (p, _) in zip(robot.legs, horizontal, strict=True)]))
     moved = np.take_along_axis(back, back_next.reshape(6, -1), axis=1).reshape(back_next.shape) - back[:, :, None, None]

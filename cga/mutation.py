@@ -95,7 +95,7 @@ def _run(genomes, layout, rate, affecter_rate, rng, kind=None):
     activations, repetitions = genomes.activations.copy(), genomes.repetitions.copy()
     coordinators, inhibitors = genomes.coordinators.copy(), genomes.inhibitors.copy()
     mutate_rows(activations, repetitions, coordinators, inhibitors, draws, float(rate), float(affecter_rate),
-            layout.max_repetitions)
+                layout.max_repetitions)
     return Genomes(activations, repetitions, coordinators, inhibitors, genomes.tail_length)
 
 

@@ -1,9 +1,10 @@
 """A run: several independent populations evolved side by side, with per-generation statistics and snapshots.
 
-:class:`Run` drives the pure :func:`cga.evolution.step`; it owns each population's Generator (seeded from
-the population's seed) and records, for every generation from 0 (the random start) on, the champion's fitness
-(the best so far), the mean and least fitness of the population now, the champion's distance in 300
-activations and the restarts so far, and at each snapshot generation the champion.
+:class:`Run` drives :func:`cga.evolution.advance` (the pure :func:`cga.evolution.step`, many generations at a
+time); it owns each population's Generator (seeded from the population's seed) and records, for every
+generation from 0 (the random start) on, the champion's fitness (the best so far), the mean and least fitness
+of the population now, the champion's distance in 300 activations and the restarts so far, and at each
+snapshot generation the champion.
 """
 
 import signal
@@ -59,8 +60,9 @@ class Population:
 def _interrupts_held():
     """Hold a Ctrl-C (SIGINT) that arrives inside the block and deliver it after: compiled code can call back
     into Python mid-chunk (numba builds some objects that way), where the KeyboardInterrupt would surface as a
-    SystemError instead of stopping the run between generations. Only the main thread receives signals."""
-    if threading.current_thread() is not threading.main_thread():
+    SystemError instead of stopping the run between generations. Only the main thread receives signals, and
+    only a handler set from Python can be put back."""
+    if threading.current_thread() is not threading.main_thread() or signal.getsignal(signal.SIGINT) is None:
         yield
         return
     held = []
@@ -69,16 +71,16 @@ def _interrupts_held():
         yield
     finally:
         signal.signal(signal.SIGINT, previous)
-    if held:
-        signal.raise_signal(signal.SIGINT)
+        if held:
+            signal.raise_signal(signal.SIGINT)
 
 
 class Run:
-    """Populations evolving under one config on one robot; :meth:`advance` runs one generation of all.
+    """Populations evolving under one config on one robot; :meth:`advance` runs generations of all.
 
     ``state`` is the stacked :class:`cga.evolution.State`, ``populations`` the per-population records. Both
-    are replaced together in one assignment per generation, so an interrupted run is the run as of its last
-    completed generation (the Generators are reset from the recorded states before each generation).
+    are replaced together in one assignment per chunk of generations, so an interrupted run is the run as of
+    its last completed chunk (the Generators are reset from the recorded states before each chunk).
     """
 
     def __init__(self, robot, config, state, populations):
@@ -128,19 +130,24 @@ class Run:
                         self.populations[k].stats[-1].best_distance)
 
     def advance(self, generations=1):
-        """``generations`` more generations of every population (:func:`cga.evolution.advance`)."""
-        generations = min(generations, self.config.generations - self.generation)
-        if generations < 1:
-            return
+        """``generations`` more generations of every population (at most to the configured count), in
+        chunks that end at each snapshot generation."""
+        target = min(self.generation + generations, self.config.generations)
+        while self.generation < target:
+            stop = min([target] + [g for g in self.config.snapshots if g > self.generation])
+            self._chunk(stop - self.generation)
+
+    def _chunk(self, generations):
+        """``generations`` generations in one :func:`cga.evolution.advance`, committed together."""
         for generator, population in zip(self._generators, self.populations, strict=True):
             generator.bit_generator.state = population.rng_state
         distances = [p.stats[-1].best_distance for p in self.populations]
         with _interrupts_held():
             state, history = evolution.advance(self.robot, self.config, self.state, self._generators, generations,
                                                distances)
-        populations = [Population(p.seed, g.bit_generator.state, p.stats, p.snapshots)
-                       for p, g in zip(self.populations, self._generators, strict=True)]
-        self._committed = (state, self._recorded(state, populations, history))
+            populations = [Population(p.seed, g.bit_generator.state, p.stats, p.snapshots)
+                           for p, g in zip(self.populations, self._generators, strict=True)]
+            self._committed = (state, self._recorded(state, populations, history))
 
     def _recorded(self, state, populations, history=None):
         """``populations`` with the statistics of the generations up to ``state``'s (from ``history``, or
@@ -171,11 +178,10 @@ class Run:
         every ``every`` generations.
         """
         while not self.done:
-            stops = [self.config.generations, self.generation + CHUNK]
-            stops += [g for g in self.config.snapshots if g > self.generation][:1]
+            stop = self.generation + CHUNK
             if every:
-                stops.append((self.generation // every + 1) * every)
-            self.advance(min(stops) - self.generation)
+                stop = min(stop, (self.generation // every + 1) * every)
+            self.advance(stop - self.generation)
             if progress is not None:
                 progress(self)
             if on_checkpoint is not None and every and self.generation % every == 0:

@@ -269,3 +269,27 @@ def test_a_run_in_chunks_is_step_after_step(config):
         assert population.rng_state == generators[k].bit_generator.state
     assert sum(run.state.restarts) > 0 if config is RESTLESS else not run.state.restarts.any()
     assert _same(run.state.genomes, state.genomes) and _same(run.state.champions, state.champions)
+
+
+def test_advancing_many_generations_keeps_every_snapshot_and_an_interrupt_keeps_the_work_done():
+    import os
+    import signal
+    import threading
+
+    robot = default_robot()
+    config = Config(population=12, generations=25, snapshots=(5, 25))
+    stepwise = Run.start(robot, config, [1])
+    for _ in range(10):
+        stepwise.advance()
+    at_once = Run.start(robot, config, [1])
+    at_once.advance(10)
+    assert sorted(at_once.populations[0].snapshots) == [5]
+    assert checkpoint.dumps(at_once) == checkpoint.dumps(stepwise)
+    # A Ctrl-C during a chunk stops the run after that chunk, committed, not before it.
+    run = Run.start(robot, Config(population=600, generations=25, snapshots=(25,)), [1])   # ~0.5 s a chunk
+    timer = threading.Timer(0.05, os.kill, (os.getpid(), signal.SIGINT))
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        run.advance(20)
+        timer.join()
+    assert run.generation == 20

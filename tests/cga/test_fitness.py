@@ -165,3 +165,31 @@ def test_memo_of_gene_plays_is_exact_on_a_family_of_chromosomes(seed):
     expected = [sum(s.movement for s in simulate(robot, expand(family.chromosome(i)).activations(count)))
                 for i in range(len(family))]
     assert evaluate(robot, family, count).tolist() == expected
+
+
+def test_legs_with_thousands_of_positions_fall_back_without_overflow():
+    # Six legs of 1501 throw positions would need 10**19 verdicts, more than an int64 counts.
+    from cga.legs import compile_robot
+    from sim.robot import parse_robot
+    from tests.robots import default_robot_dict
+
+    data = default_robot_dict()
+    for key in ("activations_back", "activations_forward"):
+        data["defaults"].pop(key)
+    data["defaults"].update(max_back=1500, rate_back=1, rate_forward=1)
+    data.setdefault("physics", {})["leg_reach_mm"] = 400
+    robot = parse_robot(data, "<long throws>")
+    assert not len(compile_robot(robot).support)
+    genomes = random_genomes(Layout(), 30, np.random.default_rng(5))
+    assert evaluate(robot, genomes).tolist() == [fitness(robot, expand(genomes.chromosome(i))) for i in range(30)]
+
+
+def test_activation_bits_above_twelve_are_ignored_as_by_the_model():
+    from cga import mutation
+
+    rng = np.random.default_rng(3)
+    robot = default_robot()
+    family = mutation.mutate(random_genomes(Layout(), 4, rng).take(np.repeat(np.arange(4), 60)), Layout(), 0.05, rng)
+    noisy = Genomes(family.activations | (rng.integers(0, 1 << 10, family.activations.shape) << 12),
+                    family.repetitions, family.coordinators, family.inhibitors, family.tail_length)
+    assert evaluate(robot, noisy).tolist() == evaluate(robot, family).tolist()
