@@ -448,22 +448,18 @@ def _distance(tables, activations, repetitions, coordinators, inhibitors, tail, 
 def _generations(tables, activations, repetitions, coordinators, inhibitors, fitness, champion_activations,
                  champion_repetitions, champion_coordinators, champion_inhibitors, champion_fitness, stalled,
                  distances, uniforms, segments, count, method, sigma, sigma_factor, tournament_size, tail,
-                 gene_crossover, crossover_rate, mutation_rate, affecter_rate, max_repetitions, elite, restart_after,
-                 threads, best, mean, least, distance):
-    """:func:`step` (less the restart) for each generation's block ``uniforms[g]``, stopping before the
-    first generation at which a population is due a restart; champions, ``stalled`` and ``distances`` are
-    updated in place, each generation's statistics written to row g of ``best``, ``mean``, ``least``,
-    ``distance``. Returns the generations made and the populations after them."""
+                 gene_crossover, crossover_rate, mutation_rate, affecter_rate, max_repetitions, elite, threads, best,
+                 mean, least, distance):
+    """:func:`step` less the restart (none may fall due) for each generation g on each population's block
+    ``uniforms[:, g]``; champions, ``stalled`` and ``distances`` are updated in place, each generation's
+    statistics written to row g of ``best``, ``mean``, ``least``, ``distance``. Returns the populations after
+    them."""
     populations, size = fitness.shape
     picks = np.zeros((populations, 2), dtype=np.int64)
     made = np.zeros((populations, 2), dtype=np.bool_)
-    for generation in range(uniforms.shape[0]):
-        if restart_after > 0:
-            for k in range(populations):
-                if stalled[k] >= restart_after:
-                    return generation, activations, repetitions, coordinators, inhibitors, fitness
+    for generation in range(uniforms.shape[1]):
         c_act, c_rep, c_coord, c_inhib = _breed(
-            activations, repetitions, coordinators, inhibitors, fitness, uniforms[generation], segments, count,
+            activations, repetitions, coordinators, inhibitors, fitness, uniforms[:, generation], segments, count,
             method, sigma, sigma_factor, tournament_size, tail, gene_crossover, crossover_rate, mutation_rate,
             affecter_rate, max_repetitions, picks, made)
         picked = 0
@@ -496,7 +492,7 @@ def _generations(tables, activations, repetitions, coordinators, inhibitors, fit
                 total += fitness[k, i]
             best[generation, k], mean[generation, k] = champion_fitness[k], total / size
             least[generation, k], distance[generation, k] = fitness[k].min(), distances[k]
-    return uniforms.shape[0], activations, repetitions, coordinators, inhibitors, fitness
+    return activations, repetitions, coordinators, inhibitors, fitness
 
 
 @dataclass(frozen=True)
@@ -520,9 +516,9 @@ def advance(robot, config, state, generators, generations, champion_distances):
     ``Streams(generators)``, each population's Generator left where they would leave it, given the champions'
     300-activation distances now (:func:`distances`). Returns the state and its :class:`History`.
 
-    The generations run in compiled code, between restarts, on blocks of uniforms drawn in advance (each
-    Generator draws its blocks of all the generations at once); when a restart interrupts, each Generator
-    is set back to just after the blocks used."""
+    The generations run in compiled code, in stretches no restart can fall inside (a population's stall
+    count rises by at most one a generation), on blocks of uniforms drawn in advance: each Generator draws
+    the blocks of a whole stretch at once."""
     populations = state.populations
     genes = state.genomes.activations.shape[1]
     segments = _segments(config, genes)
@@ -540,28 +536,24 @@ def advance(robot, config, state, generators, generations, champion_distances):
             if len(changed):
                 distances_now[changed] = evaluate(robot, restarted.champions.take(changed), DISTANCE_ACTIVATIONS)
             state = restarted
-        left = generations - done
-        saved = [g.bit_generator.state for g in generators]
-        drawn = np.empty((populations, left * block))
+        made = generations - done
+        if config.restart_after:
+            made = min(made, config.restart_after - int(state.stalled.max()))
+        drawn = np.empty((populations, made, block))
         for row, generator in zip(drawn, generators, strict=True):
             generator.random(out=row)
-        uniforms = np.ascontiguousarray(drawn.reshape(populations, left, block).transpose(1, 0, 2))
         genomes, champions = state.genomes, state.champions
         champion_arrays = [a.copy() for a in (champions.activations, champions.repetitions, champions.coordinators,
                                               champions.inhibitors)]
         champion_fitness, stalled = state.champion_fitness.copy(), state.stalled.copy()
-        made, *arrays, fitness = _generations(
+        *arrays, fitness = _generations(
             tables, genomes.activations, genomes.repetitions, genomes.coordinators, genomes.inhibitors,
-            state.fitness, *champion_arrays, champion_fitness, stalled, distances_now, uniforms, segments, count,
+            state.fitness, *champion_arrays, champion_fitness, stalled, distances_now, drawn, segments, count,
             selection.METHODS.index(config.selection), config.scaling == "sigma", float(config.sigma_factor),
             config.tournament_size, genomes.tail_length, float(config.gene_crossover), float(config.crossover_rate),
             float(config.mutation_rate), float(config.affecter_rate), config.max_repetitions, config.elite,
-            config.restart_after, numba.get_num_threads(), *(r[done:] for r in records))
+            numba.get_num_threads(), *(r[done:done + made] for r in records))
         restarts[done:done + made] = state.restarts
-        if made < left:
-            for generator, saved_state in zip(generators, saved, strict=True):
-                generator.bit_generator.state = saved_state
-                generator.random(made * block)
         state = State(state.generation + made, Genomes(*arrays, genomes.tail_length), fitness,
                       Genomes(*champion_arrays, genomes.tail_length), champion_fitness, stalled, state.restarts)
         done += made
