@@ -101,13 +101,14 @@ def play_rows(tables, activations, repetitions, coordinators, inhibitors, tail, 
     table = support.shape[0] > 0
     # Memo of gene plays, (state, word, repetitions) -> (state after, movement): offspring of one generation
     # share most of their genes and pass through the same states, so most plays repeat one made before.
-    # Keys pack the 12 leg numbers, the word and the repetitions into one int64 (where they fit).
+    # A key is two int64: legs 0-2's numbers, and legs 3-5's with the word and the repetitions (where they
+    # fit: up to 14 bits of numbers per leg); the state after is packed alike.
     up_bits = _bits(up.shape[1] - 1)
     back_bits = _bits(back.shape[1] - 1)
-    memo = 6 * (up_bits + back_bits) + 12 + 8 <= 62 and last - first >= _MEMO_ROWS
-    keys = np.full(_MEMO_SLOTS if memo else 1, -1, dtype=np.int64)
-    ends = np.empty_like(keys)
-    gains = np.empty_like(keys)
+    memo = 3 * (up_bits + back_bits) + 12 + 8 <= 62 and last - first >= _MEMO_ROWS
+    slots = _MEMO_SLOTS if memo else 1
+    low_keys, high_keys = np.zeros(slots, dtype=np.int64), np.full(slots, -1, dtype=np.int64)
+    low_ends, high_ends, gains = np.empty(slots, np.int64), np.empty(slots, np.int64), np.empty(slots, np.int64)
     for c in range(first, last):
         b = order[c]
         row = rows[b]
@@ -172,23 +173,26 @@ def play_rows(tables, activations, repetitions, coordinators, inhibitors, tail, 
             word = words[g]
             left = max(min(repetitions[b, g], count - t), 0)     # as range(): a negative count plays nothing
             gained = 0
-            key = slot = -1
+            store = False
+            key_low = key_high = slot = 0
             if memo and not record and 0 < left < 256:
-                key = 0
-                for i in range(6):
-                    key = (((key << up_bits) | u[i]) << back_bits) | h[i]
-                key = (((key << 12) | word) << 8) | left
-                slot = ((key * _MIX) >> (64 - _MEMO_BITS)) & (_MEMO_SLOTS - 1)
-                if keys[slot] == key:
-                    end = ends[slot]
-                    for i in range(5, -1, -1):
-                        h[i] = end & ((1 << back_bits) - 1)
-                        end >>= back_bits
-                        u[i] = end & ((1 << up_bits) - 1)
-                        end >>= up_bits
+                for i in range(3):
+                    key_low = (((key_low << up_bits) | u[i]) << back_bits) | h[i]
+                    key_high = (((key_high << up_bits) | u[3 + i]) << back_bits) | h[3 + i]
+                key_high = (((key_high << 12) | word) << 8) | left
+                slot = ((((key_low * _MIX) ^ key_high) * _MIX) >> (64 - _MEMO_BITS)) & (_MEMO_SLOTS - 1)
+                if high_keys[slot] == key_high and low_keys[slot] == key_low:
+                    end_low, end_high = low_ends[slot], high_ends[slot]
+                    for i in range(2, -1, -1):
+                        h[i], h[3 + i] = end_low & ((1 << back_bits) - 1), end_high & ((1 << back_bits) - 1)
+                        end_low, end_high = end_low >> back_bits, end_high >> back_bits
+                        u[i], u[3 + i] = end_low & ((1 << up_bits) - 1), end_high & ((1 << up_bits) - 1)
+                        end_low, end_high = end_low >> up_bits, end_high >> up_bits
                     gained = gains[slot]
                     t += left
-                    left = key = 0
+                    left = 0
+                else:
+                    store = True
             while left:
                 for i in range(6):
                     before[i] = u[i]
@@ -249,11 +253,13 @@ def play_rows(tables, activations, repetitions, coordinators, inhibitors, tail, 
                 gained += runs * movement
                 t += runs
                 left -= runs
-            if key > 0:
-                end = 0
-                for i in range(6):
-                    end = (((end << up_bits) | u[i]) << back_bits) | h[i]
-                keys[slot], ends[slot], gains[slot] = key, end, gained
+            if store:
+                end_low = end_high = 0
+                for i in range(3):
+                    end_low = (((end_low << up_bits) | u[i]) << back_bits) | h[i]
+                    end_high = (((end_high << up_bits) | u[3 + i]) << back_bits) | h[3 + i]
+                low_keys[slot], high_keys[slot] = key_low, key_high
+                low_ends[slot], high_ends[slot], gains[slot] = end_low, end_high, gained
             if g >= tail:
                 moved += gained
             else:

@@ -115,6 +115,17 @@ def _uneven_robot(rng):
     return parse_robot(data, "<uneven robot>")
 
 
+def _odd_rates_robot():
+    """The default robot with rates that halve unevenly and differ leg by leg: 100-300 throw positions."""
+    from sim.robot import parse_robot
+    from tests.robots import default_robot_dict
+
+    data = default_robot_dict()
+    for i, leg in enumerate(data["legs"]):
+        leg["rate_back"], leg["rate_forward"] = 97 + i, 89 + 2 * i
+    return parse_robot(data, "<odd rates>")
+
+
 @pytest.mark.parametrize("seed", range(3))
 def test_balance_table_on_uneven_legs_agrees_with_model(seed):
     from cga.legs import compile_robot
@@ -154,10 +165,11 @@ def test_memo_of_gene_plays_is_exact_on_a_family_of_chromosomes(seed):
     from cga.legs import compile_robot
 
     rng = np.random.default_rng(400 + seed)
-    robot = default_robot() if seed == 0 else _uneven_robot(rng)
+    robot = (default_robot, lambda: _uneven_robot(rng), _odd_rates_robot)[seed]()
     legs = compile_robot(robot)
     bits = [int(n - 1).bit_length() for n in (legs.up.shape[1], legs.back.shape[1])]
-    assert 6 * sum(bits) + 20 <= 62            # the memo's keys fit: it is in use
+    assert 3 * sum(bits) + 20 <= 62            # the memo's keys fit: it is in use
+    assert seed < 2 or not len(legs.support)   # the odd rates: hundreds of positions, no balance table
     layout = Layout()
     family = random_genomes(layout, 4, rng).take(np.repeat(np.arange(4), 60))
     family = mutation.mutate(family, layout, 0.05, rng)
