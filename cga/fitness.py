@@ -20,7 +20,7 @@ import numpy as np
 from sim.model import FITNESS_ACTIVATIONS, SUBUNITS
 
 from .expansion import affect
-from .legs import PENALTY, TOLERANCE, WEIGHT, compile_robot, supported
+from .legs import COM_X, COM_Y, MARGIN, PENALTY, TOLERANCE, WEIGHT, compile_robot, supported
 from .population import Genomes
 
 __all__ = ["evaluate", "evaluate_sequences", "kernel_tables", "play_batch", "play_rows"]
@@ -227,7 +227,7 @@ def play_rows(tables, activations, repetitions, coordinators, inhibitors, tail, 
                         else:
                             for i in range(6):
                                 feet_x[i] = foot_x[i] - back[i, h[i]]
-                            balanced = supported(foot_y, body, feet_x, mask)
+                            balanced = supported(feet_x, foot_y, mask, body[COM_X], body[COM_Y], body[MARGIN])
                     right = left_thrust = 0
                     for i in range(6):
                         bit = (word >> (10 - 2 * i)) & 1

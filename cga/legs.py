@@ -5,7 +5,7 @@ by the half-rates of :func:`sim.model.half_rate`. So the positions one coordinat
 posture, activation by activation (half 0 then half 1 with one bit), form a finite set: :func:`automaton`
 numbers them and tabulates each move as a jump between numbers. The kernel then carries numbers, not positions.
 
-Balance (:func:`sim.model.support_contains_com`) depends only on which legs are grounded and where their
+Balance (:func:`sim.model.support_holds`) depends only on which legs are grounded and where their
 feet stand, that is, on the grounded legs' horizontal numbers. Where those take few values (the default
 robot: seven per leg; a leg whose throw its rate does not halve evenly, a dozen or two) every case is decided
 once, here, into :class:`Legs` ``.support``: one verdict per (grounded mask, horizontal number of each grounded
@@ -20,7 +20,7 @@ from functools import lru_cache
 import numba
 import numpy as np
 
-from sim.model import PAIRS, half_rate
+from sim.model import half_rate, support_holds
 
 __all__ = ["SUPPORT_TABLE_LIMIT", "Legs", "automaton", "compile_robot", "supported"]
 
@@ -29,11 +29,6 @@ SUPPORT_TABLE_LIMIT = 1 << 22
 
 #: Columns of :attr:`Legs.body`.
 COM_X, COM_Y, TOLERANCE, PENALTY, WEIGHT, MARGIN = range(6)
-#: For each set of grounded legs (bit i = leg i), the pairs among them (candidate edges), padded with -1.
-_PAIRS = np.array(PAIRS, dtype=np.int64)
-_PAIRS_OF = np.array([[k for k, (a, b) in enumerate(PAIRS) if mask >> a & 1 and mask >> b & 1]
-                      + [-1] * sum(not (mask >> a & 1 and mask >> b & 1) for a, b in PAIRS)
-                      for mask in range(64)], dtype=np.int64)
 
 
 @dataclass(frozen=True, eq=False)
@@ -98,39 +93,8 @@ def _padded(automata):
     return positions, jumps
 
 
-@numba.njit(cache=True)
-def supported(foot_y, body, feet_x, mask):
-    """sim.model.support_contains_com for the legs in ``mask`` (at least three) at ``feet_x``."""
-    px, py, margin = body[COM_X], body[COM_Y], body[MARGIN]
-    collinear = True
-    for slot in range(_PAIRS_OF.shape[1]):
-        k = _PAIRS_OF[mask, slot]
-        if k < 0:
-            break
-        a, b = _PAIRS[k, 0], _PAIRS[k, 1]
-        ax, ay = feet_x[a], foot_y[a]
-        dx, dy = feet_x[b] - ax, foot_y[b] - ay
-        if dx == 0 and dy == 0:
-            continue
-        left = right = True
-        for i in range(6):
-            if (mask >> i) & 1:
-                side = dx * (foot_y[i] - ay) - dy * (feet_x[i] - ax)
-                if side < 0:
-                    left = False
-                elif side > 0:
-                    right = False
-        if left and right:
-            continue
-        collinear = False
-        if not (left or right):
-            continue
-        com = dx * (py - ay) - dy * (px - ax)
-        if right:
-            com = -com
-        if com < 0 or com * com < margin * margin * (dx * dx + dy * dy):
-            return False
-    return not collinear
+#: sim.model.support_holds compiled: (feet_x, feet_y, grounded mask, com x, com y, margin) -> balanced.
+supported = numba.njit(cache=True)(support_holds)
 
 
 @numba.njit(cache=True)
@@ -155,7 +119,7 @@ def _fill(support, base, sizes, back, foot_x, foot_y, body):
                 if (mask >> i) & 1:
                     feet_x[i] = foot_x[i] - back[i, rest % sizes[i]]
                     rest //= sizes[i]
-            support[base[mask] + case] = supported(foot_y, body, feet_x, mask)
+            support[base[mask] + case] = supported(feet_x, foot_y, mask, body[COM_X], body[COM_Y], body[MARGIN])
     return support
 
 

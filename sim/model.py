@@ -25,6 +25,7 @@ __all__ = [
     "subunits_to_cm",
     "subunits_to_mm",
     "support_contains_com",
+    "support_holds",
 ]
 
 #: Movement is counted in 1/60 of a length unit: 60 is divisible by every grounded-leg count 1..6.
@@ -68,33 +69,50 @@ def support_contains_com(robot, feet_x, grounded):
     """True if the grounded feet can hold the body: at least three of them, not all on one line, and the
     centre of mass inside their support polygon, at least ``robot.balance_margin`` from every edge.
 
-    ``feet_x`` are the feet's current x positions; their y never changes. Exact in integers: an edge is a
-    line through two grounded feet with every grounded foot on one (closed) side of it, and the CoM's
-    distance ``cross / |b - a|`` to it is compared squared.
+    ``feet_x`` are the feet's current x positions; their y never changes. See :func:`support_holds`.
     """
-    legs = [i for i in range(LEG_COUNT) if grounded[i]]
-    if len(legs) < 3:
+    mask = sum(1 << i for i in range(LEG_COUNT) if grounded[i])
+    return support_holds(feet_x, [leg.foot_y for leg in robot.legs], mask, robot.com_x, robot.com_y,
+                         robot.balance_margin)
+
+
+def support_holds(feet_x, feet_y, mask, com_x, com_y, margin):
+    """:func:`support_contains_com` for the feet in ``mask`` (bit i = leg i) at (``feet_x``, ``feet_y``).
+
+    Exact in integers: an edge is a line through two grounded feet with every grounded foot on one (closed)
+    side of it, and the CoM's distance ``cross / |b - a|`` to it is compared squared. Integers and loops only,
+    so that the compiled fitness kernel (``cga.legs``) runs this very function.
+    """
+    count = 0
+    for i in range(LEG_COUNT):
+        count += (mask >> i) & 1
+    if count < 3:
         return False
-    feet = {i: (feet_x[i], robot.legs[i].foot_y) for i in legs}
-    px, py, margin = robot.com_x, robot.com_y, robot.balance_margin
     collinear = True
-    for a, b in combinations(legs, 2):
-        (ax, ay), (bx, by) = feet[a], feet[b]
-        dx, dy = bx - ax, by - ay
-        if dx == 0 and dy == 0:
-            continue
-        sides = [dx * (ky - ay) - dy * (kx - ax) for kx, ky in feet.values()]
-        left, right = all(s >= 0 for s in sides), all(s <= 0 for s in sides)
-        if left and right:
-            continue
-        collinear = False
-        if not (left or right):
-            continue
-        com = dx * (py - ay) - dy * (px - ax)
-        if right:
-            com = -com
-        if com < 0 or com * com < margin * margin * (dx * dx + dy * dy):
-            return False
+    for a in range(LEG_COUNT):
+        for b in range(a + 1, LEG_COUNT):
+            if not ((mask >> a) & 1 and (mask >> b) & 1):
+                continue
+            ax, ay = feet_x[a], feet_y[a]
+            dx, dy = feet_x[b] - ax, feet_y[b] - ay
+            if dx == 0 and dy == 0:
+                continue
+            left = right = True
+            for k in range(LEG_COUNT):
+                if (mask >> k) & 1:
+                    side = dx * (feet_y[k] - ay) - dy * (feet_x[k] - ax)
+                    left &= side >= 0
+                    right &= side <= 0
+            if left and right:
+                continue
+            collinear = False
+            if not (left or right):
+                continue
+            com = dx * (com_y - ay) - dy * (com_x - ax)
+            if right:
+                com = -com
+            if com < 0 or com * com < margin * margin * (dx * dx + dy * dy):
+                return False
     return not collinear
 
 
