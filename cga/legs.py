@@ -10,8 +10,8 @@ feet stand, that is, on the grounded legs' horizontal numbers. Where those take 
 robot: seven per leg; a leg whose throw its rate does not halve evenly, a dozen or two) every case is decided
 once, here, into :class:`Legs` ``.support``: one verdict per (grounded mask, horizontal number of each grounded
 leg), at most :data:`SUPPORT_TABLE_LIMIT` of them. Beyond that (legs with hundreds of positions) ``.support``
-is empty and the kernel decides each case as it meets it (measured: 1.5 times the time on evolved
-offspring, 2.4 on random chromosomes).
+is empty and the kernel decides each case as it meets it (measured: 1.9-2.1 times the time on random
+chromosomes; about the same on a generation's offspring, whose genes the kernel's memo mostly replays).
 """
 
 from dataclasses import dataclass
