@@ -9,14 +9,17 @@
 
 from pathlib import Path
 
-from sim.files import write_atomic
+from sim.files import remove_stale_temporaries, write_atomic
 from sim.model import subunits_to_cm
 
 from . import checkpoint
 from .chromosome import dumps_json
 from .expansion import expand
 
-__all__ = ["CHECKPOINT", "FORMAT", "STATS_HEADER", "VERSION", "result_document", "stats_csv", "write_population"]
+__all__ = [
+    "CHECKPOINT", "FORMAT", "STATS_HEADER", "VERSION", "remove_strays", "result_document", "stats_csv",
+    "write_population",
+]
 
 FORMAT = "gaitkit-evolve-result"
 VERSION = 1
@@ -52,6 +55,13 @@ def stats_csv(stats):
 
 
 _dumps = dumps_json
+
+
+def remove_strays(directory):
+    """Remove the temporary files that a killed writer of this output directory left in it (and in its
+    ``snapshots/``), so a resumed or rerun run ends with exactly the files of an uninterrupted one."""
+    directory = Path(directory)
+    return remove_stale_temporaries(directory, directory / "snapshots")
 
 
 def write_population(directory, run, version, checkpoint_text):

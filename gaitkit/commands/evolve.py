@@ -123,7 +123,7 @@ def command(robot_path, seed, generations, population, snapshots, restart_after,
     """Evolve a gait with the Cyclic Genetic Algorithm and write DIR/best.json, DIR/snapshots/ and
     DIR/stats.csv. The same seed and options give byte-identical files."""
     from cga import checkpoint
-    from cga.results import CHECKPOINT, write_population
+    from cga.results import CHECKPOINT, remove_strays, write_population
     from cga.run import Run
     from sim.errors import InputError
     from sim.files import write_atomic
@@ -153,6 +153,7 @@ def command(robot_path, seed, generations, population, snapshots, restart_after,
             raise InputError(directory, None, "holds an earlier run: continue it with --resume, or --overwrite it")
         run = Run.start(robot, config, [0 if seed is None else seed])
 
+    remove_strays(directory)
     extra = {"gaitkit_version": __version__}
     checkpoint_path = directory / CHECKPOINT
 

@@ -31,9 +31,9 @@ def command(name, robot_path, seed, populations, population, generations, snapsh
     from cga import checkpoint
     from cga.chromosome import dumps_json
     from cga.experiment import experiment_document, run_paper_experiment
-    from cga.results import write_population
+    from cga.results import remove_strays, write_population
     from sim.errors import InputError
-    from sim.files import write_atomic
+    from sim.files import remove_stale_temporaries, write_atomic
     from sim.model import subunits_to_cm
 
     from .. import __version__
@@ -48,6 +48,10 @@ def command(name, robot_path, seed, populations, population, generations, snapsh
     if (directory / "experiment.json").exists():
         raise InputError(directory, None, "holds an earlier experiment; choose another --out")
 
+    # A killed earlier attempt may have left temporaries in the folders this one rewrites.
+    remove_stale_temporaries(directory)
+    for k in range(populations):
+        remove_strays(directory / f"population-{k + 1}")
     progress = Progress(f"experiment {name}", config.generations)
     result = run_paper_experiment(robot, config, seed, populations,
                                   progress=lambda r: progress(r.generation,

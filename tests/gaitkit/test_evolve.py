@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 
+from sim import files as files_module
 from sim.model import distance, fitness
 from sim.robot import default_robot
 from sim.sequence import ActivationSequence
@@ -100,6 +101,46 @@ def test_resume_after_sigkill_and_ctrl_c_matches_an_uninterrupted_run(tmp_path):
         resumed = gaitkit("evolve", "--resume", out)
         assert resumed.returncode == 0, resumed.stderr
         assert files(out) == files(tmp_path / "whole"), name
+
+
+def _kill_inside_a_write(out, args):
+    """Start ``evolve ARGS`` and SIGKILL it the moment a temporary file of a write of its own appears in
+    ``out`` once ``checkpoint.json`` exists; the names of the strays it left."""
+    before = set(os.listdir(out)) if out.exists() else set()
+    process = subprocess.Popen([sys.executable, "-m", "gaitkit", "evolve", *map(str, args)], cwd=ROOT,
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    while process.poll() is None and time.monotonic() < deadline:
+        try:
+            names = set(os.listdir(out)) - before
+        except FileNotFoundError:
+            continue
+        if "checkpoint.json" in names | before and any(name.endswith(".tmp") for name in names):
+            os.kill(process.pid, signal.SIGKILL)
+            break
+    process.wait(timeout=60)
+    return sorted(n for n in set(os.listdir(out)) - before if n.endswith(".tmp")) if out.exists() else []
+
+
+def test_kills_inside_checkpoint_writes_leave_nothing_behind(tmp_path):
+    # Long enough that no attempt runs to the end before its kill, even on a loaded machine.
+    args = ("--generations", 1000, "--population", 16, "--seed", 5)
+    assert gaitkit("evolve", *args, "--out", tmp_path / "whole").returncode == 0
+    out = tmp_path / "killed"
+    # A fresh start over the stray of a writer killed before any checkpoint existed.
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
+    out.mkdir()
+    (out / f".checkpoint.json.gaitkit-{files_module._host()}-{dead.stdout.strip()}-x.tmp").touch()
+    # A checkpoint every generation: most of a run's time is spent writing one, so the kills land inside.
+    strays = _kill_inside_a_write(out, (*args, "--checkpoint-every", 1, "--out", out))
+    for _ in range(12):
+        if len(strays) >= 4:
+            break
+        strays += _kill_inside_a_write(out, ("--resume", out))
+    assert len(strays) >= 4, strays                            # the kills did land inside writes
+    assert 0 < json.loads((out / "checkpoint.json").read_text())["generation"] < 1000
+    assert gaitkit("evolve", "--resume", out).returncode == 0
+    assert files(out) == files(tmp_path / "whole")
 
 
 @pytest.mark.parametrize(("args", "words"), [
