@@ -3,10 +3,9 @@
 import time
 
 import numpy as np
-
-from sim.analysis import analyse
-from sim.robot import default_robot
-from sim.sequence import ActivationSequence
+from gaitkit.sim.analysis import analyse
+from gaitkit.sim.robot import default_robot
+from gaitkit.sim.sequence import ActivationSequence
 
 
 def bench_analysis():

@@ -3,14 +3,13 @@
 import time
 
 import numpy as np
-
-from cga.chromosome import Layout
-from cga.evolution import Config
-from cga.experiment import run_paper_experiment
-from cga.fitness import evaluate
-from cga.population import random_genomes
-from sim.model import FITNESS_ACTIVATIONS, fitness
-from sim.robot import default_robot
+from gaitkit.cga.chromosome import Layout
+from gaitkit.cga.evolution import Config
+from gaitkit.cga.experiment import run_paper_experiment
+from gaitkit.cga.fitness import evaluate
+from gaitkit.cga.population import random_genomes
+from gaitkit.sim.model import FITNESS_ACTIVATIONS, fitness
+from gaitkit.sim.robot import default_robot
 
 __all__ = ["bench_cga"]
 
@@ -38,7 +37,7 @@ def bench_cga():
     for _ in range(repeat):
         evaluate(robot, genomes)
     kernel_rate = repeat * len(genomes) / (time.perf_counter() - start)
-    from cga.expansion import expand
+    from gaitkit.cga.expansion import expand
 
     sequences = [expand(genomes.chromosome(i)) for i in range(20)]
     start = time.perf_counter()

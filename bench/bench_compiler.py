@@ -4,9 +4,8 @@ import timeit
 from pathlib import Path
 
 import numpy as np
-
-from gait_compiler import FORMATS, compile_sequence, decode_image, encode_image, play
-from sim.sequence import ActivationSequence, load_sequence
+from gaitkit.gait_compiler import FORMATS, compile_sequence, decode_image, encode_image, play
+from gaitkit.sim.sequence import ActivationSequence, load_sequence
 
 GAITS = Path(__file__).resolve().parents[1] / "examples" / "gaits"
 

@@ -21,14 +21,14 @@ def _verdict(ok):
 
 
 def bench_fpga():
-    from gait_compiler import compile_sequence
-    from hdl.bitstream import build_bitstream
-    from hdl.boards import BOARDS
-    from hdl.fullrate import verify_full_rate
-    from hdl.report import module_breakdown
-    from hdl.top import GaitController
-    from sim.robot import default_robot
-    from sim.sequence import load_sequence
+    from gaitkit.gait_compiler import compile_sequence
+    from gaitkit.hdl.bitstream import build_bitstream
+    from gaitkit.hdl.boards import BOARDS
+    from gaitkit.hdl.fullrate import verify_full_rate
+    from gaitkit.hdl.report import module_breakdown
+    from gaitkit.hdl.top import GaitController
+    from gaitkit.sim.robot import default_robot
+    from gaitkit.sim.sequence import load_sequence
 
     robot = default_robot()
     sequence = load_sequence(TRIPOD)

@@ -8,13 +8,13 @@ import tempfile
 import time
 from pathlib import Path
 
-from gait_compiler import compile_sequence
-from hdl import GaitController
-from hdl.harness import simulate_controller
-from hdl.verilog import TOP_NAME, to_verilog
-from sim.robot import default_robot
-from sim.sequence import load_sequence
-from sim.trace import frame_count
+from gaitkit.gait_compiler import compile_sequence
+from gaitkit.hdl import GaitController
+from gaitkit.hdl.harness import simulate_controller
+from gaitkit.hdl.verilog import TOP_NAME, to_verilog
+from gaitkit.sim.robot import default_robot
+from gaitkit.sim.sequence import load_sequence
+from gaitkit.sim.trace import frame_count
 
 _GAIT = Path(__file__).resolve().parents[1] / "examples" / "gaits" / "tripod.json"
 _CELLS = ("SB_LUT4", "SB_CARRY", "SB_DFF", "SB_DFFE", "SB_DFFSR", "SB_DFFESR", "SB_DFFR", "SB_DFFER",

@@ -4,9 +4,8 @@ import os
 import time
 
 import numpy as np
-
-from sim.physics.simulate import PhysicsRobot
-from sim.robot import default_robot
+from gaitkit.sim.physics.simulate import PhysicsRobot
+from gaitkit.sim.robot import default_robot
 
 TARGET_PER_S = 2.0
 

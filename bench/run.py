@@ -9,10 +9,9 @@ from bench_compiler import bench_compiler
 from bench_fpga import bench_fpga
 from bench_hdl import bench_hdl
 from bench_physics import bench_physics
-
-from sim.batch import total_movement
-from sim.model import simulate
-from sim.robot import default_robot
+from gaitkit.sim.batch import total_movement
+from gaitkit.sim.model import simulate
+from gaitkit.sim.robot import default_robot
 
 
 def timed(function, repeat=3):

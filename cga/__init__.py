@@ -1,1 +1,1 @@
-"""The Cyclic Genetic Algorithm: chromosomes, operators and evolution (built on ``sim``)."""
+"""The Cyclic Genetic Algorithm: chromosomes, operators and evolution (built on ``gaitkit.sim``)."""

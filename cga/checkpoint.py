@@ -9,8 +9,7 @@ import dataclasses
 import json
 
 import numpy as np
-
-from sim.activation import ACTIVATION_MASK
+from gaitkit.sim.activation import ACTIVATION_MASK
 
 from . import evolution
 from .chromosome import COORDINATOR_MASK, INHIBITOR_MASK, parse_chromosome

@@ -14,9 +14,9 @@ Integers or ``"0x..."`` strings are accepted everywhere; ``format`` and ``versio
 import json
 from dataclasses import dataclass
 
-from sim.activation import ACTIVATION_MASK
-from sim.errors import InputError
-from sim.files import read_json
+from gaitkit.sim.activation import ACTIVATION_MASK
+from gaitkit.sim.errors import InputError
+from gaitkit.sim.files import read_json
 
 __all__ = [
     "COORDINATOR_MASK",

@@ -9,8 +9,7 @@ compiled loop over the pairs.
 
 import numba
 import numpy as np
-
-from sim.activation import ACTIVATION_MASK
+from gaitkit.sim.activation import ACTIVATION_MASK
 
 from .chromosome import COORDINATOR_MASK, INHIBITOR_MASK
 from .population import Genomes

@@ -16,8 +16,7 @@ from dataclasses import asdict, dataclass, fields, replace
 
 import numba
 import numpy as np
-
-from sim.model import DISTANCE_ACTIVATIONS, FITNESS_ACTIVATIONS
+from gaitkit.sim.model import DISTANCE_ACTIVATIONS, FITNESS_ACTIVATIONS
 
 from . import crossover, gene_evaluation, mutation, selection
 from .chromosome import Layout

@@ -14,7 +14,7 @@ activation is repeated ``repetitions`` times; a ``-1`` separates the tail from t
 :func:`affect` uses only integer arithmetic so that the compiled fitness kernel runs this very function.
 """
 
-from sim.sequence import ActivationSequence
+from gaitkit.sim.sequence import ActivationSequence
 
 __all__ = ["INHIBITOR_PAIRS", "affect", "expand", "inhibitor_mask"]
 

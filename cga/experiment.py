@@ -9,8 +9,8 @@ the same config reproduces it alone.
 
 from dataclasses import dataclass
 
-from sim.analysis import analyse
-from sim.model import subunits_to_cm
+from gaitkit.sim.analysis import analyse
+from gaitkit.sim.model import subunits_to_cm
 
 from .evolution import Config
 from .expansion import expand

@@ -16,8 +16,7 @@ from dataclasses import fields
 
 import numba
 import numpy as np
-
-from sim.model import FITNESS_ACTIVATIONS, SUBUNITS
+from gaitkit.sim.model import FITNESS_ACTIVATIONS, SUBUNITS
 
 from .expansion import affect
 from .legs import COM_X, COM_Y, MARGIN, PENALTY, TOLERANCE, WEIGHT, compile_robot, supported

@@ -19,8 +19,7 @@ from functools import lru_cache
 
 import numba
 import numpy as np
-
-from sim.model import half_rate, support_holds
+from gaitkit.sim.model import half_rate, support_holds
 
 __all__ = ["SUPPORT_TABLE_LIMIT", "Legs", "automaton", "compile_robot", "supported"]
 

@@ -14,8 +14,7 @@ offspring of every population each generation).
 
 import numba
 import numpy as np
-
-from sim.activation import ACTIVATION_BITS, ACTIVATION_MASK
+from gaitkit.sim.activation import ACTIVATION_BITS, ACTIVATION_MASK
 
 from .population import Genomes
 

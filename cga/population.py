@@ -4,8 +4,7 @@ from dataclasses import dataclass
 
 import numba
 import numpy as np
-
-from sim.activation import ACTIVATION_MASK
+from gaitkit.sim.activation import ACTIVATION_MASK
 
 from .chromosome import COORDINATOR_MASK, INHIBITOR_MASK, Chromosome
 

@@ -9,8 +9,8 @@
 
 from pathlib import Path
 
-from sim.files import remove_stale_temporaries, write_atomic
-from sim.model import subunits_to_cm
+from gaitkit.sim.files import remove_stale_temporaries, write_atomic
+from gaitkit.sim.model import subunits_to_cm
 
 from . import checkpoint
 from .chromosome import dumps_json

@@ -5,7 +5,7 @@ next pass must leave either exactly one tripod on the ground or all six legs, an
 the one on the ground at least once: the two tripods in antiphase.
 """
 
-from sim.model import simulate
+from gaitkit.sim.model import simulate
 
 __all__ = ["TRIPODS", "is_tripod"]
 

@@ -2,7 +2,7 @@
 
 import struct
 
-from sim.errors import InputError
+from gaitkit.sim.errors import InputError
 
 from .image import image_from_words
 

@@ -2,8 +2,8 @@
 
 from pathlib import Path
 
-from sim.errors import InputError
-from sim.files import write_atomic
+from gaitkit.sim.errors import InputError
+from gaitkit.sim.files import write_atomic
 
 from . import binary, ihex, manifest, readmemh
 

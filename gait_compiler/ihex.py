@@ -1,7 +1,7 @@
 """Intel HEX: the big-endian byte image (word ``n`` at byte addresses ``2n, 2n + 1``) in data records of
 16 bytes, with extended linear address records past 64 KiB and an end-of-file record."""
 
-from sim.errors import InputError
+from gaitkit.sim.errors import InputError
 
 from .binary import dump as binary_dump
 from .binary import load as binary_load

@@ -5,8 +5,8 @@ import operator
 import struct
 from dataclasses import dataclass
 
-from sim.errors import InputError
-from sim.sequence import ActivationSequence
+from gaitkit.sim.errors import InputError
+from gaitkit.sim.sequence import ActivationSequence
 
 from .layout import END, FORMAT_VERSION, LOOP, WORD_WIDTH, activation_word, header_word, runs, scan
 

@@ -9,7 +9,7 @@ activation itself; in the run-length layout it is ``(count - 1) << 12 | activati
 import operator
 from dataclasses import dataclass
 
-from sim.errors import InputError
+from gaitkit.sim.errors import InputError
 
 __all__ = [
     "ACTIVATION_MASK",

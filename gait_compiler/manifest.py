@@ -6,7 +6,7 @@ It is a complete image too: the used words are listed, the rest of the depth is 
 import importlib.metadata
 import json
 
-from sim.errors import InputError
+from gaitkit.sim.errors import InputError
 
 from .image import annotations, image_from_words
 from .layout import FORMAT_VERSION, WORD_WIDTH

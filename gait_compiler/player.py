@@ -1,6 +1,6 @@
 """The sequencer's reference semantics: play an image word by word, or decode it back to a sequence."""
 
-from sim.sequence import ActivationSequence
+from gaitkit.sim.sequence import ActivationSequence
 
 from .image import RomImage
 from .layout import END, LOOP, scan, split_word

@@ -1,6 +1,6 @@
 """``$readmemh`` text: one 4-digit hex word per line, every word up to the depth."""
 
-from sim.errors import InputError
+from gaitkit.sim.errors import InputError
 
 from .image import image_from_words
 

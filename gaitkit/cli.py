@@ -64,7 +64,7 @@ def cli():
 
 def _exit_code(exc):
     """Map an exception to (exit code, message), or None to let it propagate."""
-    from sim.errors import InputError, MismatchError, ToolchainError
+    from gaitkit.sim.errors import InputError, MismatchError, ToolchainError
 
     if isinstance(exc, InputError):
         return EXIT_BAD_INPUT, exc.line()

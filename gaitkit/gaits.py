@@ -1,8 +1,8 @@
 """Turning a GAIT argument into an activation sequence, whatever kind of gait file it names."""
 
-from sim.errors import InputError
-from sim.files import read_json
-from sim.sequence import ActivationSequence
+from gaitkit.sim.errors import InputError
+from gaitkit.sim.files import read_json
+from gaitkit.sim.sequence import ActivationSequence
 
 __all__ = ["load_gait", "read_json"]
 
@@ -16,8 +16,8 @@ def load_gait(path):
         return ActivationSequence.from_marked(data, str(path))
     if isinstance(data, dict) and "expanded" in data:
         return ActivationSequence.from_marked(data["expanded"], str(path), "expanded")
-    from cga.chromosome import is_chromosome_data, parse_chromosome
-    from cga.expansion import expand
+    from gaitkit.cga.chromosome import is_chromosome_data, parse_chromosome
+    from gaitkit.cga.expansion import expand
 
     if is_chromosome_data(data):
         return expand(parse_chromosome(data, str(path)))

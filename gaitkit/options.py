@@ -23,7 +23,7 @@ def restart_option(function):
 
 def load_robot_option(robot_path):
     """The robot named by ``--robot``, or the bundled default."""
-    from sim.robot import default_robot, load_robot
+    from gaitkit.sim.robot import default_robot, load_robot
 
     return default_robot() if robot_path is None else load_robot(robot_path)
 
@@ -53,8 +53,8 @@ def activation_time_option(function):
 
 def load_plan_option(robot, clock_hz, activation_ms=100):
     """The :class:`sim.servo.ServoPlan` for ``--clock`` and ``--activation-ms``; bad values are bad input."""
-    from sim.errors import InputError
-    from sim.servo import servo_plan
+    from gaitkit.sim.errors import InputError
+    from gaitkit.sim.servo import servo_plan
 
     try:
         return servo_plan(robot, clock_hz, activation_us=activation_ms * 1000)

@@ -11,8 +11,8 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from sim.errors import InputError
-from sim.sequence import ActivationSequence
+from gaitkit.sim.errors import InputError
+from gaitkit.sim.sequence import ActivationSequence
 
 from .gaits import read_json
 

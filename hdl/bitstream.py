@@ -13,7 +13,7 @@ import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 
-from sim.files import write_atomic
+from gaitkit.sim.files import write_atomic
 
 from .boards import Board, BoardTop, make_platform
 from .report import read_report

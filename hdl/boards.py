@@ -14,8 +14,7 @@ from amaranth.hdl import ClockSignal, Instance, Module, ResetSignal, Signal
 from amaranth.lib import io, wiring
 from amaranth_boards.icebreaker import ICEBreakerPlatform
 from amaranth_boards.icestick import ICEStickPlatform
-
-from sim.activation import LEG_LABELS
+from gaitkit.sim.activation import LEG_LABELS
 
 __all__ = ["BOARDS", "SERVO_COUNT", "Board", "BoardTop", "Heartbeat", "board_by_name", "make_platform", "pinout",
            "pinout_markdown"]

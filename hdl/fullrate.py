@@ -9,9 +9,8 @@ cycles per PWM step.
 from dataclasses import dataclass
 
 import numpy as np
-
-from sim.activation import LEG_LABELS
-from sim.errors import MismatchError
+from gaitkit.sim.activation import LEG_LABELS
+from gaitkit.sim.errors import MismatchError
 
 __all__ = ["FrameTiming", "VerifyResult", "compare_frames", "servo_name", "verify_full_rate"]
 
@@ -157,8 +156,8 @@ def verify_full_rate(robot, sequence, activations, work_dir, clock_hz=12_000_000
     Returns ``(VerifyResult, CxxrtlSimulator)``; raises :class:`sim.errors.MismatchError` on the first
     difference.
     """
-    from gait_compiler import compile_sequence, play
-    from sim.trace import frame_count, golden_trace
+    from gaitkit.gait_compiler import compile_sequence, play
+    from gaitkit.sim.trace import frame_count, golden_trace
 
     from .cxxrtl import compile_simulator
     from .servo_bank import ENGINE_CYCLES

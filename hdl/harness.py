@@ -10,8 +10,7 @@ from pathlib import Path
 
 from amaranth.hdl import ClockDomain, Elaboratable, Module, Signal
 from amaranth.sim import Simulator
-
-from sim.servo import SERVO_COUNT
+from gaitkit.sim.servo import SERVO_COUNT
 
 __all__ = ["FrameMeasurer", "Harness", "Measurement", "simulate_controller"]
 

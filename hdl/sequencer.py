@@ -5,8 +5,7 @@ from dataclasses import dataclass
 from amaranth.hdl import Module, Signal
 from amaranth.lib import memory, wiring
 from amaranth.lib.wiring import In, Out
-
-from gait_compiler import END, LOOP, WORD_WIDTH
+from gaitkit.gait_compiler import END, LOOP, WORD_WIDTH
 
 __all__ = ["RawRom", "Sequencer", "check_words", "loop_target"]
 

@@ -20,8 +20,7 @@ every output is low whatever the widths, so new widths first show in the next fr
 from amaranth.hdl import Cat, Module, Mux, Signal
 from amaranth.lib import memory, wiring
 from amaranth.lib.wiring import In, Out
-
-from sim.servo import SERVO_COUNT, ServoPlan, activation_bit
+from gaitkit.sim.servo import SERVO_COUNT, ServoPlan, activation_bit
 
 __all__ = ["ENGINE_CYCLES", "ServoBank", "check_plan", "constant_words"]
 

@@ -12,7 +12,7 @@ import sys
 import sysconfig
 from pathlib import Path
 
-from sim.errors import ToolchainError
+from gaitkit.sim.errors import ToolchainError
 
 __all__ = ["TOOLS", "ToolchainError", "cxxrtl_include_dir", "find_tool", "run_tool", "tool_environment"]
 

@@ -3,10 +3,9 @@
 from amaranth.hdl import Module
 from amaranth.lib import wiring
 from amaranth.lib.wiring import Out
-
-from gait_compiler import RomImage
-from sim.robot import Robot
-from sim.servo import ACTIVATION_US, CYCLES_PER_STEP, SERVO_COUNT, servo_plan
+from gaitkit.gait_compiler import RomImage
+from gaitkit.sim.robot import Robot
+from gaitkit.sim.servo import ACTIVATION_US, CYCLES_PER_STEP, SERVO_COUNT, servo_plan
 
 from .sequencer import RawRom, Sequencer, check_words
 from .servo_bank import ServoBank, check_plan

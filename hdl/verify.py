@@ -2,10 +2,10 @@
 
 from dataclasses import dataclass
 
-from gait_compiler import RomImage, play
-from sim.errors import MismatchError
-from sim.servo import SERVO_COUNT
-from sim.trace import frame_count, golden_trace
+from gaitkit.gait_compiler import RomImage, play
+from gaitkit.sim.errors import MismatchError
+from gaitkit.sim.servo import SERVO_COUNT
+from gaitkit.sim.trace import frame_count, golden_trace
 
 from .harness import simulate_controller
 

@@ -11,13 +11,13 @@ the grounded feet planted (rotation allowed). The prototypes are evidence for mo
 import sys
 
 import numpy as np
+from gaitkit.sim.batch import _SHARE, evaluate, expand
+from gaitkit.sim.model import DISTANCE_ACTIVATIONS, SUBUNITS
+from gaitkit.sim.physics.compare import pearson
+from gaitkit.sim.physics.simulate import simulate
+from gaitkit.sim.robot import default_robot
 
 from gaitkit.commands.physics_compare import load_snapshots
-from sim.batch import _SHARE, evaluate, expand
-from sim.model import DISTANCE_ACTIVATIONS, SUBUNITS
-from sim.physics.compare import pearson
-from sim.physics.simulate import simulate
-from sim.robot import default_robot
 
 
 def _before(result, robot):

@@ -132,7 +132,7 @@ class Robot:
 
 def default_robot():
     """The bundled nominal ServoBot (``robots/servobot.toml``)."""
-    ref = resources.files("robots").joinpath(DEFAULT_ROBOT_NAME)
+    ref = resources.files("gaitkit.robots").joinpath(DEFAULT_ROBOT_NAME)
     return _parse_bytes(ref.read_bytes(), f"robots/{DEFAULT_ROBOT_NAME}")
 
 

@@ -3,14 +3,14 @@
 import tomllib
 from importlib import resources
 
-from sim.robot import parse_robot
+from gaitkit.sim.robot import parse_robot
 
 __all__ = ["default_robot_dict", "random_robot", "random_robot_dict"]
 
 
 def default_robot_dict():
     """The bundled robot's TOML as a fresh dict, to be modified by a test."""
-    return tomllib.loads(resources.files("robots").joinpath("servobot.toml").read_text())
+    return tomllib.loads(resources.files("gaitkit.robots").joinpath("servobot.toml").read_text())
 
 
 def random_robot_dict(rng):

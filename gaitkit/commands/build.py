@@ -18,7 +18,7 @@ def build_report(gait_path, robot, sequence, image, board, result, version):
     from importlib.metadata import version as package_version
     from pathlib import Path
 
-    from hdl.toolchain import TOOLS
+    from gaitkit.hdl.toolchain import TOOLS
 
     packages = sorted({"amaranth", "amaranth-boards", *(package for _, package in TOOLS.values())})
     return {
@@ -53,12 +53,12 @@ def command(gait, robot_path, board, out_dir, rle, seed, program):
     resource report (also written to OUT/report.json)."""
     from pathlib import Path
 
-    from gait_compiler import compile_sequence
-    from hdl.bitstream import build_bitstream
-    from hdl.bitstream import program as program_board
-    from hdl.boards import board_by_name
-    from hdl.top import GaitController
-    from sim.files import write_atomic
+    from gaitkit.gait_compiler import compile_sequence
+    from gaitkit.hdl.bitstream import build_bitstream
+    from gaitkit.hdl.bitstream import program as program_board
+    from gaitkit.hdl.boards import board_by_name
+    from gaitkit.hdl.top import GaitController
+    from gaitkit.sim.files import write_atomic
 
     from .. import __version__
     from ..gaits import load_gait

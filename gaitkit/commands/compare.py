@@ -13,8 +13,8 @@ __all__ = ["command"]
 @activations_option(300)
 def command(gaits, robot_path, activations):
     """Print each GAIT's distance (the paper's centimetres in 300 activations), farthest first."""
-    from sim.batch import expand, total_movement
-    from sim.model import subunits_to_cm
+    from gaitkit.sim.batch import expand, total_movement
+    from gaitkit.sim.model import subunits_to_cm
 
     from ..gaits import load_gait
 

@@ -24,9 +24,9 @@ def command(gait, output, fmt, depth, rle):
 
     See docs/rom-format.md for the words and the file formats.
     """
-    from gait_compiler import compile_sequence, format_for_path, plain_size, write_image
-    from gait_compiler.formats import FORMATS
-    from sim.errors import InputError
+    from gaitkit.gait_compiler import compile_sequence, format_for_path, plain_size, write_image
+    from gaitkit.gait_compiler.formats import FORMATS
+    from gaitkit.sim.errors import InputError
 
     from .. import __version__
     from ..gaits import load_gait

@@ -16,7 +16,7 @@ __all__ = ["command"]
 @click.option("--json", "as_json", is_flag=True, help="Print the image's geometry and the stream as JSON.")
 def command(image_path, count, fmt, as_json):
     """Play IMAGE as the sequencer does (tail once, then the cycle forever) and print one activation a line."""
-    from gait_compiler import decode, play, read_image
+    from gaitkit.gait_compiler import decode, play, read_image
 
     image, fmt = read_image(image_path, fmt)
     sequence = decode(image.words, image_path)

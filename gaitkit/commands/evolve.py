@@ -13,8 +13,8 @@ CHECKPOINT_EVERY = 100
 
 def parse_snapshots(text, generations, option="--snapshots"):
     """Snapshot generations from ``"100,200,500"`` (default: the paper's that fall in the run, and the last)."""
-    from cga.evolution import DEFAULT_SNAPSHOTS
-    from sim.errors import InputError
+    from gaitkit.cga.evolution import DEFAULT_SNAPSHOTS
+    from gaitkit.sim.errors import InputError
 
     if text is None:
         return tuple(sorted({g for g in DEFAULT_SNAPSHOTS if g <= generations} | {generations}))
@@ -32,8 +32,8 @@ def parse_snapshots(text, generations, option="--snapshots"):
 
 def make_config(population, generations, snapshots, restart_after=None):
     """The CGA config for the command-line options; :class:`InputError` names the bad option."""
-    from cga.evolution import Config
-    from sim.errors import InputError
+    from gaitkit.cga.evolution import Config
+    from gaitkit.sim.errors import InputError
 
     if population < 2:
         raise InputError(None, "--population", f"must be at least 2, got {population}")
@@ -49,8 +49,8 @@ def make_config(population, generations, snapshots, restart_after=None):
 
 def robot_for_resume(recorded, robot_path, source):
     """The robot of a resumed run: ``--robot`` or the recorded file, which must match the recorded digest."""
-    from sim.errors import InputError
-    from sim.robot import default_robot, load_robot
+    from gaitkit.sim.errors import InputError
+    from gaitkit.sim.robot import default_robot, load_robot
 
     if robot_path is not None:
         robot = load_robot(robot_path)
@@ -65,9 +65,9 @@ def robot_for_resume(recorded, robot_path, source):
 def _load_checkpoint(directory, robot_path):
     import json
 
-    from cga import checkpoint
-    from cga.results import CHECKPOINT
-    from sim.errors import InputError
+    from gaitkit.cga import checkpoint
+    from gaitkit.cga.results import CHECKPOINT
+    from gaitkit.sim.errors import InputError
 
     path = Path(directory) / CHECKPOINT
     try:
@@ -87,9 +87,9 @@ def _load_checkpoint(directory, robot_path):
 
 def summary(run):
     """The lines ``evolve`` prints about a one-population run's best individual."""
-    from cga.expansion import expand
-    from cga.tripod import is_tripod
-    from sim.model import subunits_to_cm
+    from gaitkit.cga.expansion import expand
+    from gaitkit.cga.tripod import is_tripod
+    from gaitkit.sim.model import subunits_to_cm
 
     best = run.best(0)
     sequence = expand(best.chromosome)
@@ -122,11 +122,11 @@ def command(robot_path, seed, generations, population, snapshots, restart_after,
             overwrite):
     """Evolve a gait with the Cyclic Genetic Algorithm and write DIR/best.json, DIR/snapshots/ and
     DIR/stats.csv. The same seed and options give byte-identical files."""
-    from cga import checkpoint
-    from cga.results import CHECKPOINT, remove_strays, write_population
-    from cga.run import Run
-    from sim.errors import InputError
-    from sim.files import write_atomic
+    from gaitkit.cga import checkpoint
+    from gaitkit.cga.results import CHECKPOINT, remove_strays, write_population
+    from gaitkit.cga.run import Run
+    from gaitkit.sim.errors import InputError
+    from gaitkit.sim.files import write_atomic
 
     from .. import __version__
     from ..progress import Progress

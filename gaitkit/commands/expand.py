@@ -16,8 +16,8 @@ def command(chromosome, as_hex):
     The inhibitors, then the coordinators are applied to each gene's activation, which is then repeated
     as often as the gene says (docs/cga.md).
     """
-    from cga.chromosome import load_chromosome
-    from cga.expansion import expand
+    from gaitkit.cga.chromosome import load_chromosome
+    from gaitkit.cga.expansion import expand
 
     marked = expand(load_chromosome(chromosome)).marked()
     if as_hex:

@@ -28,13 +28,13 @@ def command(name, robot_path, seed, populations, population, generations, snapsh
     snapshot generation, the best gaits' mean distance in 300 activations (Figure 4, model side), and
     whether each final gait is a tripod. Writes DIR/population-1 ... (each like an evolve DIR) and
     DIR/experiment.json."""
-    from cga import checkpoint
-    from cga.chromosome import dumps_json
-    from cga.experiment import experiment_document, run_paper_experiment
-    from cga.results import remove_strays, write_population
-    from sim.errors import InputError
-    from sim.files import remove_stale_temporaries, write_atomic
-    from sim.model import subunits_to_cm
+    from gaitkit.cga import checkpoint
+    from gaitkit.cga.chromosome import dumps_json
+    from gaitkit.cga.experiment import experiment_document, run_paper_experiment
+    from gaitkit.cga.results import remove_strays, write_population
+    from gaitkit.sim.errors import InputError
+    from gaitkit.sim.files import remove_stale_temporaries, write_atomic
+    from gaitkit.sim.model import subunits_to_cm
 
     from .. import __version__
     from ..progress import Progress

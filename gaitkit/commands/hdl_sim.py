@@ -33,9 +33,9 @@ def command(gait, robot_path, activation_ms, activations, clock_hz, rle, vcd):
     import time
     from pathlib import Path
 
-    from gait_compiler import compile_sequence
-    from hdl import GaitController
-    from hdl.verify import verify
+    from gaitkit.gait_compiler import compile_sequence
+    from gaitkit.hdl import GaitController
+    from gaitkit.hdl.verify import verify
 
     from ..gaits import load_gait
 

@@ -33,9 +33,9 @@ def command(gait, robot_path, activations, as_json):
     """
     import dataclasses
 
-    from sim.batch import expand, total_movement
-    from sim.model import subunits_to_cm
-    from sim.physics.simulate import UPRIGHT_TILT_DEG, simulate
+    from gaitkit.sim.batch import expand, total_movement
+    from gaitkit.sim.model import subunits_to_cm
+    from gaitkit.sim.physics.simulate import UPRIGHT_TILT_DEG, simulate
 
     from ..gaits import load_gait
 

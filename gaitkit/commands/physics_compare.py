@@ -33,8 +33,8 @@ class Snapshot:
 
 def load_snapshots(directory):
     """Every snapshot under ``directory``, ordered by population then generation."""
-    from sim.errors import InputError
-    from sim.sequence import ActivationSequence
+    from gaitkit.sim.errors import InputError
+    from gaitkit.sim.sequence import ActivationSequence
 
     from ..gaits import read_json
 
@@ -65,8 +65,8 @@ def load_snapshots(directory):
 
 def compare_snapshots(robot, snapshots, nthread=None):
     """Run every snapshot in physics; checks that the model distances are this robot's."""
-    from sim.errors import InputError
-    from sim.physics.compare import model_distances_cm, run_comparison
+    from gaitkit.sim.errors import InputError
+    from gaitkit.sim.physics.compare import model_distances_cm, run_comparison
 
     sequences = [s.sequence for s in snapshots]
     for snapshot, model_cm in zip(snapshots, model_distances_cm(robot, sequences), strict=True):
@@ -131,7 +131,7 @@ def write_figures(report, directory):
     matplotlib.use("Agg")
     from matplotlib import pyplot as plt
 
-    from sim.files import write_atomic
+    from gaitkit.sim.files import write_atomic
 
     rows = report["figure4"]
     snapshots = report["snapshots"]
@@ -188,7 +188,7 @@ def command(directory, robot_path):
     Writes DIRECTORY/physics.json, figure-4-physics.svg and figure-5.svg; prints the per-generation means
     (the paper's Figure 4) and the correlation (its Figure 5).
     """
-    from sim.files import write_atomic
+    from gaitkit.sim.files import write_atomic
 
     robot = load_robot_option(robot_path)
     report, figures = physics_side(robot, directory)

@@ -13,8 +13,8 @@ DISTANCE_SLACK_CM = 0.01
 def resolve_robot(record, recorded_in, robot_path):
     """The robot a run was evolved on: ``--robot`` if given, else the bundled robot or the recorded source file
     whose sha256 matches the record. Returns (robot, note or None)."""
-    from sim.errors import InputError
-    from sim.robot import default_robot, load_robot
+    from gaitkit.sim.errors import InputError
+    from gaitkit.sim.robot import default_robot, load_robot
 
     if robot_path is not None:
         robot = load_robot(robot_path)
@@ -45,7 +45,7 @@ def _runs(output):
 def build_report(output, robot, note, version):
     """(file name -> PNG bytes, HTML text, warning lines) of the report for an :class:`~gaitkit.runs.Experiment` or
     :class:`~gaitkit.runs.EvolveRun`, the gaits analysed on ``robot``."""
-    from sim.activation import LEG_LABELS
+    from gaitkit.sim.activation import LEG_LABELS
 
     from ..render import html
     from ..render.plots import fitness_chart, gait_chart, generations_chart, scatter_chart
@@ -151,7 +151,7 @@ def _correlation(xs, ys):
 def command(directory, robot_path, out_dir):
     """Write DIRECTORY/report/report.html (self-contained, images embedded) and its PNGs for an evolve or
     experiment output directory, and print the page's path."""
-    from sim.files import write_atomic
+    from gaitkit.sim.files import write_atomic
 
     from .. import __version__
     from ..runs import Experiment, load_output

@@ -9,8 +9,8 @@ __all__ = ["command", "steady_analysis"]
 
 def steady_analysis(robot, sequence, source):
     """:func:`sim.analysis.analyse`, with a gait that never settles reported as bad input naming ``source``."""
-    from sim.analysis import NotPeriodicError, analyse
-    from sim.errors import InputError
+    from gaitkit.sim.analysis import NotPeriodicError, analyse
+    from gaitkit.sim.errors import InputError
 
     try:
         return analyse(robot, sequence)
@@ -28,7 +28,7 @@ def steady_analysis(robot, sequence, source):
 def command(gait, robot_path, png_path, svg_path):
     """Print GAIT's diagram over one steady-state cycle (legs by the paper's numbers and R1-R3/L1-L3), its
     duty factors, phases, stride, stability margin and class with the evidence."""
-    from sim.files import write_atomic
+    from gaitkit.sim.files import write_atomic
 
     from ..gaits import load_gait
     from ..render.terminal import diagram, metrics

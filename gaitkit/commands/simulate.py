@@ -17,8 +17,8 @@ def _balance_word(step):
 
 def report(robot, gait_path, sequence, count):
     """The simulation result as a JSON-ready dict."""
-    from sim.activation import LEG_LABELS
-    from sim.model import SUBUNITS, simulate, subunits_to_cm, subunits_to_mm
+    from gaitkit.sim.activation import LEG_LABELS
+    from gaitkit.sim.model import SUBUNITS, simulate, subunits_to_cm, subunits_to_mm
 
     steps = simulate(robot, sequence.activations(count))
     total = 0

@@ -19,7 +19,7 @@ __all__ = ["command", "report"]
 
 def report(robot, plan, gait_path, sequence, count):
     """The trace as a JSON-ready dict (widths in steps and in microseconds)."""
-    from sim.trace import FRAME_LATENCY, frame_activation, golden_trace
+    from gaitkit.sim.trace import FRAME_LATENCY, frame_activation, golden_trace
 
     from .. import __version__
 

@@ -27,7 +27,7 @@ def command(gait, robot_path, full_rate_mode, activations, clock_hz, rle, keep_d
     the real clock, must equal the scalar model's golden trace. Exit 1 names the first differing frame."""
     import tempfile
 
-    from hdl.fullrate import verify_full_rate
+    from gaitkit.hdl.fullrate import verify_full_rate
 
     from ..gaits import load_gait
 

@@ -25,10 +25,10 @@ __all__ = ["command"]
 def command(gait, robot_path, activation_ms, clock_hz, rle, no_debug, output):
     """Write GAIT's controller as Verilog: module gait_top(clk, rst, pwm[11:0], activation[11:0],
     address); see docs/hdl.md for the ports and the Verilator lint flags."""
-    from gait_compiler import compile_sequence
-    from hdl import GaitController
-    from hdl.verilog import TOP_NAME, to_verilog
-    from sim.files import write_atomic
+    from gaitkit.gait_compiler import compile_sequence
+    from gaitkit.hdl import GaitController
+    from gaitkit.hdl.verilog import TOP_NAME, to_verilog
+    from gaitkit.sim.files import write_atomic
 
     from .. import __version__
     from ..gaits import load_gait

@@ -3,7 +3,7 @@
 Every function returns the image's bytes; matplotlib is imported inside them so importing this module is cheap.
 """
 
-from sim.activation import LEG_COUNT, LEG_LABELS
+from gaitkit.sim.activation import LEG_COUNT, LEG_LABELS
 
 __all__ = ["FORMATS", "fitness_chart", "gait_chart", "generations_chart", "scatter_chart"]
 
@@ -62,7 +62,7 @@ def gait_chart(analysis, title, fmt="png", cycles=2):
 def fitness_chart(runs, fmt="png"):
     """Best fitness (top) and mean fitness (bottom) over generations; ``runs`` is [(label, generations, best, mean)],
     fitness in the model's subunits (drawn as centimetres in the 100 fitness activations)."""
-    from sim.model import subunits_to_cm
+    from gaitkit.sim.model import subunits_to_cm
 
     figure = _figure(8, 6)
     top, bottom = figure.subplots(2, 1, sharex=True)

@@ -1,6 +1,6 @@
 """The terminal gait diagram and metrics of a :class:`sim.analysis.GaitAnalysis`."""
 
-from sim.activation import LEG_COUNT, LEG_LABELS
+from gaitkit.sim.activation import LEG_COUNT, LEG_LABELS
 
 __all__ = ["STANCE_MARK", "SWING_MARK", "diagram", "metrics"]
 

@@ -1,9 +1,8 @@
 import json
 
 import pytest
-
-from cga.chromosome import Chromosome, Layout, is_chromosome_data, load_chromosome, parse_chromosome
-from sim.errors import InputError
+from gaitkit.cga.chromosome import Chromosome, Layout, is_chromosome_data, load_chromosome, parse_chromosome
+from gaitkit.sim.errors import InputError
 
 TRIPOD = {"tail": [["0x969", 0]], "cycle": [["0x969", 3], [1686, 3]], "coordinators": 0, "inhibitors": "0x0000"}
 

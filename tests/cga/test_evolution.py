@@ -1,11 +1,11 @@
 import numpy as np
 import pytest
+from gaitkit.cga import checkpoint
+from gaitkit.cga.evolution import Config, State, init, restart, step
+from gaitkit.cga.run import Run
+from gaitkit.cga.streams import Streams
+from gaitkit.sim.robot import default_robot
 
-from cga import checkpoint
-from cga.evolution import Config, State, init, restart, step
-from cga.run import Run
-from cga.streams import Streams
-from sim.robot import default_robot
 from tests.robots import random_robot
 
 SMALL = Config(population=12, generations=25, snapshots=(5, 25))
@@ -67,7 +67,7 @@ def test_elitism_and_gene_evaluation_keep_the_population_valid():
             if variant.elite:
                 assert (state.fitness.max(axis=1) >= best).all()
             best = state.fitness.max(axis=1)
-        from cga.fitness import evaluate
+        from gaitkit.cga.fitness import evaluate
         assert evaluate(robot, state.genomes).reshape(2, 16).tolist() == state.fitness.tolist()
 
 
@@ -145,7 +145,7 @@ def test_restart_replaces_only_stalled_populations_and_keeps_their_champions():
     assert _same(after.population(1).genomes, state.population(1).genomes)
     for k in (0, 2):
         assert not _same(after.population(k).genomes, state.population(k).genomes)
-    from cga.fitness import evaluate
+    from gaitkit.cga.fitness import evaluate
     assert evaluate(robot, after.genomes).reshape(3, 12).tolist() == after.fitness.tolist()
     assert (after.genomes.cycle_repetitions.sum(axis=1) > 0).all()
     assert restart(robot, Config(**{**config.to_json(), "restart_after": 0}), state, Streams(generators)) is state
@@ -171,7 +171,7 @@ def test_champion_is_the_best_ever_seen_through_restarts():
         assert state.champion_fitness.tolist() == best_ever.tolist()
         assert state.stalled.tolist() == stalled.tolist()
         stalled = np.where(stalled >= RESTLESS.restart_after, 0, stalled)
-    from cga.fitness import evaluate
+    from gaitkit.cga.fitness import evaluate
     assert evaluate(robot, state.champions).tolist() == state.champion_fitness.tolist()
     assert state.restarts.sum() >= 2
 
@@ -179,9 +179,9 @@ def test_champion_is_the_best_ever_seen_through_restarts():
 def _operators_by_hand(robot, config, state, rng):
     """One generation (no restart) composed from the public operators, as the paper describes it: the golden
     model of :func:`cga.evolution.step`, which runs the same steps in two compiled calls."""
-    from cga import crossover, gene_evaluation, mutation, selection
-    from cga.fitness import evaluate
-    from cga.population import Genomes, repair
+    from gaitkit.cga import crossover, gene_evaluation, mutation, selection
+    from gaitkit.cga.fitness import evaluate
+    from gaitkit.cga.population import Genomes, repair
 
     populations, size = state.fitness.shape
     count = size - config.elite
@@ -250,7 +250,7 @@ def test_step_is_the_operators_in_order(change):
 def test_a_run_in_chunks_is_step_after_step(config):
     # Run.run advances in compiled chunks of generations on uniforms drawn ahead, set back at each restart;
     # the reference is evolution.step, one generation at a time, drawing as it goes.
-    from cga.fitness import evaluate
+    from gaitkit.cga.fitness import evaluate
 
     robot = random_robot(np.random.default_rng(12))
     run = Run.start(robot, config, [4, 5, 6]).run()

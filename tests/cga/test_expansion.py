@@ -1,8 +1,7 @@
 import numpy as np
-
-from cga.chromosome import Chromosome
-from cga.expansion import INHIBITOR_PAIRS, affect, expand, inhibitor_mask
-from sim.activation import activation_from_bits, horizontal_bit, vertical_bit
+from gaitkit.cga.chromosome import Chromosome
+from gaitkit.cga.expansion import INHIBITOR_PAIRS, affect, expand, inhibitor_mask
+from gaitkit.sim.activation import activation_from_bits, horizontal_bit, vertical_bit
 
 
 def reference_affect(word, coordinators, inhibitors):

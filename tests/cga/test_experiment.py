@@ -1,12 +1,11 @@
 """The paper's experiment itself: 5 populations x 64 x 2000 generations on the default robot (a few seconds)."""
 
 import pytest
-
-from cga.expansion import expand
-from cga.experiment import experiment_document, run_paper_experiment
-from sim.model import distance, fitness
-from sim.robot import default_robot
-from sim.sequence import ActivationSequence
+from gaitkit.cga.expansion import expand
+from gaitkit.cga.experiment import experiment_document, run_paper_experiment
+from gaitkit.sim.model import distance, fitness
+from gaitkit.sim.robot import default_robot
+from gaitkit.sim.sequence import ActivationSequence
 
 
 @pytest.fixture(scope="module")

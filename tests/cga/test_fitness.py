@@ -2,14 +2,14 @@
 
 import numpy as np
 import pytest
+from gaitkit.cga.chromosome import Layout
+from gaitkit.cga.expansion import expand
+from gaitkit.cga.fitness import evaluate, evaluate_sequences
+from gaitkit.cga.population import Genomes, random_genomes
+from gaitkit.sim.model import fitness, simulate
+from gaitkit.sim.robot import default_robot
+from gaitkit.sim.sequence import ActivationSequence
 
-from cga.chromosome import Layout
-from cga.expansion import expand
-from cga.fitness import evaluate, evaluate_sequences
-from cga.population import Genomes, random_genomes
-from sim.model import fitness, simulate
-from sim.robot import default_robot
-from sim.sequence import ActivationSequence
 from tests.robots import random_robot
 
 
@@ -105,7 +105,8 @@ def test_rejects_empty_cycles_and_bad_counts():
 def _uneven_robot(rng):
     """The default robot with measured-looking legs: throws a few mm apart, so rates do not halve evenly
     and the legs' automata differ in size, yet stay small enough for the balance table."""
-    from sim.robot import parse_robot
+    from gaitkit.sim.robot import parse_robot
+
     from tests.robots import default_robot_dict
 
     data = default_robot_dict()
@@ -117,7 +118,8 @@ def _uneven_robot(rng):
 
 def _odd_rates_robot():
     """The default robot with rates that halve unevenly and differ leg by leg: 100-300 throw positions."""
-    from sim.robot import parse_robot
+    from gaitkit.sim.robot import parse_robot
+
     from tests.robots import default_robot_dict
 
     data = default_robot_dict()
@@ -128,7 +130,7 @@ def _odd_rates_robot():
 
 @pytest.mark.parametrize("seed", range(3))
 def test_balance_table_on_uneven_legs_agrees_with_model(seed):
-    from cga.legs import compile_robot
+    from gaitkit.cga.legs import compile_robot
 
     rng = np.random.default_rng(300 + seed)
     robot = _uneven_robot(rng)
@@ -140,29 +142,29 @@ def test_balance_table_on_uneven_legs_agrees_with_model(seed):
 
 
 def test_balance_decided_case_by_case_agrees_with_the_table(monkeypatch):
-    import cga.fitness
-    import cga.legs
+    from gaitkit.cga import fitness as fitness_module
+    from gaitkit.cga import legs
 
     robot = default_robot()
     genomes = random_genomes(Layout(), 300, np.random.default_rng(9))
     with_table = evaluate(robot, genomes)
-    assert len(cga.legs.compile_robot(robot).support)
-    monkeypatch.setattr(cga.legs, "SUPPORT_TABLE_LIMIT", 0)
-    monkeypatch.setattr(cga.fitness, "_TABLES", {})
-    cga.legs._compiled.cache_clear()
-    assert not len(cga.legs.compile_robot(robot).support)
+    assert len(legs.compile_robot(robot).support)
+    monkeypatch.setattr(legs, "SUPPORT_TABLE_LIMIT", 0)
+    monkeypatch.setattr(fitness_module, "_TABLES", {})
+    legs._compiled.cache_clear()
+    assert not len(legs.compile_robot(robot).support)
     assert evaluate(robot, genomes).tolist() == with_table.tolist()
     expected = [fitness(robot, expand(genomes.chromosome(i))) for i in range(40)]
     assert with_table[:40].tolist() == expected
-    cga.legs._compiled.cache_clear()
+    legs._compiled.cache_clear()
 
 
 @pytest.mark.parametrize("seed", range(3))
 def test_memo_of_gene_plays_is_exact_on_a_family_of_chromosomes(seed):
     # Offspring of one generation share most genes and states; the kernel's memo replays a gene from an
     # equal state instead of simulating it. A family of mutants of a few chromosomes makes it replay often.
-    from cga import mutation
-    from cga.legs import compile_robot
+    from gaitkit.cga import mutation
+    from gaitkit.cga.legs import compile_robot
 
     rng = np.random.default_rng(400 + seed)
     robot = (default_robot, lambda: _uneven_robot(rng), _odd_rates_robot)[seed]()
@@ -181,8 +183,9 @@ def test_memo_of_gene_plays_is_exact_on_a_family_of_chromosomes(seed):
 
 def test_legs_with_thousands_of_positions_fall_back_without_overflow():
     # Six legs of 1501 throw positions would need 10**19 verdicts, more than an int64 counts.
-    from cga.legs import compile_robot
-    from sim.robot import parse_robot
+    from gaitkit.cga.legs import compile_robot
+    from gaitkit.sim.robot import parse_robot
+
     from tests.robots import default_robot_dict
 
     data = default_robot_dict()
@@ -197,7 +200,7 @@ def test_legs_with_thousands_of_positions_fall_back_without_overflow():
 
 
 def test_activation_bits_above_twelve_are_ignored_as_by_the_model():
-    from cga import mutation
+    from gaitkit.cga import mutation
 
     rng = np.random.default_rng(3)
     robot = default_robot()

@@ -2,12 +2,11 @@
 
 import numpy as np
 import pytest
-
-from cga import crossover, gene_evaluation, mutation, selection
-from cga.chromosome import Layout
-from cga.expansion import expand
-from cga.population import Genomes, random_genomes, repair
-from cga.streams import Streams
+from gaitkit.cga import crossover, gene_evaluation, mutation, selection
+from gaitkit.cga.chromosome import Layout
+from gaitkit.cga.expansion import expand
+from gaitkit.cga.population import Genomes, random_genomes, repair
+from gaitkit.cga.streams import Streams
 
 LAYOUT = Layout()
 

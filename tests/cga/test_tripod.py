@@ -2,10 +2,9 @@ import json
 from pathlib import Path
 
 import pytest
-
-from cga.tripod import is_tripod
-from sim.robot import default_robot
-from sim.sequence import ActivationSequence, load_sequence
+from gaitkit.cga.tripod import is_tripod
+from gaitkit.sim.robot import default_robot
+from gaitkit.sim.sequence import ActivationSequence, load_sequence
 
 GAITS = Path(__file__).resolve().parents[2] / "examples" / "gaits"
 

@@ -1,6 +1,6 @@
 """Random activation sequences for the compiler tests, with runs (some longer than 15) and repeats."""
 
-from sim.sequence import ActivationSequence
+from gaitkit.sim.sequence import ActivationSequence
 
 
 def random_activations(rng, length):

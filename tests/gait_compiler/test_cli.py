@@ -7,8 +7,7 @@ import sys
 from pathlib import Path
 
 import pytest
-
-from sim.sequence import load_sequence
+from gaitkit.sim.sequence import load_sequence
 
 ROOT = Path(__file__).resolve().parents[2]
 GAITS = ROOT / "examples" / "gaits"

@@ -2,8 +2,7 @@ import json
 
 import numpy as np
 import pytest
-
-from gait_compiler import (
+from gaitkit.gait_compiler import (
     FORMATS,
     compile_sequence,
     decode,
@@ -15,9 +14,9 @@ from gait_compiler import (
     read_image,
     write_image,
 )
-from gait_compiler.manifest import manifest
-from sim.errors import InputError
-from sim.sequence import ActivationSequence
+from gaitkit.gait_compiler.manifest import manifest
+from gaitkit.sim.errors import InputError
+from gaitkit.sim.sequence import ActivationSequence
 
 from .sequences import random_sequence
 

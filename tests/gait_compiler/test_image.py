@@ -1,7 +1,6 @@
 import numpy as np
 import pytest
-
-from gait_compiler import (
+from gaitkit.gait_compiler import (
     END,
     FORMATS,
     HEADER_PLAIN,
@@ -17,8 +16,8 @@ from gait_compiler import (
     plain_size,
     play,
 )
-from sim.errors import InputError
-from sim.sequence import ActivationSequence
+from gaitkit.sim.errors import InputError
+from gaitkit.sim.sequence import ActivationSequence
 
 from .sequences import random_sequence
 

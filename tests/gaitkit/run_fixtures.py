@@ -9,11 +9,10 @@ import io
 import json
 
 import numpy as np
-
-from sim.analysis import is_tripod
-from sim.batch import expand, total_movement
-from sim.model import DISTANCE_ACTIVATIONS, FITNESS_ACTIVATIONS, subunits_to_cm
-from sim.sequence import ActivationSequence
+from gaitkit.sim.analysis import is_tripod
+from gaitkit.sim.batch import expand, total_movement
+from gaitkit.sim.model import DISTANCE_ACTIVATIONS, FITNESS_ACTIVATIONS, subunits_to_cm
+from gaitkit.sim.sequence import ActivationSequence
 
 __all__ = ["write_evolve_dir", "write_experiment_dir"]
 

@@ -10,8 +10,7 @@ import sys
 from pathlib import Path
 
 import pytest
-
-from hdl.report import parse_nextpnr_log
+from gaitkit.hdl.report import parse_nextpnr_log
 
 ROOT = Path(__file__).resolve().parents[2]
 TRIPOD = ROOT / "examples" / "gaits" / "tripod.json"

@@ -31,9 +31,9 @@ def test_simulate_json():
     result = gaitkit("simulate", GAITS / "tripod.json", "--activations", 300, "--json")
     assert result.returncode == 0, result.stderr
     data = json.loads(result.stdout)
-    from sim.model import distance, subunits_to_cm
-    from sim.robot import default_robot
-    from sim.sequence import load_sequence
+    from gaitkit.sim.model import distance, subunits_to_cm
+    from gaitkit.sim.robot import default_robot
+    from gaitkit.sim.sequence import load_sequence
 
     assert data["distance_cm"] == subunits_to_cm(distance(default_robot(), load_sequence(GAITS / "tripod.json")))
     assert len(data["steps"]) == 300

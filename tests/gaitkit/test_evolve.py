@@ -10,11 +10,10 @@ import time
 from pathlib import Path
 
 import pytest
-
-from sim import files as files_module
-from sim.model import distance, fitness
-from sim.robot import default_robot
-from sim.sequence import ActivationSequence
+from gaitkit.sim import files as files_module
+from gaitkit.sim.model import distance, fitness
+from gaitkit.sim.robot import default_robot
+from gaitkit.sim.sequence import ActivationSequence
 
 ROOT = Path(__file__).resolve().parents[2]
 SMALL = ("--generations", "30", "--population", "16")
@@ -161,7 +160,7 @@ def test_bad_options_one_line_exit_2_nothing_written(tmp_path, args, words):
 
 
 def test_restart_option_default_is_the_config_default(tmp_path):
-    from cga.evolution import Config
+    from gaitkit.cga.evolution import Config
 
     help_text = " ".join(gaitkit("evolve", "--help").stdout.split())
     assert f"default {Config.restart_after})" in help_text

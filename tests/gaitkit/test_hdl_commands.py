@@ -53,7 +53,7 @@ def test_hdl_sim_passes_and_writes_a_vcd(tmp_path):
 def test_hdl_sim_mismatch_exits_1_naming_frame_and_servo():
     # Corrupt the golden trace the command compares with: the HDL must then be reported as wrong.
     code = (
-        "import sys, dataclasses, hdl.verify as v\n"
+        "import sys, dataclasses, gaitkit.hdl.verify as v\n"
         "real = v.golden_trace\n"
         "def shifted(robot, plan, played):\n"
         "    t = real(robot, plan, played)\n"

@@ -9,9 +9,9 @@ def test_physics_json():
     result = gaitkit("physics", GAITS / "tripod.json", "--activations", 30, "--json")
     assert result.returncode == 0, result.stderr
     data = json.loads(result.stdout)
-    from sim.model import distance, subunits_to_cm
-    from sim.robot import default_robot
-    from sim.sequence import load_sequence
+    from gaitkit.sim.model import distance, subunits_to_cm
+    from gaitkit.sim.robot import default_robot
+    from gaitkit.sim.sequence import load_sequence
 
     tripod = load_sequence(GAITS / "tripod.json")
     assert data["model_distance_cm"] == subunits_to_cm(distance(default_robot(), tripod, 30))
@@ -38,9 +38,9 @@ def test_bad_physics_table_one_line_exit_2(tmp_path):
 
 def model_distances(*names):
     """Each bundled gait's model distance (cm, 300 activations) on the default robot."""
-    from sim.model import distance, subunits_to_cm
-    from sim.robot import default_robot
-    from sim.sequence import load_sequence
+    from gaitkit.sim.model import distance, subunits_to_cm
+    from gaitkit.sim.robot import default_robot
+    from gaitkit.sim.sequence import load_sequence
 
     return {name: subunits_to_cm(distance(default_robot(), load_sequence(GAITS / f"{name}.json"))) for name in names}
 

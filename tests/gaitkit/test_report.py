@@ -5,9 +5,9 @@ from html.parser import HTMLParser
 
 import numpy as np
 import pytest
+from gaitkit.sim.robot import default_robot
 
 from gaitkit.cli import main
-from sim.robot import default_robot
 from tests.gaitkit.render.test_html import external_references
 from tests.gaitkit.run_fixtures import write_evolve_dir, write_experiment_dir
 from tests.gaitkit.test_cli import ROOT, gaitkit
@@ -66,7 +66,8 @@ def test_evolve_report_default_location(tmp_path):
 
 
 def test_stats_header_is_the_cgas_and_older_directories_still_load(tmp_path):
-    from cga.results import STATS_HEADER
+    from gaitkit.cga.results import STATS_HEADER
+
     from gaitkit import runs
 
     assert ",".join(runs.STATS_HEADER) == STATS_HEADER

@@ -5,20 +5,20 @@ import sys
 
 import numpy as np
 import pytest
+from gaitkit.sim import analysis
+from gaitkit.sim.errors import InputError
+from gaitkit.sim.robot import default_robot
+from gaitkit.sim.sequence import load_sequence
 
-import sim.analysis
 from gaitkit.commands.show import steady_analysis
-from sim.errors import InputError
-from sim.robot import default_robot
-from sim.sequence import load_sequence
 from tests.gaitkit.run_fixtures import write_evolve_dir
 from tests.gaitkit.test_cli import GAITS, ROOT, gaitkit
 
 
 def _tripod_cm():
-    from sim.model import distance, subunits_to_cm
-    from sim.robot import default_robot
-    from sim.sequence import load_sequence
+    from gaitkit.sim.model import distance, subunits_to_cm
+    from gaitkit.sim.robot import default_robot
+    from gaitkit.sim.sequence import load_sequence
 
     return subunits_to_cm(distance(default_robot(), load_sequence(GAITS / "tripod.json")))
 
@@ -81,8 +81,8 @@ def test_show_accepts_an_evolve_result(tmp_path):
 
 def test_a_gait_that_never_settles_is_bad_input(monkeypatch):
     def never(robot, sequence):
-        raise sim.analysis.NotPeriodicError("did not repeat within 3 cycle repetitions")
+        raise analysis.NotPeriodicError("did not repeat within 3 cycle repetitions")
 
-    monkeypatch.setattr(sim.analysis, "analyse", never)
+    monkeypatch.setattr(analysis, "analyse", never)
     with pytest.raises(InputError, match="g.json: did not repeat"):
         steady_analysis(default_robot(), load_sequence(GAITS / "tripod.json"), "g.json")

@@ -9,8 +9,8 @@ import sys
 from pathlib import Path
 
 import pytest
+from gaitkit.sim import trace as trace_module
 
-import sim.trace
 from gaitkit.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -49,15 +49,15 @@ def test_full_rate_text_report():
 
 def test_mismatch_names_the_frame_and_exits_1(monkeypatch, capsys):
     """A golden trace that differs in one frame must be caught by the whole CLI path, naming that frame."""
-    real = sim.trace.golden_trace
+    real = trace_module.golden_trace
 
     def perturbed(robot, plan, activations):
         trace = real(robot, plan, activations)
         widths = [list(frame) for frame in trace.widths]
         widths[23][7] += 1
-        return sim.trace.Trace(trace.activations, tuple(map(tuple, widths)), trace.step_us)
+        return trace_module.Trace(trace.activations, tuple(map(tuple, widths)), trace.step_us)
 
-    monkeypatch.setattr(sim.trace, "golden_trace", perturbed)
+    monkeypatch.setattr(trace_module, "golden_trace", perturbed)
     with pytest.raises(SystemExit) as exit_info:
         main(["verify", str(GAITS / "tripod.json"), "--full-rate", "--activations", "6"])
     assert exit_info.value.code == 1

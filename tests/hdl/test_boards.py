@@ -8,11 +8,11 @@ from pathlib import Path
 
 import pytest
 from amaranth.sim import Simulator
+from gaitkit.hdl.bitstream import find_programmer, program
+from gaitkit.hdl.boards import BOARDS, Board, BoardTop, Heartbeat, board_by_name, make_platform, pinout, pinout_markdown
+from gaitkit.hdl.toolchain import ToolchainError, find_tool, tool_environment
 
 from gaitkit.commands.build import BOARD_NAMES
-from hdl.bitstream import find_programmer, program
-from hdl.boards import BOARDS, Board, BoardTop, Heartbeat, board_by_name, make_platform, pinout, pinout_markdown
-from hdl.toolchain import ToolchainError, find_tool, tool_environment
 
 from .standin import StandIn
 

@@ -7,17 +7,17 @@ import numpy as np
 import pytest
 from amaranth.hdl import Shape
 from amaranth.sim import Simulator
+from gaitkit.gait_compiler import compile_sequence, play
+from gaitkit.hdl import GaitController, RawRom
+from gaitkit.hdl.harness import FrameMeasurer, Harness, simulate_controller
+from gaitkit.hdl.servo_bank import ENGINE_CYCLES
+from gaitkit.hdl.verify import compare, verify
+from gaitkit.sim.errors import MismatchError
+from gaitkit.sim.robot import default_robot
+from gaitkit.sim.sequence import load_sequence
+from gaitkit.sim.servo import SERVO_COUNT
+from gaitkit.sim.trace import frame_count, golden_trace
 
-from gait_compiler import compile_sequence, play
-from hdl import GaitController, RawRom
-from hdl.harness import FrameMeasurer, Harness, simulate_controller
-from hdl.servo_bank import ENGINE_CYCLES
-from hdl.verify import compare, verify
-from sim.errors import MismatchError
-from sim.robot import default_robot
-from sim.sequence import load_sequence
-from sim.servo import SERVO_COUNT
-from sim.trace import frame_count, golden_trace
 from tests.gait_compiler.sequences import random_sequence
 from tests.robots import random_robot
 

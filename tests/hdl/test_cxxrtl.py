@@ -5,10 +5,9 @@ import re
 
 import numpy as np
 import pytest
-
-from hdl.cxxrtl import PulseTrace, compile_simulator
-from hdl.fullrate import FrameTiming, compare_frames, servo_name
-from sim.errors import MismatchError
+from gaitkit.hdl.cxxrtl import PulseTrace, compile_simulator
+from gaitkit.hdl.fullrate import FrameTiming, compare_frames, servo_name
+from gaitkit.sim.errors import MismatchError
 
 from .standin import FRAME_US, StandIn, standin_widths
 

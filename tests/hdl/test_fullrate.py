@@ -3,9 +3,9 @@
 
 import numpy as np
 import pytest
+from gaitkit.hdl.fullrate import verify_full_rate
+from gaitkit.sim.sequence import ActivationSequence
 
-from hdl.fullrate import verify_full_rate
-from sim.sequence import ActivationSequence
 from tests.robots import random_robot
 
 

@@ -6,8 +6,7 @@ import shutil
 from pathlib import Path
 
 import pytest
-
-from hdl.report import ReportError, parse_nextpnr_log, parse_nextpnr_report, parse_yosys_stat, read_report
+from gaitkit.hdl.report import ReportError, parse_nextpnr_log, parse_nextpnr_report, parse_yosys_stat, read_report
 
 DATA = Path(__file__).parent / "data"
 

@@ -6,10 +6,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 from amaranth.sim import Simulator
+from gaitkit.gait_compiler import LOOP, compile_sequence, play
+from gaitkit.hdl.sequencer import Sequencer, loop_target
+from gaitkit.sim.sequence import load_sequence
 
-from gait_compiler import LOOP, compile_sequence, play
-from hdl.sequencer import Sequencer, loop_target
-from sim.sequence import load_sequence
 from tests.gait_compiler.sequences import random_sequence
 
 GAITS = sorted((Path(__file__).resolve().parents[2] / "examples" / "gaits").glob("*.json"))

@@ -5,10 +5,10 @@ position rule of :mod:`sim.servo`; and the serial PWM comparator on hand-set wid
 import numpy as np
 import pytest
 from amaranth.sim import Simulator
+from gaitkit.hdl.servo_bank import ENGINE_CYCLES, ServoBank
+from gaitkit.sim.robot import default_robot
+from gaitkit.sim.servo import SERVO_COUNT, activation_bit, servo_plan
 
-from hdl.servo_bank import ENGINE_CYCLES, ServoBank
-from sim.robot import default_robot
-from sim.servo import SERVO_COUNT, activation_bit, servo_plan
 from tests.robots import random_robot
 
 

@@ -3,8 +3,7 @@
 
 import pytest
 from amaranth.sim import Simulator
-
-from hdl.timebase import Timebase
+from gaitkit.hdl.timebase import Timebase
 
 
 def test_counts_and_strobes():

@@ -7,12 +7,12 @@ import subprocess
 
 import numpy as np
 import pytest
+from gaitkit.gait_compiler import compile_sequence
+from gaitkit.hdl import GaitController
+from gaitkit.hdl.verilog import TOP_NAME, VERILATOR_LINT_FLAGS, to_verilog
+from gaitkit.sim.robot import default_robot
+from gaitkit.sim.sequence import ActivationSequence
 
-from gait_compiler import compile_sequence
-from hdl import GaitController
-from hdl.verilog import TOP_NAME, VERILATOR_LINT_FLAGS, to_verilog
-from sim.robot import default_robot
-from sim.sequence import ActivationSequence
 from tests.robots import random_robot
 
 # CI installs Verilator (.ci/run) and must run this; elsewhere it is skipped if Verilator is missing.

@@ -1,6 +1,5 @@
 import pytest
-
-from sim.activation import activation_from_bits, horizontal_bit, mirror, parse_activation, vertical_bit
+from gaitkit.sim.activation import activation_from_bits, horizontal_bit, mirror, parse_activation, vertical_bit
 
 
 def test_tripod_phase_encoding_from_the_paper_conventions():

@@ -4,9 +4,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from sim.activation import LEG_COUNT, activation_from_bits
-from sim.analysis import (
+from gaitkit.sim.activation import LEG_COUNT, activation_from_bits
+from gaitkit.sim.analysis import (
     NotPeriodicError,
     analyse,
     classify,
@@ -14,9 +13,10 @@ from sim.analysis import (
     stability_margin,
     steady_cycle,
 )
-from sim.model import support_contains_com
-from sim.robot import default_robot
-from sim.sequence import ActivationSequence, load_sequence
+from gaitkit.sim.model import support_contains_com
+from gaitkit.sim.robot import default_robot
+from gaitkit.sim.sequence import ActivationSequence, load_sequence
+
 from tests.robots import random_robot
 
 GAITS = Path(__file__).resolve().parents[2] / "examples" / "gaits"

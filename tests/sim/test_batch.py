@@ -2,11 +2,11 @@
 
 import numpy as np
 import pytest
+from gaitkit.sim.batch import evaluate, expand, total_movement
+from gaitkit.sim.model import simulate
+from gaitkit.sim.robot import default_robot
+from gaitkit.sim.sequence import ActivationSequence
 
-from sim.batch import evaluate, expand, total_movement
-from sim.model import simulate
-from sim.robot import default_robot
-from sim.sequence import ActivationSequence
 from tests.robots import random_robot
 
 

@@ -6,8 +6,7 @@ import time
 from pathlib import Path
 
 import pytest
-
-from sim.files import remove_stale_temporaries, write_atomic
+from gaitkit.sim.files import remove_stale_temporaries, write_atomic
 
 
 def test_write_atomic_writes_and_replaces(tmp_path):
@@ -38,7 +37,7 @@ def test_write_atomic_leaves_old_file_on_failure(tmp_path):
 
 def _temporary_of(tmp_path, pid, host=None):
     """A file named as write_atomic names its temporaries, as process ``pid`` would have left it."""
-    from sim import files
+    from gaitkit.sim import files
 
     name = f".out.txt.gaitkit-{files._host() if host is None else host}-{pid}-abc_1234.tmp"
     (tmp_path / name).write_bytes(b"half")
@@ -46,7 +45,7 @@ def _temporary_of(tmp_path, pid, host=None):
 
 
 def test_temporaries_are_named_for_their_writer(tmp_path, monkeypatch):
-    from sim import files
+    from gaitkit.sim import files
 
     seen = []
     real = files.os.replace

@@ -4,10 +4,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from sim.model import SUBUNITS, distance, fitness, initial_state, simulate, step
-from sim.robot import default_robot
-from sim.sequence import ActivationSequence, load_sequence
+from gaitkit.sim.model import SUBUNITS, distance, fitness, initial_state, simulate, step
+from gaitkit.sim.robot import default_robot
+from gaitkit.sim.sequence import ActivationSequence, load_sequence
 
 GAITS = Path(__file__).resolve().parents[2] / "examples" / "gaits"
 
@@ -113,7 +112,7 @@ def test_contact_tolerance_grounds_nearly_lowest_feet(robot):
 def test_collinear_feet_never_balance_even_with_the_com_on_their_line(robot):
     import dataclasses
 
-    from sim.model import support_contains_com
+    from gaitkit.sim.model import support_contains_com
 
     right_only = (True, False, True, False, True, False)
     feet_x = [leg.foot_x for leg in robot.legs]
@@ -126,7 +125,7 @@ def test_collinear_feet_never_balance_even_with_the_com_on_their_line(robot):
 def test_balance_margin_is_a_distance_from_every_edge(robot):
     import dataclasses
 
-    from sim.model import support_contains_com
+    from gaitkit.sim.model import support_contains_com
 
     # Feet 0, 1, 4, 5 stand on a 2400 x 1800 rectangle around the CoM: 900 from the side edges,
     # 1050 from the rear edge and 1350 from the front edge, so the nearest edge is 900 away.
@@ -142,7 +141,7 @@ def test_balance_margin_is_a_distance_from_every_edge(robot):
 def test_only_the_classic_tripod_alternation_walks_at_full_speed(robot):
     from itertools import combinations
 
-    from sim.activation import activation_from_bits
+    from gaitkit.sim.activation import activation_from_bits
 
     def word(swing):
         return activation_from_bits([int(i in swing) for i in range(6)], [int(i not in swing) for i in range(6)])

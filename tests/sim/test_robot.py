@@ -1,9 +1,9 @@
 import math
 
 import pytest
+from gaitkit.sim.errors import InputError
+from gaitkit.sim.robot import default_robot, load_robot, parse_robot
 
-from sim.errors import InputError
-from sim.robot import default_robot, load_robot, parse_robot
 from tests.robots import default_robot_dict
 
 
@@ -45,7 +45,7 @@ def test_leg_overrides_default_rate():
 def test_load_robot_records_file_digest(tmp_path):
     import hashlib
     from importlib import resources
-    text = resources.files("robots").joinpath("servobot.toml").read_text()
+    text = resources.files("gaitkit.robots").joinpath("servobot.toml").read_text()
     path = write(tmp_path, text)
     robot = load_robot(path)
     assert robot.digest == hashlib.sha256(path.read_bytes()).hexdigest()
@@ -102,7 +102,7 @@ def test_missing_file(tmp_path):
 
 
 def test_physics_table_is_optional_with_defaults():
-    from sim.robot import Physics
+    from gaitkit.sim.robot import Physics
 
     assert parse_robot(default_robot_dict()).physics == Physics()
     data = default_robot_dict()

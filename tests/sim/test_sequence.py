@@ -1,7 +1,6 @@
 import pytest
-
-from sim.errors import InputError
-from sim.sequence import ActivationSequence, load_sequence
+from gaitkit.sim.errors import InputError
+from gaitkit.sim.sequence import ActivationSequence, load_sequence
 
 
 def test_activations_play_tail_once_then_cycle():

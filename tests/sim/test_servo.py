@@ -4,11 +4,10 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
-
-from sim.activation import horizontal_bit, vertical_bit
-from sim.model import initial_state, simulate
-from sim.robot import default_robot
-from sim.servo import (
+from gaitkit.sim.activation import horizontal_bit, vertical_bit
+from gaitkit.sim.model import initial_state, simulate
+from gaitkit.sim.robot import default_robot
+from gaitkit.sim.servo import (
     ACTIVATION_US,
     FRAME_US,
     FRAMES_PER_ACTIVATION,
@@ -18,6 +17,7 @@ from sim.servo import (
     servo_plan,
     step_us,
 )
+
 from tests.robots import random_robot
 
 

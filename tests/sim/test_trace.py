@@ -1,11 +1,11 @@
 """The golden trace's timing: which frame shows which activation."""
 
 import numpy as np
+from gaitkit.sim.model import initial_state, simulate
+from gaitkit.sim.robot import default_robot
+from gaitkit.sim.servo import FRAMES_PER_ACTIVATION, servo_plan
+from gaitkit.sim.trace import frame_activation, frame_count, golden_trace
 
-from sim.model import initial_state, simulate
-from sim.robot import default_robot
-from sim.servo import FRAMES_PER_ACTIVATION, servo_plan
-from sim.trace import frame_activation, frame_count, golden_trace
 from tests.robots import random_robot
 
 

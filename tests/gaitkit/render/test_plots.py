@@ -6,11 +6,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from gaitkit.sim.analysis import analyse
+from gaitkit.sim.robot import default_robot
+from gaitkit.sim.sequence import load_sequence
 
 from gaitkit.render.plots import fitness_chart, gait_chart, generations_chart
-from sim.analysis import analyse
-from sim.robot import default_robot
-from sim.sequence import load_sequence
 
 GAITS = Path(__file__).resolve().parents[3] / "examples" / "gaits"
 

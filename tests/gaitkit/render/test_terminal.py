@@ -2,11 +2,12 @@
 
 from pathlib import Path
 
+from gaitkit.sim.activation import LEG_LABELS
+from gaitkit.sim.analysis import analyse
+from gaitkit.sim.robot import default_robot
+from gaitkit.sim.sequence import ActivationSequence, load_sequence
+
 from gaitkit.render.terminal import STANCE_MARK, SWING_MARK, diagram, metrics
-from sim.activation import LEG_LABELS
-from sim.analysis import analyse
-from sim.robot import default_robot
-from sim.sequence import ActivationSequence, load_sequence
 
 GAITS = Path(__file__).resolve().parents[3] / "examples" / "gaits"
 

@@ -4,11 +4,10 @@ import math
 from pathlib import Path
 
 import pytest
-
-from sim.model import distance, subunits_to_cm
-from sim.physics.compare import pearson, run_comparison
-from sim.robot import default_robot
-from sim.sequence import load_sequence
+from gaitkit.sim.model import distance, subunits_to_cm
+from gaitkit.sim.physics.compare import pearson, run_comparison
+from gaitkit.sim.robot import default_robot
+from gaitkit.sim.sequence import load_sequence
 
 GAITS = Path(__file__).resolve().parents[3] / "examples" / "gaits"
 

@@ -8,16 +8,16 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import pytest
+from gaitkit.sim.physics.mjcf import leg_geometry, mjcf, servo_rates
+from gaitkit.sim.robot import parse_robot
 
-from sim.physics.mjcf import leg_geometry, mjcf, servo_rates
-from sim.robot import parse_robot
 from tests.robots import default_robot_dict, random_robot
 
 ROOT = Path(__file__).resolve().parents[3]
 
 
 def test_import_sim_and_mjcf_stay_light():
-    code = "import sys, sim, sim.physics, sim.physics.mjcf; print('mujoco' in sys.modules)"
+    code = "import sys, gaitkit.sim, gaitkit.sim.physics, gaitkit.sim.physics.mjcf; print('mujoco' in sys.modules)"
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=60)
     assert result.stdout.strip() == "False", result.stderr
 

@@ -5,11 +5,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from gaitkit.sim.activation import mirror
+from gaitkit.sim.physics.simulate import PhysicsRobot, simulate
+from gaitkit.sim.robot import default_robot
+from gaitkit.sim.sequence import ActivationSequence, load_sequence
 
-from sim.activation import mirror
-from sim.physics.simulate import PhysicsRobot, simulate
-from sim.robot import default_robot
-from sim.sequence import ActivationSequence, load_sequence
 from tests.robots import random_robot
 
 GAITS = Path(__file__).resolve().parents[3] / "examples" / "gaits"
