@@ -2,20 +2,11 @@
 
 import hashlib
 import json
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 from gaitkit.sim.sequence import load_sequence
 
-ROOT = Path(__file__).resolve().parents[2]
-GAITS = ROOT / "examples" / "gaits"
-
-
-def gaitkit(*args):
-    return subprocess.run([sys.executable, "-m", "gaitkit", *map(str, args)], capture_output=True, text=True,
-                          cwd=ROOT, timeout=120)
+from tests.cli import GAITS, gaitkit
 
 
 def _played(result):

@@ -5,23 +5,18 @@ import hashlib
 import json
 import os
 import stat
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 from gaitkit.hdl.report import parse_nextpnr_log
 
-ROOT = Path(__file__).resolve().parents[2]
+from tests.cli import ROOT, gaitkit
+
 TRIPOD = ROOT / "examples" / "gaits" / "tripod.json"
 #: Bitstream sizes are fixed per device: icepack writes every configuration bit.
 BITSTREAM_BYTES = {"icestick": 32220, "icebreaker": 104090}
 DEVICES = {"icestick": ("iCE40HX1K-TQ144", 1280, 16), "icebreaker": ("iCE40UP5K-SG48", 5280, 30)}
 
 
-def gaitkit(*args, env=None):
-    return subprocess.run([sys.executable, "-m", "gaitkit", *map(str, args)], capture_output=True, text=True,
-                          cwd=ROOT, timeout=900, env=env)
 
 
 @pytest.fixture(scope="module", params=sorted(BITSTREAM_BYTES))

@@ -3,13 +3,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
-GAITS = ROOT / "examples" / "gaits"
-
-
-def gaitkit(*args):
-    return subprocess.run([sys.executable, "-m", "gaitkit", *map(str, args)], capture_output=True, text=True,
-                          cwd=ROOT, timeout=120)
+from tests.cli import GAITS, ROOT, gaitkit
 
 
 def test_help_lists_commands():

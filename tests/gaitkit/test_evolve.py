@@ -15,13 +15,11 @@ from gaitkit.sim.model import distance, fitness
 from gaitkit.sim.robot import default_robot
 from gaitkit.sim.sequence import ActivationSequence
 
-ROOT = Path(__file__).resolve().parents[2]
+from tests.cli import ROOT, gaitkit
+
 SMALL = ("--generations", "30", "--population", "16")
 
 
-def gaitkit(*args, timeout=300):
-    return subprocess.run([sys.executable, "-m", "gaitkit", *map(str, args)], capture_output=True, text=True,
-                          cwd=ROOT, timeout=timeout)
 
 
 def files(directory):

@@ -5,7 +5,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from tests.gaitkit.test_cli import GAITS, ROOT, gaitkit
+from tests.cli import GAITS, ROOT, gaitkit
 
 
 def test_trace_json():

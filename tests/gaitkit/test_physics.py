@@ -2,7 +2,7 @@
 
 import json
 
-from tests.gaitkit.test_cli import GAITS, ROOT, gaitkit
+from tests.cli import GAITS, ROOT, gaitkit
 
 
 def test_physics_json():

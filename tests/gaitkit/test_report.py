@@ -8,9 +8,9 @@ import pytest
 from gaitkit.sim.robot import default_robot
 
 from gaitkit.cli import main
+from tests.cli import ROOT, gaitkit
 from tests.gaitkit.render.test_html import external_references
 from tests.gaitkit.run_fixtures import write_evolve_dir, write_experiment_dir
-from tests.gaitkit.test_cli import ROOT, gaitkit
 
 
 @pytest.fixture(scope="module")

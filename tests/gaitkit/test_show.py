@@ -11,8 +11,8 @@ from gaitkit.sim.robot import default_robot
 from gaitkit.sim.sequence import load_sequence
 
 from gaitkit.commands.show import steady_analysis
+from tests.cli import GAITS, ROOT, gaitkit
 from tests.gaitkit.run_fixtures import write_evolve_dir
-from tests.gaitkit.test_cli import GAITS, ROOT, gaitkit
 
 
 def _tripod_cm():

@@ -6,20 +6,12 @@ import json
 import os
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 from gaitkit.sim import trace as trace_module
 
 from gaitkit.cli import main
-
-ROOT = Path(__file__).resolve().parents[2]
-GAITS = ROOT / "examples" / "gaits"
-
-
-def gaitkit(*args):
-    return subprocess.run([sys.executable, "-m", "gaitkit", *map(str, args)], capture_output=True, text=True,
-                          cwd=ROOT, timeout=600)
+from tests.cli import GAITS, ROOT, gaitkit
 
 
 @pytest.mark.parametrize(("gait", "robot", "rle"), [("tripod.json", None, False), ("wave.json", "servobot.toml", True)])
