@@ -15,6 +15,7 @@ from amaranth.lib import io, wiring
 from amaranth_boards.icebreaker import ICEBreakerPlatform
 from amaranth_boards.icestick import ICEStickPlatform
 from gaitkit.sim.activation import LEG_LABELS
+from gaitkit.sim.servo import check_count
 
 __all__ = ["BOARDS", "SERVO_COUNT", "Board", "BoardTop", "Heartbeat", "board_by_name", "make_platform", "pinout",
            "pinout_markdown"]
@@ -139,8 +140,7 @@ class Heartbeat(wiring.Component):
     led: wiring.Out(1)
 
     def __init__(self, bits=6):
-        if not isinstance(bits, int) or bits < 1:
-            raise ValueError(f"bits must be a positive integer, got {bits!r}")
+        check_count("bits", bits)
         self.bits = bits
         super().__init__()
 

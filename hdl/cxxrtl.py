@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from gaitkit.sim.servo import check_count
 
 from .toolchain import ToolchainError, cxxrtl_include_dir, run_tool
 
@@ -111,10 +112,8 @@ class CxxrtlSimulator:
 
     def run(self, cycles, reset_cycles=4):
         """Simulate ``cycles`` cycles after ``reset_cycles`` cycles of reset; returns a :class:`PulseTrace`."""
-        if not isinstance(cycles, int) or cycles <= 0:
-            raise ValueError(f"cycles must be a positive integer, got {cycles!r}")
-        if not isinstance(reset_cycles, int) or reset_cycles < 1:
-            raise ValueError(f"reset_cycles must be a positive integer, got {reset_cycles!r}")
+        check_count("cycles", cycles)
+        check_count("reset_cycles", reset_cycles)
         cpu_start = resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime
         start = time.perf_counter()
         result = subprocess.run([str(self.executable), str(cycles), str(reset_cycles)], capture_output=True,

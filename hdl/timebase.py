@@ -3,15 +3,9 @@
 from amaranth.hdl import Module
 from amaranth.lib import wiring
 from amaranth.lib.wiring import In, Out
+from gaitkit.sim.servo import check_count
 
 __all__ = ["Timebase"]
-
-
-def _check_count(name, value, minimum=1):
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise TypeError(f"{name} must be an integer, got {value!r}")
-    if value < minimum:
-        raise ValueError(f"{name} must be >= {minimum}, got {value!r}")
 
 
 class Timebase(wiring.Component):
@@ -24,9 +18,9 @@ class Timebase(wiring.Component):
     """
 
     def __init__(self, cycles_per_step, frame_steps, frames_per_activation):
-        _check_count("cycles_per_step", cycles_per_step, 2)
-        _check_count("frame_steps", frame_steps, 2)
-        _check_count("frames_per_activation", frames_per_activation)
+        check_count("cycles_per_step", cycles_per_step, 2)
+        check_count("frame_steps", frame_steps, 2)
+        check_count("frames_per_activation", frames_per_activation)
         self.cycles_per_step = cycles_per_step
         self.frame_steps = frame_steps
         self.frames_per_activation = frames_per_activation

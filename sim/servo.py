@@ -41,6 +41,7 @@ __all__ = [
     "ServoCalibration",
     "ServoPlan",
     "activation_bit",
+    "check_count",
     "servo_index",
     "servo_plan",
     "step_us",
@@ -70,7 +71,9 @@ def activation_bit(servo):
     return ACTIVATION_BITS - 1 - servo
 
 
-def _check_int(name, value, minimum):
+def check_count(name, value, minimum=1):
+    """``TypeError`` unless ``value`` is an int (not a bool), ``ValueError`` unless it is ``>= minimum``;
+    both messages end in the offending value. The one checker for the plan's counts and the HDL's."""
     if isinstance(value, bool) or not isinstance(value, int):
         raise TypeError(f"{name} must be an integer, got {value!r}")
     if value < minimum:
@@ -210,8 +213,8 @@ def servo_plan(robot, clock_hz, cycles_per_step=CYCLES_PER_STEP, activation_us=A
     pulse, ``PULSE_LIMITS_US[0]``, as at least one step."""
     if not isinstance(robot, Robot):
         raise TypeError(f"robot must be a sim.robot.Robot, got {robot!r}")
-    _check_int("cycles_per_step", cycles_per_step, SERVO_COUNT)
-    _check_int("activation_us", activation_us, FRAME_US)
+    check_count("cycles_per_step", cycles_per_step, SERVO_COUNT)
+    check_count("activation_us", activation_us, FRAME_US)
     if activation_us % FRAME_US:
         raise ValueError(f"activation_us must be a multiple of the {FRAME_US} us frame, got {activation_us!r}")
     clock = _clock(clock_hz)

@@ -84,6 +84,10 @@ def test_heartbeat_counts_frames():
     sim.add_testbench(tb)
     sim.run()
     assert seen == [0, 0, 1, 1, 0]
+    with pytest.raises(ValueError, match=r"^bits must be >= 1, got 0$"):
+        Heartbeat(bits=0)
+    with pytest.raises(TypeError, match=r"^bits must be an integer, got True$"):
+        Heartbeat(bits=True)
 
 
 def test_toolchain_environment_names_yowasp():
