@@ -9,10 +9,11 @@ See ``docs/rom-format.md``.
 
 from .formats import FORMATS, decode_image, detect_format, encode_image, format_for_path, read_image, write_image
 from .image import DEFAULT_DEPTH, RomImage, annotations, compile_sequence, image_from_words, plain_size
-from .layout import END, HEADER_PLAIN, HEADER_RLE, LOOP, MAX_RUN, WORD_WIDTH
+from .layout import CONTROL_NIBBLE, END, HEADER_PLAIN, HEADER_RLE, LOOP, MAX_RUN, WORD_WIDTH
 from .player import decode, play
 
 __all__ = [
+    "CONTROL_NIBBLE",
     "DEFAULT_DEPTH",
     "FORMATS",
     "END",

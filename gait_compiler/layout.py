@@ -9,10 +9,11 @@ activation itself; in the run-length layout it is ``(count - 1) << 12 | activati
 import operator
 from dataclasses import dataclass
 
+from gaitkit.sim.activation import ACTIVATION_BITS, ACTIVATION_MASK
 from gaitkit.sim.errors import InputError
 
 __all__ = [
-    "ACTIVATION_MASK",
+    "CONTROL_NIBBLE",
     "END",
     "FORMAT_VERSION",
     "HEADER_PLAIN",
@@ -31,7 +32,6 @@ __all__ = [
 
 WORD_WIDTH = 16
 WORD_MASK = (1 << WORD_WIDTH) - 1
-ACTIVATION_MASK = 0x0FFF
 FORMAT_VERSION = 1
 HEADER_PLAIN = 0xFA00 | FORMAT_VERSION << 4
 HEADER_RLE = HEADER_PLAIN | 1
@@ -39,7 +39,9 @@ LOOP = 0xFFFF
 END = 0xFFFE
 #: The longest run one RLE word holds: the count nibble stores count - 1 and 0xF marks control words.
 MAX_RUN = 15
-_CONTROL = 0xF000
+#: The top nibble (the bits above the activation's) of every control word; never an activation word's.
+CONTROL_NIBBLE = 0xF
+_CONTROL = CONTROL_NIBBLE << ACTIVATION_BITS
 
 
 def header_word(rle):
@@ -53,7 +55,7 @@ def activation_word(activation, count=1):
         raise ValueError(f"activation outside 12 bits (0..0xFFF): {activation!r}")
     if not 1 <= count <= MAX_RUN:
         raise ValueError(f"run count must be 1..{MAX_RUN}, got {count!r}")
-    return (count - 1) << 12 | activation
+    return (count - 1) << ACTIVATION_BITS | activation
 
 
 def split_word(word, rle):
@@ -61,7 +63,7 @@ def split_word(word, rle):
     if word & _CONTROL == _CONTROL:
         return None
     if rle:
-        return word & ACTIVATION_MASK, (word >> 12) + 1
+        return word & ACTIVATION_MASK, (word >> ACTIVATION_BITS) + 1
     return word, 1
 
 

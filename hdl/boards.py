@@ -14,15 +14,13 @@ from amaranth.hdl import ClockSignal, Instance, Module, ResetSignal, Signal
 from amaranth.lib import io, wiring
 from amaranth_boards.icebreaker import ICEBreakerPlatform
 from amaranth_boards.icestick import ICEStickPlatform
-from gaitkit.sim.activation import LEG_LABELS
-from gaitkit.sim.servo import check_count
+from gaitkit.sim.activation import AXES, LEG_LABELS
+from gaitkit.sim.servo import SERVO_COUNT, check_count
 
-__all__ = ["BOARDS", "SERVO_COUNT", "Board", "BoardTop", "Heartbeat", "board_by_name", "make_platform", "pinout",
+__all__ = ["BOARDS", "Board", "BoardTop", "Heartbeat", "board_by_name", "make_platform", "pinout",
            "pinout_markdown"]
 
-SERVO_COUNT = 12
 _PMOD_SIGNAL_PINS = (1, 2, 3, 4, 7, 8, 9, 10)
-_AXES = ("vertical", "horizontal")
 
 
 class ICEBreakerServoPlatform(ICEBreakerPlatform):
@@ -112,7 +110,7 @@ def pinout(board):
     for servo, (connector, number, pin) in enumerate(board.servo_pins):
         leg, axis = divmod(servo, 2)
         rows.append({
-            "servo": servo, "leg": leg, "label": LEG_LABELS[leg], "axis": _AXES[axis],
+            "servo": servo, "leg": leg, "label": LEG_LABELS[leg], "axis": AXES[axis],
             "connector": labels.get((connector, number), f"{connector} {number}"), "pin": pin,
             "fpga_pin": platform.connectors[connector, number].mapping[str(pin)],
         })

@@ -5,11 +5,10 @@ from dataclasses import dataclass
 from amaranth.hdl import Module, Signal
 from amaranth.lib import memory, wiring
 from amaranth.lib.wiring import In, Out
-from gaitkit.gait_compiler import END, LOOP, WORD_WIDTH
+from gaitkit.gait_compiler import CONTROL_NIBBLE, END, LOOP, WORD_WIDTH
+from gaitkit.sim.activation import ACTIVATION_BITS
 
 __all__ = ["RawRom", "Sequencer", "check_words", "loop_target"]
-
-_CONTROL_NIBBLE = 0xF
 
 
 def loop_target(words):
@@ -59,7 +58,7 @@ class Sequencer(wiring.Component):
         self.depth = len(words)
         super().__init__({
             "advance": In(1),
-            "activation": Out(12),
+            "activation": Out(ACTIVATION_BITS),
             "address": Out(range(self.depth)),
         })
 
@@ -71,10 +70,10 @@ class Sequencer(wiring.Component):
         fetch = Signal(range(self.depth), init=1)
         data_valid = Signal()
         pending = Signal()
-        pending_activation = Signal(12)
-        pending_repeats = Signal(4)
+        pending_activation = Signal(ACTIVATION_BITS)
+        pending_repeats = Signal(WORD_WIDTH - ACTIVATION_BITS)
         pending_address = Signal.like(fetch)
-        repeats = Signal(4)
+        repeats = Signal.like(pending_repeats)
 
         following = Signal.like(fetch)
         m.d.comb += following.eq(fetch + 1)  # wraps by itself when the depth is a power of two
@@ -91,11 +90,11 @@ class Sequencer(wiring.Component):
                 m.d.sync += fetch.eq(following)
                 with m.If(word == END):
                     m.d.sync += fetch.eq(loop_target(self.words) % self.depth)
-                with m.Elif(word[12:] != _CONTROL_NIBBLE):
+                with m.Elif(word[ACTIVATION_BITS:] != CONTROL_NIBBLE):
                     m.d.sync += [
                         pending.eq(1),
-                        pending_activation.eq(word[:12]),
-                        pending_repeats.eq(word[12:] if self.rle else 0),
+                        pending_activation.eq(word[:ACTIVATION_BITS]),
+                        pending_repeats.eq(word[ACTIVATION_BITS:] if self.rle else 0),
                         pending_address.eq(fetch),
                     ]
 

@@ -20,6 +20,7 @@ every output is low whatever the widths, so new widths first show in the next fr
 from amaranth.hdl import Cat, Module, Mux, Signal
 from amaranth.lib import memory, wiring
 from amaranth.lib.wiring import In, Out
+from gaitkit.sim.activation import ACTIVATION_BITS
 from gaitkit.sim.servo import SERVO_COUNT, ServoPlan, activation_bit
 
 __all__ = ["ENGINE_CYCLES", "ServoBank", "check_plan", "constant_words"]
@@ -92,7 +93,7 @@ class ServoBank(wiring.Component):
         self.positions = memory.MemoryData(shape=qb, depth=_DEPTH, init=[])
         self.widths = memory.MemoryData(shape=plan.width_bits, depth=_DEPTH, init=[])
         super().__init__({
-            "activation": In(SERVO_COUNT),
+            "activation": In(ACTIVATION_BITS),
             "apply": In(1),
             "slot": In(range(plan.cycles_per_step)),
             "next_slot": In(range(plan.cycles_per_step)),

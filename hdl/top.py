@@ -4,6 +4,7 @@ from amaranth.hdl import Module
 from amaranth.lib import wiring
 from amaranth.lib.wiring import Out
 from gaitkit.gait_compiler import RomImage
+from gaitkit.sim.activation import ACTIVATION_BITS
 from gaitkit.sim.robot import Robot
 from gaitkit.sim.servo import ACTIVATION_US, CYCLES_PER_STEP, SERVO_COUNT, servo_plan
 
@@ -40,7 +41,7 @@ class GaitController(wiring.Component):
         check_words(image.words, image.rle)
         signature = {"pwm": Out(SERVO_COUNT)}
         if debug:
-            signature["activation"] = Out(12)
+            signature["activation"] = Out(ACTIVATION_BITS)
             signature["address"] = Out(range(len(image.words)))
         super().__init__(signature)
 

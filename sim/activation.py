@@ -9,6 +9,7 @@ front to back, legs 1, 3, 5 the left legs front to back.
 __all__ = [
     "ACTIVATION_BITS",
     "ACTIVATION_MASK",
+    "AXES",
     "LEFT_LEGS",
     "LEG_COUNT",
     "LEG_LABELS",
@@ -23,6 +24,8 @@ __all__ = [
 LEG_COUNT = 6
 ACTIVATION_BITS = 2 * LEG_COUNT
 ACTIVATION_MASK = (1 << ACTIVATION_BITS) - 1
+#: A leg's two axes in bit order (its more significant bit first): axis 0 vertical, 1 horizontal.
+AXES = ("vertical", "horizontal")
 RIGHT_LEGS = (0, 2, 4)
 LEFT_LEGS = (1, 3, 5)
 #: Conventional names: R1-R3 are the right legs front to back, L1-L3 the left legs.

@@ -29,7 +29,7 @@ and ``width`` can never leave ``[low, high]`` whatever activations it is given.
 from dataclasses import dataclass
 from fractions import Fraction
 
-from .activation import ACTIVATION_BITS, LEG_COUNT
+from .activation import ACTIVATION_BITS, AXES, LEG_COUNT
 from .robot import PULSE_LIMITS_US, Robot
 
 __all__ = [
@@ -57,8 +57,8 @@ FRAMES_PER_ACTIVATION = ACTIVATION_US // FRAME_US
 SERVO_COUNT = 2 * LEG_COUNT
 #: Clock cycles per pulse-resolution step by default: 1 us at 12 MHz; the PWM compares one servo a cycle.
 CYCLES_PER_STEP = 12
-#: Axis numbers within a leg.
-VERTICAL, HORIZONTAL = 0, 1
+#: Axis numbers within a leg, indices into :data:`sim.activation.AXES`.
+VERTICAL, HORIZONTAL = AXES.index("vertical"), AXES.index("horizontal")
 
 
 def servo_index(leg, axis):

@@ -19,6 +19,8 @@ __all__ = ["command", "report"]
 
 def report(robot, plan, gait_path, sequence, count):
     """The trace as a JSON-ready dict (widths in steps and in microseconds)."""
+    from gaitkit.sim.activation import AXES
+    from gaitkit.sim.servo import activation_bit
     from gaitkit.sim.trace import FRAME_LATENCY, frame_activation, golden_trace
 
     from .. import __version__
@@ -43,8 +45,8 @@ def report(robot, plan, gait_path, sequence, count):
         "frame_steps": plan.frame_steps,
         "frames_per_activation": plan.frames_per_activation,
         "frame_latency": FRAME_LATENCY,
-        "servos": [{"servo": s.servo, "leg": s.leg, "axis": ("vertical", "horizontal")[s.axis],
-                    "activation_bit": 11 - s.servo, "low_steps": s.low, "high_steps": s.high} for s in plan.servos],
+        "servos": [{"servo": s.servo, "leg": s.leg, "axis": AXES[s.axis], "activation_bit": activation_bit(s.servo),
+                    "low_steps": s.low, "high_steps": s.high} for s in plan.servos],
         "activations": [f"0x{a:03X}" for a in activations],
         "frames": frames,
     }

@@ -10,6 +10,8 @@ check that a mismatch is found and named. With ``activation=True`` it also has t
 from amaranth.hdl import Array, Const, Module, Mux, Signal
 from amaranth.lib import wiring
 from amaranth.lib.wiring import Out
+from gaitkit.sim.activation import ACTIVATION_BITS
+from gaitkit.sim.servo import SERVO_COUNT
 
 __all__ = ["FRAME_US", "StandIn", "standin_widths", "standin_width_us"]
 
@@ -35,9 +37,9 @@ class StandIn(wiring.Component):
             raise ValueError(f"clock_hz must be a whole number of MHz, got {clock_hz!r}")
         self.clock_hz = clock_hz
         self.glitch = glitch
-        signature = {"pwm": Out(12)}
+        signature = {"pwm": Out(SERVO_COUNT)}
         if activation:
-            signature["activation"] = Out(12)
+            signature["activation"] = Out(ACTIVATION_BITS)
         super().__init__(signature)
 
     def elaborate(self, platform):
