@@ -24,9 +24,9 @@ _CELLS = ("SB_LUT4", "SB_CARRY", "SB_DFF", "SB_DFFE", "SB_DFFSR", "SB_DFFESR", "
 def _sim_rate(controller, activations):
     simulate_controller(controller, 1)  # elaboration and the simulator's code generation, not counted
     start = time.perf_counter()
-    measurement = simulate_controller(controller, frame_count(activations))
+    pulses = simulate_controller(controller, frame_count(activations))
     seconds = time.perf_counter() - start
-    return measurement.cycles / seconds, measurement.cycles
+    return pulses.cycles / seconds, pulses.cycles
 
 
 def _yosys():

@@ -1,18 +1,21 @@
 """Simulating a :class:`hdl.top.GaitController` in ``amaranth.sim`` and measuring its PWM frames.
 
 The measurer sleeps until an output changes (it does not wake every cycle) and timestamps edges with a
-reset-less cycle counter, so a pulse's width is exact in clock cycles.
+reset-less cycle counter, so a pulse's rise and width are exact in clock cycles: the same
+:class:`hdl.pulses.Pulses` the CXXRTL harness measures, compared by the same :func:`hdl.pulses.compare`.
 """
 
 import os
-from dataclasses import dataclass
+import time
 from pathlib import Path
 
 from amaranth.hdl import ClockDomain, Elaboratable, Module, Signal
 from amaranth.sim import Simulator
 from gaitkit.sim.servo import SERVO_COUNT
 
-__all__ = ["FrameMeasurer", "Harness", "Measurement", "simulate_controller"]
+from .pulses import Pulses
+
+__all__ = ["FrameMeasurer", "Harness", "simulate_controller"]
 
 
 class Harness(Elaboratable):
@@ -31,57 +34,46 @@ class Harness(Elaboratable):
         return m
 
 
-@dataclass(frozen=True)
-class Measurement:
-    """What the outputs did, frame by frame (frame ``f`` = every channel's ``f``-th complete pulse)."""
-
-    widths: tuple       #: per frame, the twelve pulse widths in clock cycles
-    periods: tuple      #: channel 0's rising-edge-to-rising-edge intervals in clock cycles
-    activations: tuple  #: per frame, the debug ``activation`` output at channel 0's falling edge
-    addresses: tuple    #: ... and the ``address`` output then
-    cycles: int         #: clock cycles simulated
-
-
 class FrameMeasurer:
-    """Collects pulses from ``harness.dut.pwm`` until ``frames`` complete frames are seen (async)."""
+    """Collects the pulses of ``harness.dut.pwm`` (async), and with the debug outputs the activation held at
+    each falling edge of ``pwm[0]``."""
 
     def __init__(self, harness):
         self.harness = harness
         self.debug = hasattr(harness.dut, "activation")
 
     async def measure(self, ctx, frames):
-        """Measure ``frames`` frames from now on; a pulse already high when called is skipped."""
+        """Measure from now until every channel has completed ``frames`` pulses; a :class:`hdl.pulses.Pulses`
+        whose cycles count from now (a pulse already high now is skipped)."""
         dut = self.harness.dut
+        start = ctx.get(self.harness.cycles)
+        wall, cpu = time.perf_counter(), time.process_time()
         previous = ctx.get(dut.pwm)
-        rises = [None] * SERVO_COUNT
+        rising = [None] * SERVO_COUNT  # the cycle the pulse now high on each channel rose in
+        rises = [[] for _ in range(SERVO_COUNT)]
         widths = [[] for _ in range(SERVO_COUNT)]
-        channel0_rises, activations, addresses = [], [], []
+        held = []
         while min(len(w) for w in widths) < frames:
             (value,) = await ctx.changed(dut.pwm)
-            now = ctx.get(self.harness.cycles)
+            now = ctx.get(self.harness.cycles) - start
             for channel in range(SERVO_COUNT):
                 mask = 1 << channel
                 if not (value ^ previous) & mask:
                     continue
                 if value & mask:
-                    rises[channel] = now
-                    if channel == 0:
-                        channel0_rises.append(now)
-                elif rises[channel] is not None:
-                    widths[channel].append(now - rises[channel])
+                    rising[channel] = now
+                elif rising[channel] is not None:
+                    rises[channel].append(rising[channel])
+                    widths[channel].append(now - rising[channel])
                     if channel == 0 and self.debug:
-                        activations.append(ctx.get(dut.activation))
-                        addresses.append(ctx.get(dut.address))
+                        held.append(ctx.get(dut.activation))
             previous = value
-        periods = tuple(b - a for a, b in zip(channel0_rises, channel0_rises[1:], strict=False))
-        return Measurement(
-            widths=tuple(tuple(widths[c][f] for c in range(SERVO_COUNT)) for f in range(frames)),
-            periods=periods[:frames - 1], activations=tuple(activations[:frames]),
-            addresses=tuple(addresses[:frames]), cycles=ctx.get(self.harness.cycles))
+        return Pulses(ctx.get(self.harness.cycles) - start, tuple(rises), tuple(widths), tuple(held),
+                      time.perf_counter() - wall, time.process_time() - cpu)
 
 
 def simulate_controller(controller, frames, *, vcd=None, gtkw=None):
-    """Run ``controller`` from reset until ``frames`` frames are measured; a :class:`Measurement`.
+    """Run ``controller`` from reset until ``frames`` frames are measured; a :class:`hdl.pulses.Pulses`.
 
     With ``vcd`` (a path) the waveforms are written there, and a GTKWave save file to ``gtkw``.
     """

@@ -65,8 +65,9 @@ def test_hdl_sim_mismatch_exits_1_naming_frame_and_servo():
     )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert result.returncode == 1, result.stderr
-    assert result.stderr.strip().startswith("gaitkit: error: frame 2, servo 5 (leg 2 horizontal)")
-    assert "Traceback" not in result.stderr
+    # The message of `gaitkit verify --full-rate`'s comparison too (hdl.pulses.compare).
+    assert result.stderr == ("gaitkit: error: frame 2 (t = 40.0 ms, during activation 0), servo 5 (leg 2 R2, "
+                             "horizontal): HDL pulse 1600 us (96 cycles), model 1800 us (108 cycles)\n")
 
 
 def test_hdl_sim_bad_clock_exit_2():

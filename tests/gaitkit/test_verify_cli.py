@@ -61,9 +61,9 @@ def test_mismatch_names_the_frame_and_exits_1(monkeypatch, capsys):
     with pytest.raises(SystemExit) as exit_info:
         main(["verify", str(GAITS / "tripod.json"), "--full-rate", "--activations", "6"])
     assert exit_info.value.code == 1
-    message = capsys.readouterr().err.strip()
-    assert message.startswith("gaitkit: error: full-rate mismatch at frame 23 (t = 460.0 ms, during activation 4), "
-                              "servo 7 (leg 3 L2, horizontal): HDL pulse")
+    assert capsys.readouterr().err == ("gaitkit: error: frame 23 (t = 460.0 ms, during activation 4), servo 7 (leg 3 "
+                                       "L2, horizontal): HDL pulse 1666 us (19992 cycles), model 1667 us (20004 "
+                                       "cycles)\n")
 
 
 def test_needs_full_rate():

@@ -1,6 +1,7 @@
 # amaranth: UnusedElaboratable=no
 """The whole controller, simulated cycle by cycle at scaled clocks, against the golden trace and the player."""
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -10,8 +11,9 @@ from amaranth.sim import Simulator
 from gaitkit.gait_compiler import compile_sequence, play
 from gaitkit.hdl import GaitController, RawRom
 from gaitkit.hdl.harness import FrameMeasurer, Harness, simulate_controller
+from gaitkit.hdl.pulses import FrameTiming, compare
 from gaitkit.hdl.servo_bank import ENGINE_CYCLES
-from gaitkit.hdl.verify import compare, verify
+from gaitkit.hdl.verify import verify
 from gaitkit.sim.errors import MismatchError
 from gaitkit.sim.robot import default_robot
 from gaitkit.sim.sequence import load_sequence
@@ -36,8 +38,10 @@ def activations_for(sequence, limit):
 def test_bundled_gaits(path, rle):
     sequence = load_sequence(path)
     image = compile_sequence(sequence, rle=rle)
-    result = verify(GaitController(default_robot(), image, CLOCK), activations_for(sequence, 4))
-    assert result.frames == len(result.trace.widths)
+    activations = activations_for(sequence, 4)
+    result = verify(GaitController(default_robot(), image, CLOCK), activations)
+    assert (result.frames, result.activations, result.activation_frames) == (1 + 5 * activations, activations,
+                                                                             5 * activations)
 
 
 @pytest.mark.parametrize("seed", range(16))
@@ -73,12 +77,12 @@ def test_widths_stay_in_range_whatever_the_rom_holds(seed):
     robot = random_robot(rng)
     words = tuple(int(w) for w in rng.integers(0, 1 << 16, size=int(rng.integers(2, 40))))
     dut = GaitController(robot, RawRom(words, rle=bool(seed % 2)), CLOCK)
-    measurement = simulate_controller(dut, frame_count(4))
-    assert set(measurement.periods) == {dut.plan.frame_cycles}
-    for frame in measurement.widths:
-        for servo, width in zip(dut.plan.servos, frame, strict=True):
-            assert width % dut.plan.cycles_per_step == 0
-            assert servo.low <= width // dut.plan.cycles_per_step <= servo.high
+    pulses = simulate_controller(dut, frame_count(4))
+    steps = dut.plan.cycles_per_step
+    for servo, rises, widths in zip(dut.plan.servos, pulses.rises, pulses.widths, strict=True):
+        assert len(widths) == frame_count(4) and set(np.diff(rises)) == {dut.plan.frame_cycles}
+        assert not (widths % steps).any()
+        assert servo.low <= (widths // steps).min() and (widths // steps).max() <= servo.high
 
 
 def test_reset_returns_to_the_start_posture():
@@ -106,8 +110,8 @@ def test_reset_returns_to_the_start_posture():
     simulator.add_testbench(testbench)
     simulator.run()
     trace = golden_trace(robot, dut.plan, play(image, 2))
-    for measurement in measured:
-        compare(measurement, trace, dut.plan, play(image, 2))
+    for pulses in measured:
+        compare(pulses, trace.widths, FrameTiming.of(dut), play(image, 2))
 
 
 def test_first_frame_starts_after_the_start_posture_is_written():
@@ -136,16 +140,20 @@ def test_compare_names_the_first_differing_frame_and_servo():
     robot = default_robot()
     image = compile_sequence(load_sequence(GAITS[0].parent / "tripod.json"))
     dut = GaitController(robot, image, CLOCK)
-    measurement = simulate_controller(dut, frame_count(1))
+    pulses = simulate_controller(dut, frame_count(1))
     trace = golden_trace(robot, dut.plan, play(image, 1))
-    compare(measurement, trace, dut.plan, play(image, 1))
+    timing = FrameTiming.of(dut)
+    compare(pulses, trace.widths, timing, play(image, 1))
     widths = [list(frame) for frame in trace.widths]
     widths[3][7] += 1
-    bad = type(trace)(trace.activations, tuple(map(tuple, widths)), trace.step_us)
-    with pytest.raises(MismatchError, match=r"^frame 3, servo 7 \(leg 3 horizontal\)"):
-        compare(measurement, bad, dut.plan, play(image, 1))
-    with pytest.raises(MismatchError, match=r"^frame 0: HDL holds activation 0x969, the player says 0x000"):
-        compare(measurement, trace, dut.plan, (0,))
+    message = ("frame 3 (t = 60.0 ms, during activation 0), servo 7 (leg 3 L2, horizontal): HDL pulse 1000 us "
+               "(60 cycles), model 1200 us (72 cycles)")
+    with pytest.raises(MismatchError, match=f"^{re.escape(message)}$"):
+        compare(pulses, widths, timing, play(image, 1))
+    message = ("frame 0 (t = 0.0 ms, during activation 0): HDL holds activation 0x969, the compiler's player "
+               "says 0x000")
+    with pytest.raises(MismatchError, match=f"^{re.escape(message)}$"):
+        compare(pulses, trace.widths, timing, (0,))
 
 
 def test_constructor_checks_arguments():

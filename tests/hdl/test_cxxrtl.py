@@ -1,35 +1,49 @@
 # amaranth: UnusedElaboratable=no
 """CXXRTL full-rate simulation and the frame comparison, on the stand-in controller at the real 12 MHz."""
 
+import dataclasses
 import re
 
 import numpy as np
 import pytest
-from gaitkit.hdl.cxxrtl import PulseTrace, compile_simulator
-from gaitkit.hdl.fullrate import FrameTiming, compare_frames, servo_name
+from gaitkit.hdl.cxxrtl import compile_simulator
+from gaitkit.hdl.pulses import FrameTiming, Pulses, compare, servo_name
 from gaitkit.sim.errors import MismatchError
+from gaitkit.sim.robot import default_robot
+from gaitkit.sim.servo import servo_plan
 
 from .standin import FRAME_US, StandIn, standin_widths
 
 CLOCK_HZ = 12_000_000
-TIMING = FrameTiming(CLOCK_HZ, FRAME_US * 12, 5, 12)
+#: Any robot's plan at 12 MHz: 1 us steps of 12 cycles, 20 ms frames, 5 frames an activation.
+PLAN = servo_plan(default_robot(), CLOCK_HZ)
+TIMING = FrameTiming(PLAN)
 FRAMES = 12
+
+
+def test_the_plan_is_the_standins():
+    assert (PLAN.frame_cycles, PLAN.cycles_per_step, PLAN.frames_per_activation) == (FRAME_US * 12, 12, 5)
+
+
+def whole(message):
+    """A ``match=`` pattern for exactly ``message``."""
+    return f"^{re.escape(message)}$"
 
 
 @pytest.fixture(scope="module")
 def clean_trace(tmp_path_factory):
     simulator = compile_simulator(StandIn(CLOCK_HZ), tmp_path_factory.mktemp("clean"))
-    return simulator.run(FRAMES * TIMING.frame_cycles + 100)
+    return simulator.run(FRAMES * PLAN.frame_cycles + 100)
 
 
 @pytest.fixture(scope="module")
 def glitch_trace(tmp_path_factory):
     simulator = compile_simulator(StandIn(CLOCK_HZ, glitch=(7, 5)), tmp_path_factory.mktemp("glitch"))
-    return simulator.run(FRAMES * TIMING.frame_cycles + 100)
+    return simulator.run(FRAMES * PLAN.frame_cycles + 100)
 
 
 def test_pulses_measured_in_cycles(clean_trace):
-    assert clean_trace.cycles == FRAMES * TIMING.frame_cycles + 100
+    assert clean_trace.cycles == FRAMES * PLAN.frame_cycles + 100
     for servo in range(12):
         assert len(clean_trace.widths[servo]) == FRAMES
         assert clean_trace.widths[servo][0] == standin_widths(1)[0][servo] * 12
@@ -37,65 +51,87 @@ def test_pulses_measured_in_cycles(clean_trace):
 
 
 def test_matching_trace_passes(clean_trace):
-    result = compare_frames(clean_trace, standin_widths(FRAMES), TIMING)
-    assert result.frames == FRAMES and result.activations == FRAMES // 5
+    result = compare(clean_trace, standin_widths(FRAMES), TIMING)
+    assert (result.frames, result.activations, result.activation_frames) == (FRAMES, FRAMES // 5, 0)
     assert result.realtime_ratio == pytest.approx(result.cycles_per_second / CLOCK_HZ)
 
 
 def test_glitch_is_named(glitch_trace):
-    with pytest.raises(MismatchError, match=r"frame 7 \(t = 140.0 ms, during activation 1\), servo 5 \(leg 2 R2, "
-                                            r"horizontal\): HDL pulse .*model "):
-        compare_frames(glitch_trace, standin_widths(FRAMES), TIMING)
+    with pytest.raises(MismatchError, match=whole("frame 7 (t = 140.0 ms, during activation 1), servo 5 (leg 2 R2, "
+                                                  "horizontal): HDL pulse 1361 us (16332 cycles), model 1360 us "
+                                                  "(16320 cycles)")):
+        compare(glitch_trace, standin_widths(FRAMES), TIMING)
 
 
 @pytest.mark.parametrize(("frame", "servo"), [(0, 0), (4, 11), (11, 6)])
 def test_model_difference_is_named(clean_trace, frame, servo):
     expected = standin_widths(FRAMES)
+    measured = expected[frame][servo]
     expected[frame][servo] += 3
-    with pytest.raises(MismatchError, match=rf"frame {frame} .*{re.escape(servo_name(servo))}"):
-        compare_frames(clean_trace, expected, TIMING)
+    message = (f"{TIMING.frame_time(frame)}, {servo_name(servo)}: HDL pulse {measured} us ({measured * 12} cycles), "
+               f"model {measured + 3} us ({(measured + 3) * 12} cycles)")
+    with pytest.raises(MismatchError, match=whole(message)):
+        compare(clean_trace, expected, TIMING)
+
+
+def test_servo_name():
+    assert [servo_name(s) for s in (0, 3, 11)] == ["servo 0 (leg 0 R1, vertical)", "servo 3 (leg 1 L1, horizontal)",
+                                                   "servo 11 (leg 5 L3, horizontal)"]
+    with pytest.raises(ValueError, match=r"^servo must be 0..11, got 12$"):
+        servo_name(12)
 
 
 def test_missing_frames_are_a_mismatch(clean_trace):
-    with pytest.raises(MismatchError, match=r"frame 12 .*no pulse \(only 12 of 13 frames"):
-        compare_frames(clean_trace, standin_widths(FRAMES + 1), TIMING)
+    with pytest.raises(MismatchError, match=whole("frame 12 (t = 240.0 ms, during activation 2), servo 0 (leg 0 R1, "
+                                                  "vertical): no pulse (only 12 of 13 frames measured)")):
+        compare(clean_trace, standin_widths(FRAMES + 1), TIMING)
 
 
 def test_wrong_period_is_a_mismatch(clean_trace):
-    timing = FrameTiming(CLOCK_HZ, FRAME_US * 12 + 1, 5, 12)
-    with pytest.raises(MismatchError, match=r"frame 1 .*servo 0 .*period 240001 cycles"):
-        compare_frames(clean_trace, standin_widths(FRAMES), timing)
+    timing = FrameTiming(dataclasses.replace(PLAN, frame_steps=PLAN.frame_steps + 1))
+    with pytest.raises(MismatchError, match=whole("frame 1 (t = 20.0 ms, during activation 0), servo 0 (leg 0 R1, "
+                                                  "vertical): pulse starts at cycle 240000, not 240012 (period "
+                                                  "240012 cycles)")):
+        compare(clean_trace, standin_widths(FRAMES), timing)
 
 
 def test_first_rise_is_checked(clean_trace):
-    compare_frames(clean_trace, standin_widths(FRAMES), FrameTiming(CLOCK_HZ, FRAME_US * 12, 5, 12, (0,) * 12))
+    compare(clean_trace, standin_widths(FRAMES), FrameTiming(PLAN, (0,) * 12))
     late = (0,) * 4 + (1,) + (0,) * 7
-    with pytest.raises(MismatchError, match=r"frame 0 .*servo 4 .*first pulse rises at cycle 0 after reset, not 1$"):
-        compare_frames(clean_trace, standin_widths(FRAMES), FrameTiming(CLOCK_HZ, FRAME_US * 12, 5, 12, late))
+    with pytest.raises(MismatchError, match=whole("frame 0 (t = 0.0 ms, during activation 0), servo 4 (leg 2 R2, "
+                                                  "vertical): first pulse rises at cycle 0 after reset, not 1")):
+        compare(clean_trace, standin_widths(FRAMES), FrameTiming(PLAN, late))
 
 
 def test_held_activation_is_checked(tmp_path):
-    trace = compile_simulator(StandIn(CLOCK_HZ, activation=True), tmp_path).run(FRAMES * TIMING.frame_cycles + 100)
-    assert trace.held == tuple(k // 5 for k in range(FRAMES))
-    result = compare_frames(trace, standin_widths(FRAMES), TIMING, played=(0, 1, 2))
+    pulses = compile_simulator(StandIn(CLOCK_HZ, activation=True), tmp_path).run(FRAMES * PLAN.frame_cycles + 100)
+    assert pulses.held == tuple(k // 5 for k in range(FRAMES))
+    result = compare(pulses, standin_widths(FRAMES), TIMING, played=(0, 1, 2))
     assert result.activation_frames == FRAMES
-    with pytest.raises(MismatchError, match=r"^full-rate mismatch at frame 5 .*: HDL holds activation 0x001, the "
-                                            r"compiler's player says 0x007$"):
-        compare_frames(trace, standin_widths(FRAMES), TIMING, played=(0, 7, 2))
+    with pytest.raises(MismatchError, match=whole("frame 5 (t = 100.0 ms, during activation 1): HDL holds activation "
+                                                  "0x001, the compiler's player says 0x007")):
+        compare(pulses, standin_widths(FRAMES), TIMING, played=(0, 7, 2))
 
 
-def test_bad_arguments(clean_trace, tmp_path):
-    with pytest.raises(ValueError, match=r"shape \(3,\)$"):
-        compare_frames(clean_trace, [1, 2, 3], TIMING)
-    with pytest.raises(ValueError, match=r"got 0$"):
-        FrameTiming(CLOCK_HZ, 0, 5, 12)
+def test_bad_arguments(clean_trace):
+    with pytest.raises(ValueError, match=r"^expected must be \(frames, 12\) for 12 measured servos, got shape "
+                                         r"\(3,\)$"):
+        compare(clean_trace, [1, 2, 3], TIMING)
+    with pytest.raises(TypeError, match=r"^plan must be a sim.servo.ServoPlan, got 12000000$"):
+        FrameTiming(CLOCK_HZ)
+    with pytest.raises(ValueError, match=r"^first_rise must be None or 12 non-negative integers, got \(0, -1\)$"):
+        FrameTiming(PLAN, (0, -1))
+    with pytest.raises(ValueError, match=r"^rises and widths must pair up per servo, got \(\[1\],\) and "
+                                         r"\(\[\],\)$"):
+        Pulses(10, ([1],), ([],))
 
 
 def test_late_first_pulse_is_a_mismatch():
-    """A synthetic trace whose pulses start only in the second frame period."""
-    rises = tuple(np.array([TIMING.frame_cycles + 5, 2 * TIMING.frame_cycles + 5]) for _ in range(12))
+    """Synthetic pulses that start only in the second frame period."""
+    rises = tuple(np.array([PLAN.frame_cycles + 5, 2 * PLAN.frame_cycles + 5]) for _ in range(12))
     widths = tuple(np.array([12_000, 12_000]) for _ in range(12))
-    trace = PulseTrace(3 * TIMING.frame_cycles, rises, widths)
-    with pytest.raises(MismatchError, match=r"frame 0 .*servo 0 .*first pulse only at cycle 240005, after the "
-                                            r"first frame \(240000 cycles\)"):
-        compare_frames(trace, [[1000] * 12] * 2, TIMING)
+    pulses = Pulses(3 * PLAN.frame_cycles, rises, widths)
+    with pytest.raises(MismatchError, match=whole("frame 0 (t = 0.0 ms, during activation 0), servo 0 (leg 0 R1, "
+                                                  "vertical): first pulse only at cycle 240005, after the first frame "
+                                                  "(240000 cycles)")):
+        compare(pulses, [[1000] * 12] * 2, TIMING)
