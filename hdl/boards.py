@@ -128,10 +128,16 @@ def pinout_markdown(board):
 
 class Heartbeat(wiring.Component):
     """A blinking LED that shows the PWM frames are running: it counts the rising edges of one servo's
-    pulses (50 per second) and shows the counter's top bit, a blink about every 1.3 s.
+    pulses (50 per second) in a ``bits``-bit counter and shows its top bit, a blink about every 1.3 s.
+    Six flip-flops and a few LUTs, where a free-running one-second counter would take some 24 logic cells
+    of a 300-cell budget.
 
-    Ports: ``pulse`` (In 1), ``led`` (Out 1). Six flip-flops and a few LUTs, where a free-running
-    one-second counter would take some 24 logic cells of a 300-cell budget.
+    Members
+    -------
+    pulse : ``In(1)``
+        One servo's PWM output.
+    led : ``Out(1)``
+        The counter's top bit.
     """
 
     pulse: wiring.In(1)
@@ -162,13 +168,19 @@ class BoardTop(wiring.Component):
     button. With ``verilog`` (a string: the controller as a Verilog module ``verilog_name`` with ports
     ``clk``, ``rst`` and ``pwm``, e.g. from :func:`amaranth.back.verilog.convert`), the build synthesises that
     text instead of elaborating the controller again: the same text :mod:`hdl.cxxrtl` simulates.
+
+    It has no ports of its own: it requests the board's pins from the platform.
     """
 
     def __init__(self, board, controller, *, verilog=None, verilog_name="gait_top"):
         if not isinstance(board, Board):
             raise TypeError(f"board must be a Board, got {board!r}")
+        if not isinstance(controller, wiring.Component):
+            raise TypeError(f"controller must be a wiring.Component, got {controller!r}")
         if "pwm" not in controller.signature.members or len(controller.pwm) != SERVO_COUNT:
             raise ValueError(f"controller needs a {SERVO_COUNT}-bit pwm output, got {controller!r}")
+        if not isinstance(verilog_name, str):
+            raise TypeError(f"verilog_name must be a str, got {verilog_name!r}")
         if verilog is not None and not isinstance(verilog, str):
             raise TypeError(f"verilog must be a str, got {verilog!r}")
         if verilog is not None and f"module {verilog_name}(" not in verilog:

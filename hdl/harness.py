@@ -9,7 +9,8 @@ import os
 import time
 from pathlib import Path
 
-from amaranth.hdl import ClockDomain, Elaboratable, Module, Signal
+from amaranth.hdl import ClockDomain, Module, Signal
+from amaranth.lib import wiring
 from amaranth.sim import Simulator
 from gaitkit.sim.servo import SERVO_COUNT
 
@@ -18,13 +19,20 @@ from .pulses import Pulses
 __all__ = ["FrameMeasurer", "Harness", "simulate_controller"]
 
 
-class Harness(Elaboratable):
-    """``dut`` in an explicit ``sync`` domain (so a testbench can drive ``rst``) with a cycle counter."""
+class Harness(wiring.Component):
+    """``dut`` (a component with a ``pwm`` output) in an explicit ``sync`` domain, so a testbench can drive
+    ``rst`` (``harness.domain.rst``), and a reset-less cycle counter, ``harness.cycles``.
+
+    It has no ports of its own: a testbench reaches the design's as ``harness.dut.pwm`` and so on.
+    """
 
     def __init__(self, dut):
+        if not isinstance(dut, wiring.Component) or "pwm" not in dut.signature.members:
+            raise TypeError(f"dut must be a wiring.Component with a pwm output, got {dut!r}")
         self.dut = dut
         self.domain = ClockDomain("sync")
         self.cycles = Signal(48, reset_less=True)
+        super().__init__({})
 
     def elaborate(self, platform):
         m = Module()

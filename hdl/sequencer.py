@@ -46,9 +46,17 @@ class Sequencer(wiring.Component):
     any other word is an activation (its low 12 bits), held for ``count`` advances: 1 in the plain layout,
     ``(word >> 12) + 1`` in the run-length layout (``rle``). Past the last word the address wraps to 0.
 
-    ``activation`` changes on the cycle after ``advance``; ``address`` is the word it came from. Before
-    the first ``advance`` it is 0. The next activation is fetched in a few cycles after each ``advance``
-    (two cycles per word), so ``advance`` pulses need only be a handful of cycles apart.
+    The next activation is fetched in a few cycles after each ``advance`` (two cycles per word), so
+    ``advance`` pulses need only be a handful of cycles apart.
+
+    Members
+    -------
+    advance : ``In(1)``
+        Move on to the next activation (or the next repetition of a run).
+    activation : ``Out(ACTIVATION_BITS)``
+        The activation being held; it changes on the cycle after ``advance``, and is 0 before the first.
+    address : ``Out(range(len(words)))``
+        The ROM word ``activation`` came from.
     """
 
     def __init__(self, words, rle):

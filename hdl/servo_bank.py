@@ -76,10 +76,23 @@ def check_plan(plan):
 class ServoBank(wiring.Component):
     """Twelve servo positions and their PWM outputs, for one :class:`sim.servo.ServoPlan`.
 
-    Inputs come from a :class:`hdl.timebase.Timebase` (``slot``, ``next_slot``, ``frame_step``) and the
-    sequencer (``activation``); ``apply`` high during a frame makes the bank apply ``activation`` in that
-    frame's dead time. ``ready`` rises once the start posture is written after reset; until then every
-    output is low (run the timebase from ``ready``).
+    Members
+    -------
+    activation : ``In(ACTIVATION_BITS)``
+        The activation to apply, from the sequencer; servo ``s`` follows bit ``11 - s``.
+    apply : ``In(1)``
+        High during a frame: apply ``activation`` in that frame's dead time.
+    slot : ``In(range(plan.cycles_per_step))``
+        The cycle within a step, from a :class:`hdl.timebase.Timebase`.
+    next_slot : ``In(range(plan.cycles_per_step))``
+        The timebase's ``slot`` of the next cycle.
+    frame_step : ``In(range(plan.frame_steps))``
+        The step within a frame, from the timebase.
+    pwm : ``Out(SERVO_COUNT)``
+        Servo ``s``'s pulse on bit ``s``.
+    ready : ``Out(1)``
+        Rises once the start posture is written after reset; until then every output is low (run the
+        timebase from it).
     """
 
     def __init__(self, plan):

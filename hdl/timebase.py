@@ -11,10 +11,20 @@ __all__ = ["Timebase"]
 class Timebase(wiring.Component):
     """Three cascaded counters that stand still at zero while ``run`` is low.
 
-    ``slot`` counts the ``cycles_per_step`` cycles of a step, ``frame_step`` the ``frame_steps`` steps of a
-    frame, ``frame`` the ``frames_per_activation`` frames of an activation. ``next_slot`` is the value
-    ``slot`` takes at the next cycle (for memories with one cycle of read latency). ``activation_start`` is
-    high for the first cycle of every activation, including the first cycle ``run`` is high.
+    Members
+    -------
+    run : ``In(1)``
+        Count while high; every counter stays at zero while low.
+    slot : ``Out(range(cycles_per_step))``
+        The cycle within a step.
+    next_slot : ``Out(range(cycles_per_step))``
+        The value ``slot`` takes at the next cycle (for memories with one cycle of read latency).
+    frame_step : ``Out(range(frame_steps))``
+        The step within a frame.
+    frame : ``Out(range(frames_per_activation))``
+        The frame within an activation.
+    activation_start : ``Out(1)``
+        High for the first cycle of every activation, including the first cycle ``run`` is high.
     """
 
     def __init__(self, cycles_per_step, frame_steps, frames_per_activation):

@@ -19,10 +19,17 @@ class GaitController(wiring.Component):
     """Plays ``image`` on ``robot``'s twelve servos from a ``clock_hz`` clock (the ``sync`` domain), each
     activation held ``activation_us`` (100 ms by default, a whole number of 20 ms frames).
 
-    Ports: ``pwm`` (12), servo ``s = 2 * leg + axis`` on bit ``s``, following activation bit ``11 - s``;
-    with ``debug``, also ``activation`` (12), the activation being held, and ``address``, the ROM word it
-    came from. Clock and reset are the ``sync`` domain's (``clk``, ``rst`` in Verilog). Timing and units:
+    Clock and reset are the ``sync`` domain's (``clk``, ``rst`` in Verilog). Timing and units:
     ``docs/hdl.md``; the exact numbers come from :func:`sim.servo.servo_plan` (``self.plan``).
+
+    Members
+    -------
+    pwm : ``Out(SERVO_COUNT)``
+        Servo ``s = 2 * leg + axis`` on bit ``s``, following activation bit ``11 - s``.
+    activation : ``Out(ACTIVATION_BITS)``
+        Only with ``debug``: the activation being held.
+    address : ``Out(range(len(image.words)))``
+        Only with ``debug``: the ROM word that activation came from.
     """
 
     def __init__(self, robot, image, clock_hz, *, cycles_per_step=CYCLES_PER_STEP, activation_us=ACTIVATION_US,

@@ -52,6 +52,10 @@ def test_board_top_checks_its_verilog():
     with pytest.raises(ValueError, match="must define module gait_top"):
         BoardTop(BOARDS["icestick"], StandIn(12_000_000), verilog="module other(clk);\nendmodule\n",
                  verilog_name="gait_top")
+    with pytest.raises(TypeError, match=r"^controller must be a wiring.Component, got 'x'$"):
+        BoardTop(BOARDS["icestick"], "x")
+    with pytest.raises(TypeError, match=r"^verilog_name must be a str, got 1$"):
+        BoardTop(BOARDS["icestick"], StandIn(12_000_000), verilog_name=1)
 
 
 def test_board_checks_its_pins():

@@ -167,5 +167,7 @@ def test_constructor_checks_arguments():
         GaitController(robot, image, 1000)
     with pytest.raises(TypeError, match=r"got 1$"):
         GaitController(robot, image, CLOCK, debug=1)
+    with pytest.raises(TypeError, match=r"^dut must be a wiring.Component with a pwm output, got 'x'$"):
+        Harness("x")
     members = GaitController(robot, image, CLOCK, debug=False).signature.members
     assert set(members) == {"pwm"} and Shape.cast(members["pwm"].shape).width == SERVO_COUNT
