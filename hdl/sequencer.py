@@ -5,11 +5,10 @@ from dataclasses import dataclass
 from amaranth.hdl import Module, Signal
 from amaranth.lib import memory, wiring
 from amaranth.lib.wiring import In, Out
-from gaitkit.gait_compiler import END, LOOP, WORD_WIDTH
+from gaitkit.gait_compiler import CONTROL_NIBBLE, END, LOOP, WORD_WIDTH
+from gaitkit.sim.activation import ACTIVATION_BITS
 
 __all__ = ["RawRom", "Sequencer", "check_words", "loop_target"]
-
-_CONTROL_NIBBLE = 0xF
 
 
 def loop_target(words):
@@ -47,9 +46,17 @@ class Sequencer(wiring.Component):
     any other word is an activation (its low 12 bits), held for ``count`` advances: 1 in the plain layout,
     ``(word >> 12) + 1`` in the run-length layout (``rle``). Past the last word the address wraps to 0.
 
-    ``activation`` changes on the cycle after ``advance``; ``address`` is the word it came from. Before
-    the first ``advance`` it is 0. The next activation is fetched in a few cycles after each ``advance``
-    (two cycles per word), so ``advance`` pulses need only be a handful of cycles apart.
+    The next activation is fetched in a few cycles after each ``advance`` (two cycles per word), so
+    ``advance`` pulses need only be a handful of cycles apart.
+
+    Members
+    -------
+    advance : ``In(1)``
+        Move on to the next activation (or the next repetition of a run).
+    activation : ``Out(ACTIVATION_BITS)``
+        The activation being held; it changes on the cycle after ``advance``, and is 0 before the first.
+    address : ``Out(range(len(words)))``
+        The ROM word ``activation`` came from.
     """
 
     def __init__(self, words, rle):
@@ -59,7 +66,7 @@ class Sequencer(wiring.Component):
         self.depth = len(words)
         super().__init__({
             "advance": In(1),
-            "activation": Out(12),
+            "activation": Out(ACTIVATION_BITS),
             "address": Out(range(self.depth)),
         })
 
@@ -71,10 +78,10 @@ class Sequencer(wiring.Component):
         fetch = Signal(range(self.depth), init=1)
         data_valid = Signal()
         pending = Signal()
-        pending_activation = Signal(12)
-        pending_repeats = Signal(4)
+        pending_activation = Signal(ACTIVATION_BITS)
+        pending_repeats = Signal(WORD_WIDTH - ACTIVATION_BITS)
         pending_address = Signal.like(fetch)
-        repeats = Signal(4)
+        repeats = Signal.like(pending_repeats)
 
         following = Signal.like(fetch)
         m.d.comb += following.eq(fetch + 1)  # wraps by itself when the depth is a power of two
@@ -91,11 +98,11 @@ class Sequencer(wiring.Component):
                 m.d.sync += fetch.eq(following)
                 with m.If(word == END):
                     m.d.sync += fetch.eq(loop_target(self.words) % self.depth)
-                with m.Elif(word[12:] != _CONTROL_NIBBLE):
+                with m.Elif(word[ACTIVATION_BITS:] != CONTROL_NIBBLE):
                     m.d.sync += [
                         pending.eq(1),
-                        pending_activation.eq(word[:12]),
-                        pending_repeats.eq(word[12:] if self.rle else 0),
+                        pending_activation.eq(word[:ACTIVATION_BITS]),
+                        pending_repeats.eq(word[ACTIVATION_BITS:] if self.rle else 0),
                         pending_address.eq(fetch),
                     ]
 

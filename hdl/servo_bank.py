@@ -20,6 +20,7 @@ every output is low whatever the widths, so new widths first show in the next fr
 from amaranth.hdl import Cat, Module, Mux, Signal
 from amaranth.lib import memory, wiring
 from amaranth.lib.wiring import In, Out
+from gaitkit.sim.activation import ACTIVATION_BITS
 from gaitkit.sim.servo import SERVO_COUNT, ServoPlan, activation_bit
 
 __all__ = ["ENGINE_CYCLES", "ServoBank", "check_plan", "constant_words"]
@@ -75,10 +76,23 @@ def check_plan(plan):
 class ServoBank(wiring.Component):
     """Twelve servo positions and their PWM outputs, for one :class:`sim.servo.ServoPlan`.
 
-    Inputs come from a :class:`hdl.timebase.Timebase` (``slot``, ``next_slot``, ``frame_step``) and the
-    sequencer (``activation``); ``apply`` high during a frame makes the bank apply ``activation`` in that
-    frame's dead time. ``ready`` rises once the start posture is written after reset; until then every
-    output is low (run the timebase from ``ready``).
+    Members
+    -------
+    activation : ``In(ACTIVATION_BITS)``
+        The activation to apply, from the sequencer; servo ``s`` follows bit ``11 - s``.
+    apply : ``In(1)``
+        High during a frame: apply ``activation`` in that frame's dead time.
+    slot : ``In(range(plan.cycles_per_step))``
+        The cycle within a step, from a :class:`hdl.timebase.Timebase`.
+    next_slot : ``In(range(plan.cycles_per_step))``
+        The timebase's ``slot`` of the next cycle.
+    frame_step : ``In(range(plan.frame_steps))``
+        The step within a frame, from the timebase.
+    pwm : ``Out(SERVO_COUNT)``
+        Servo ``s``'s pulse on bit ``s``.
+    ready : ``Out(1)``
+        Rises once the start posture is written after reset; until then every output is low (run the
+        timebase from it).
     """
 
     def __init__(self, plan):
@@ -92,7 +106,7 @@ class ServoBank(wiring.Component):
         self.positions = memory.MemoryData(shape=qb, depth=_DEPTH, init=[])
         self.widths = memory.MemoryData(shape=plan.width_bits, depth=_DEPTH, init=[])
         super().__init__({
-            "activation": In(SERVO_COUNT),
+            "activation": In(ACTIVATION_BITS),
             "apply": In(1),
             "slot": In(range(plan.cycles_per_step)),
             "next_slot": In(range(plan.cycles_per_step)),

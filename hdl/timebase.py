@@ -3,30 +3,34 @@
 from amaranth.hdl import Module
 from amaranth.lib import wiring
 from amaranth.lib.wiring import In, Out
+from gaitkit.sim.servo import check_count
 
 __all__ = ["Timebase"]
-
-
-def _check_count(name, value, minimum=1):
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise TypeError(f"{name} must be an integer, got {value!r}")
-    if value < minimum:
-        raise ValueError(f"{name} must be >= {minimum}, got {value!r}")
 
 
 class Timebase(wiring.Component):
     """Three cascaded counters that stand still at zero while ``run`` is low.
 
-    ``slot`` counts the ``cycles_per_step`` cycles of a step, ``frame_step`` the ``frame_steps`` steps of a
-    frame, ``frame`` the ``frames_per_activation`` frames of an activation. ``next_slot`` is the value
-    ``slot`` takes at the next cycle (for memories with one cycle of read latency). ``activation_start`` is
-    high for the first cycle of every activation, including the first cycle ``run`` is high.
+    Members
+    -------
+    run : ``In(1)``
+        Count while high; every counter stays at zero while low.
+    slot : ``Out(range(cycles_per_step))``
+        The cycle within a step.
+    next_slot : ``Out(range(cycles_per_step))``
+        The value ``slot`` takes at the next cycle (for memories with one cycle of read latency).
+    frame_step : ``Out(range(frame_steps))``
+        The step within a frame.
+    frame : ``Out(range(frames_per_activation))``
+        The frame within an activation.
+    activation_start : ``Out(1)``
+        High for the first cycle of every activation, including the first cycle ``run`` is high.
     """
 
     def __init__(self, cycles_per_step, frame_steps, frames_per_activation):
-        _check_count("cycles_per_step", cycles_per_step, 2)
-        _check_count("frame_steps", frame_steps, 2)
-        _check_count("frames_per_activation", frames_per_activation)
+        check_count("cycles_per_step", cycles_per_step, 2)
+        check_count("frame_steps", frame_steps, 2)
+        check_count("frames_per_activation", frames_per_activation)
         self.cycles_per_step = cycles_per_step
         self.frame_steps = frame_steps
         self.frames_per_activation = frames_per_activation

@@ -52,6 +52,10 @@ def test_board_top_checks_its_verilog():
     with pytest.raises(ValueError, match="must define module gait_top"):
         BoardTop(BOARDS["icestick"], StandIn(12_000_000), verilog="module other(clk);\nendmodule\n",
                  verilog_name="gait_top")
+    with pytest.raises(TypeError, match=r"^controller must be a wiring.Component, got 'x'$"):
+        BoardTop(BOARDS["icestick"], "x")
+    with pytest.raises(TypeError, match=r"^verilog_name must be a str, got 1$"):
+        BoardTop(BOARDS["icestick"], StandIn(12_000_000), verilog_name=1)
 
 
 def test_board_checks_its_pins():
@@ -84,6 +88,10 @@ def test_heartbeat_counts_frames():
     sim.add_testbench(tb)
     sim.run()
     assert seen == [0, 0, 1, 1, 0]
+    with pytest.raises(ValueError, match=r"^bits must be >= 1, got 0$"):
+        Heartbeat(bits=0)
+    with pytest.raises(TypeError, match=r"^bits must be an integer, got True$"):
+        Heartbeat(bits=True)
 
 
 def test_toolchain_environment_names_yowasp():
