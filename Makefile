@@ -6,7 +6,7 @@ GAITKIT := $(VENV)/bin/gaitkit
 STAMP := $(VENV)/.installed-stamp
 OUT ?= build/run
 
-.PHONY: run test lint bench verilog clean bitstream-image bitstream verify-full-rate
+.PHONY: run test test-fast lint bench verilog clean bitstream-image bitstream verify-full-rate
 
 # One pip command for everything: the WebAssembly toolchains pin overlapping wasmtime ranges, and
 # installing them separately would rebuild their caches.
@@ -36,6 +36,10 @@ lint: $(STAMP)
 
 test: lint
 	$(PY) -m pytest
+
+# A quick loop while editing: everything but the toolchain, install and killed-process tests (tests/conftest.py).
+test-fast: $(STAMP)
+	$(PY) -m pytest -m "not system"
 
 # The ROM image of one gait in every format: make bitstream-image GAIT=best.json [RLE=1] [DEPTH=256]
 GAIT ?= examples/gaits/tripod.json

@@ -27,3 +27,28 @@ def default_robot():
     from gaitkit.sim.robot import default_robot as bundled
 
     return bundled()
+
+
+#: Tests of whole systems outside Python: the toolchains (Yosys, nextpnr, g++ for CXXRTL, Verilator), a pip
+#: install, and real processes killed mid-run. ``make test`` runs them all; ``make test-fast`` leaves them out
+#: for a quick loop while editing.
+SYSTEM = (
+    "tests/test_install.py",
+    "tests/gaitkit/test_build_cli.py",
+    "tests/gaitkit/test_verify_cli.py",
+    "tests/hdl/test_cxxrtl.py",
+    "tests/hdl/test_fullrate.py",
+    "tests/hdl/test_verilog.py",
+    "tests/gaitkit/test_evolve.py::test_resume_after_sigkill_and_ctrl_c_matches_an_uninterrupted_run",
+    "tests/gaitkit/test_evolve.py::test_kills_inside_checkpoint_writes_leave_nothing_behind",
+)
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "system: a test of toolchains, installs or killed processes (see conftest)")
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        if item.nodeid.startswith(SYSTEM):
+            item.add_marker(pytest.mark.system)
