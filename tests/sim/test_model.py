@@ -4,7 +4,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from gaitkit.sim.model import SUBUNITS, distance, fitness, initial_state, simulate, step
+from gaitkit.sim.batch import expand, total_movement
+from gaitkit.sim.model import DISTANCE_ACTIVATIONS, SUBUNITS, distance, fitness, initial_state, simulate, step
 from gaitkit.sim.robot import default_robot
 from gaitkit.sim.sequence import ActivationSequence, load_sequence
 
@@ -28,11 +29,16 @@ def test_gait_ranking(robot):
 
 
 def test_many_random_gaits_lose_to_the_hand_written_ones(robot):
+    # The 200 gaits go through the batch evaluator (tests/sim/test_batch.py holds it equal to this model),
+    # the ten that come closest through the model itself: the same proof in a fifth of the time.
     rng = np.random.default_rng(7)
     wave = distance(robot, gait("wave"))
-    for _ in range(200):
-        seq = ActivationSequence((), tuple(int(a) for a in rng.integers(0, 4096, size=int(rng.integers(1, 20)))))
-        assert distance(robot, seq) < wave
+    gaits = [ActivationSequence((), tuple(int(a) for a in rng.integers(0, 4096, size=int(rng.integers(1, 20)))))
+             for _ in range(200)]
+    moved = total_movement(robot, expand(gaits, DISTANCE_ACTIVATIONS))
+    assert moved.max() < wave
+    for row in np.argsort(moved)[-10:]:
+        assert distance(robot, gaits[row]) == moved[row]
 
 
 def test_tripod_distance_by_hand(robot):
