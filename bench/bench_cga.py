@@ -4,7 +4,7 @@ import time
 
 import numpy as np
 from gaitkit.cga.chromosome import Layout
-from gaitkit.cga.evolution import Config
+from gaitkit.cga.config import Config
 from gaitkit.cga.experiment import run_paper_experiment
 from gaitkit.cga.fitness import evaluate
 from gaitkit.cga.population import random_genomes

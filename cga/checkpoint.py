@@ -13,6 +13,7 @@ from gaitkit.sim.activation import ACTIVATION_MASK
 
 from . import evolution
 from .chromosome import COORDINATOR_MASK, INHIBITOR_MASK, parse_chromosome
+from .config import Config
 from .population import Genomes
 from .run import Population, Run, Snapshot, Stats
 
@@ -93,9 +94,9 @@ def loads(text, robot, source="<checkpoint>"):
     if version == 1:
         # Before restarts: the run goes on without them, as it began, and its champions are the populations'
         # best now (with elitism, the best so far).
-        config = evolution.Config.from_json({**document["config"], "restart_after": 0})
+        config = Config.from_json({**document["config"], "restart_after": 0})
     else:
-        config = evolution.Config.from_json(document["config"])
+        config = Config.from_json(document["config"])
     genomes = _genomes(data, config.layout, "state")
     fitness = np.array(data["fitness"], dtype=np.int64)
     count = len(document["populations"])

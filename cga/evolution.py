@@ -12,106 +12,20 @@ that many :func:`step` calls would, in compiled code between restarts (what runs
 reference).
 """
 
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import dataclass, replace
 
 import numba
 import numpy as np
 from gaitkit.sim.model import DISTANCE_ACTIVATIONS, FITNESS_ACTIVATIONS
 
 from . import crossover, gene_evaluation, mutation, selection
-from .chromosome import Layout
+from .config import Config
 from .fitness import evaluate, kernel_tables, play_batch, play_rows
 from .population import Genomes, random_genomes, repair_rows
 from .streams import Streams
 
-__all__ = ["DEFAULT_SNAPSHOTS", "Config", "History", "Proposal", "State", "advance", "ask", "distances", "init",
+__all__ = ["Config", "History", "Proposal", "State", "advance", "ask", "distances", "init",
            "restart", "step", "tell"]
-
-#: The paper's intermediate populations, and the final one.
-DEFAULT_SNAPSHOTS = (100, 200, 500, 1000, 2000)
-SELECTIONS = selection.METHODS
-SCALINGS = selection.SCALINGS
-
-
-@dataclass(frozen=True)
-class Config:
-    """Everything that determines a run besides the robot and the seed (the paper's values by default)."""
-
-    population: int = 64
-    generations: int = 2000
-    snapshots: tuple = DEFAULT_SNAPSHOTS
-    tail_length: int = 1
-    cycle_length: int = 12
-    max_repetitions: int = 7
-    selection: str = "proportional"      #: roulette wheel, or "universal" (stochastic universal sampling), "tournament"
-    scaling: str = "sigma"               #: fitness scaling of proportional selection, or "window"
-    sigma_factor: float = 1.0            #: sigma scaling's weight is 1 + (f - mean) / (sigma_factor * sigma)
-    tournament_size: int = 2
-    crossover_rate: float = 1.0          #: share of parent pairs recombined (the others are copied)
-    gene_crossover: float = 0.25         #: share of recombinations that are gene-by-gene, not circular
-    mutation_rate: float = 0.05          #: per gene (replacement) or per gene part (bit flip)
-    affecter_rate: float = 0.05          #: per part of the coordinators and inhibitors (bit flip)
-    elite: int = 1                       #: best individuals copied unchanged into the next generation
-    gene_evaluation: bool = True         #: Gene-by-Gene Evaluation of one or two individuals per generation
-    #: Not in the paper: a population whose champion has not improved for this many generations starts again
-    #: from random individuals, keeping its champion (0: never). docs/cga.md gives the measurements behind it.
-    restart_after: int = 150
-
-    def __post_init__(self):
-        object.__setattr__(self, "snapshots", tuple(self.snapshots))
-        for name in ("population", "generations", "tail_length", "cycle_length", "max_repetitions",
-                     "tournament_size", "elite", "restart_after"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int):
-                raise TypeError(f"{name} must be an integer, got {value!r}")
-        if self.population < 2:
-            raise ValueError(f"population must be at least 2, got {self.population}")
-        if self.generations < 1:
-            raise ValueError(f"generations must be at least 1, got {self.generations}")
-        if not 0 <= self.elite < self.population:
-            raise ValueError(f"elite must lie in 0..population-1, got {self.elite}")
-        if self.selection not in SELECTIONS:
-            raise ValueError(f"selection must be one of {', '.join(SELECTIONS)}, got {self.selection!r}")
-        if self.scaling not in SCALINGS:
-            raise ValueError(f"scaling must be one of {', '.join(SCALINGS)}, got {self.scaling!r}")
-        if not self.sigma_factor > 0:
-            raise ValueError(f"sigma_factor must be > 0, got {self.sigma_factor!r}")
-        if self.restart_after < 0:
-            raise ValueError(f"restart_after must be 0 (never) or a generation count, got {self.restart_after}")
-        if self.tournament_size < 1:
-            raise ValueError(f"tournament_size must be at least 1, got {self.tournament_size}")
-        for name in ("crossover_rate", "gene_crossover", "mutation_rate", "affecter_rate"):
-            if not 0 <= getattr(self, name) <= 1:
-                raise ValueError(f"{name} must lie in [0, 1], got {getattr(self, name)!r}")
-        for generation in self.snapshots:
-            if isinstance(generation, bool) or not isinstance(generation, int) or generation < 1:
-                raise ValueError(f"snapshot generations must be integers >= 1, got {generation!r}")
-            if generation > self.generations:
-                raise ValueError(f"snapshot generation beyond the run of {self.generations} generations, "
-                                 f"got {generation}")
-        if list(self.snapshots) != sorted(set(self.snapshots)):
-            raise ValueError(f"snapshot generations must increase, got {list(self.snapshots)}")
-        self.layout  # noqa: B018 -- validates the layout fields eagerly
-
-    @property
-    def layout(self):
-        """The chromosome :class:`~cga.chromosome.Layout`."""
-        return Layout(self.tail_length, self.cycle_length, self.max_repetitions)
-
-    def to_json(self):
-        """A JSON-ready dict of every field."""
-        data = asdict(self)
-        data["snapshots"] = list(self.snapshots)
-        return data
-
-    @classmethod
-    def from_json(cls, data):
-        """The inverse of :meth:`to_json` (unknown keys are an error)."""
-        names = {f.name for f in fields(cls)}
-        unknown = sorted(set(data) - names)
-        if unknown:
-            raise ValueError(f"unknown configuration key, got {unknown[0]!r}")
-        return cls(**data)
 
 
 def _best_rows(fitness):

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from gaitkit.sim.analysis import analyse
 from gaitkit.sim.model import subunits_to_cm
 
-from .evolution import Config
+from .config import Config
 from .expansion import expand
 from .run import Run
 from .tripod import is_tripod

@@ -9,11 +9,13 @@ loop, :func:`select`, which :func:`cga.evolution.ask` also calls on its own bloc
 import numba
 import numpy as np
 
+from .config import SCALINGS, SELECTIONS
+
 __all__ = ["METHODS", "SCALINGS", "proportional", "select", "tournament", "uniforms_needed", "universal"]
 
-#: Selection methods and proportional scalings, by their numbers in :func:`select`.
-METHODS = ("proportional", "universal", "tournament")
-SCALINGS = ("sigma", "window")
+#: Selection methods and proportional scalings (:mod:`cga.config` names them); :func:`select` numbers the
+#: methods by their place in :data:`METHODS`.
+METHODS = SELECTIONS
 
 
 def uniforms_needed(method, count, tournament_size=2):

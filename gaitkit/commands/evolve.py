@@ -13,7 +13,7 @@ CHECKPOINT_EVERY = 100
 
 def parse_snapshots(text, generations, option="--snapshots"):
     """Snapshot generations from ``"100,200,500"`` (default: the paper's that fall in the run, and the last)."""
-    from gaitkit.cga.evolution import DEFAULT_SNAPSHOTS
+    from gaitkit.cga.config import DEFAULT_SNAPSHOTS
     from gaitkit.sim.errors import InputError
 
     if text is None:
@@ -32,7 +32,7 @@ def parse_snapshots(text, generations, option="--snapshots"):
 
 def make_config(population, generations, snapshots, restart_after=None):
     """The CGA config for the command-line options; :class:`InputError` names the bad option."""
-    from gaitkit.cga.evolution import Config
+    from gaitkit.cga.config import Config
     from gaitkit.sim.errors import InputError
 
     if population < 2:

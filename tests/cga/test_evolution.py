@@ -1,7 +1,12 @@
+import re
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 from gaitkit.cga import checkpoint
-from gaitkit.cga.evolution import Config, State, init, restart, step
+from gaitkit.cga.config import DEFAULT_SNAPSHOTS, Config, ConfigError
+from gaitkit.cga.evolution import State, init, restart, step
 from gaitkit.cga.run import Run
 from gaitkit.cga.streams import Streams
 from gaitkit.sim.robot import default_robot
@@ -13,21 +18,43 @@ SMALL = Config(population=12, generations=25, snapshots=(5, 25))
 RESTLESS = Config(population=12, generations=40, snapshots=(5, 40), restart_after=3)
 
 
-@pytest.mark.parametrize(("change", "words"), [
-    ({"population": 1}, "population must be at least 2, got 1"),
-    ({"generations": 0}, "generations must be at least 1, got 0"),
-    ({"generations": 50}, "snapshot generation beyond the run of 50 generations, got 100"),
-    ({"snapshots": (200, 100)}, "must increase"),
-    ({"snapshots": (0,)}, "integers >= 1, got 0"),
-    ({"selection": "best"}, "got 'best'"),
-    ({"elite": 64}, "elite must lie in 0..population-1, got 64"),
-    ({"mutation_rate": 1.5}, "got 1.5"),
-    ({"max_repetitions": 0}, "got 0"),
-    ({"restart_after": -1}, "restart_after must be 0 (never) or a generation count, got -1"),
+@pytest.mark.parametrize(("change", "field", "words"), [
+    ({"population": 1}, "population", "population must be at least 2, got 1"),
+    ({"generations": 0}, "generations", "generations must be at least 1, got 0"),
+    ({"generations": 50, "snapshots": (10, 60)}, "snapshots", "snapshot generation outside the run's 1..50, got 60"),
+    ({"snapshots": (200, 100)}, "snapshots", "snapshot generations must increase, got [200, 100]"),
+    ({"snapshots": (0,)}, "snapshots", "snapshot generation outside the run's 1..2000, got 0"),
+    ({"selection": "best"}, "selection", "selection must be one of proportional, universal, tournament, got 'best'"),
+    ({"elite": 64}, "elite", "elite must lie in 0..population-1, got 64"),
+    ({"mutation_rate": 1.5}, "mutation_rate", "mutation_rate must lie in [0, 1], got 1.5"),
+    ({"restart_after": -1}, "restart_after", "restart_after must be 0 (never) or a generation count, got -1"),
 ])
-def test_config_rejects_bad_values(change, words):
-    with pytest.raises(ValueError, match=words.replace("(", r"\(").replace(")", r"\)")):
+def test_config_rejects_bad_values_naming_the_field(change, field, words):
+    with pytest.raises(ConfigError, match=f"^{re.escape(words)}$") as caught:
         Config(**change)
+    assert caught.value.field == field and words.endswith(caught.value.problem)
+
+
+def test_config_rejects_bad_kinds_and_layouts():
+    with pytest.raises(TypeError, match=r"^population must be an integer, got 2\.0$"):
+        Config(population=2.0)
+    with pytest.raises(ValueError, match=r"^max_repetitions must be an integer in 1\.\.255, got 0$"):
+        Config(max_repetitions=0)
+
+
+def test_config_snapshots_default_to_the_papers_within_the_run_and_the_last():
+    assert Config().snapshots == DEFAULT_SNAPSHOTS == (100, 200, 500, 1000, 2000)
+    assert Config(generations=700).snapshots == (100, 200, 500, 700)
+    assert Config(generations=50).snapshots == (50,)
+    assert Config(generations=50) == Config(generations=50, snapshots=[50])
+
+
+def test_config_imports_without_numba_or_numpy():
+    # The command line reads its defaults and checks from cga.config; importing the compiled code (numba,
+    # about a second) for that would slow every command's start.
+    code = "import sys, gaitkit.cga.config; print(sorted(m for m in ('numba', 'numpy') if m in sys.modules))"
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert result.stdout.strip() == "[]", result.stderr
 
 
 def test_config_json_round_trip():

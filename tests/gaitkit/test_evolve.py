@@ -160,7 +160,7 @@ def test_bad_options_one_line_exit_2_nothing_written(tmp_path, args, words):
 
 
 def test_restart_option_default_is_the_config_default(tmp_path):
-    from gaitkit.cga.evolution import Config
+    from gaitkit.cga.config import Config
 
     help_text = " ".join(gaitkit("evolve", "--help").stdout.split())
     assert f"default {Config.restart_after})" in help_text
