@@ -14,11 +14,12 @@ def robot_option(function):
 
 def restart_option(function):
     """``--restart-after N``: generations without a new champion before a population starts again (0: never)."""
-    # The default is written out rather than read from cga.evolution.Config, whose import (numba) would slow
-    # every command's start; tests/gaitkit/test_evolve.py checks the two agree.
+    from gaitkit.cga.config import Config  # here, not above: only the commands that take the option need it
+
     return click.option("--restart-after", type=int, default=None,
                         help="Start a population again from random individuals, keeping its best so far, after N "
-                             "generations without a new best (0: never, the paper's algorithm; default 150).")(function)
+                             "generations without a new best (0: never, the paper's algorithm; "
+                             f"default {Config.restart_after}).")(function)
 
 
 def load_robot_option(robot_path):

@@ -4,47 +4,43 @@ from pathlib import Path
 
 import click
 
+from gaitkit.cga.config import DEFAULT_SNAPSHOTS, Config, ConfigError
+
 from ..options import load_robot_option, restart_option, robot_option
 
-__all__ = ["command", "parse_snapshots", "robot_for_resume", "summary"]
+__all__ = ["CONFIG_OPTIONS", "command", "config_from_options", "parse_snapshots", "robot_for_resume", "summary"]
 
 CHECKPOINT_EVERY = 100
 
 
-def parse_snapshots(text, generations, option="--snapshots"):
-    """Snapshot generations from ``"100,200,500"`` (default: the paper's that fall in the run, and the last)."""
-    from gaitkit.cga.config import DEFAULT_SNAPSHOTS
+#: The Config fields the command line sets, by option: a ConfigError about a field is an error in its option.
+CONFIG_OPTIONS = {"population": "--population", "generations": "--generations", "snapshots": "--snapshots",
+                  "restart_after": "--restart-after"}
+
+
+def parse_snapshots(text, option="--snapshots"):
+    """Snapshot generations from ``"100,200,500"`` (None for None: Config's default)."""
     from gaitkit.sim.errors import InputError
 
     if text is None:
-        return tuple(sorted({g for g in DEFAULT_SNAPSHOTS if g <= generations} | {generations}))
+        return None
     try:
-        values = [int(part) for part in text.split(",") if part.strip()]
+        return tuple(int(part) for part in text.split(",") if part.strip())
     except ValueError:
         raise InputError(None, option, f"expected comma-separated generation numbers, got {text!r}") from None
-    for value in values:
-        if not 1 <= value <= generations:
-            raise InputError(None, option, f"snapshot generation outside the run's 1..{generations}, got {value}")
-    if values != sorted(set(values)):
-        raise InputError(None, option, f"snapshot generations must increase, got {text!r}")
-    return tuple(values)
 
 
-def make_config(population, generations, snapshots, restart_after=None):
-    """The CGA config for the command-line options; :class:`InputError` names the bad option."""
-    from gaitkit.cga.config import Config
+def config_from_options(population=None, generations=None, snapshots=None, restart_after=None):
+    """The CGA config for the command-line options (None: Config's default), checked by Config alone: its
+    error becomes an :class:`InputError` naming the option (:data:`CONFIG_OPTIONS`)."""
     from gaitkit.sim.errors import InputError
 
-    if population < 2:
-        raise InputError(None, "--population", f"must be at least 2, got {population}")
-    if generations < 1:
-        raise InputError(None, "--generations", f"must be at least 1, got {generations}")
-    if restart_after is None:
-        restart_after = Config.restart_after
-    elif restart_after < 0:
-        raise InputError(None, "--restart-after", f"must be 0 (never) or a generation count, got {restart_after}")
-    return Config(population=population, generations=generations,
-                  snapshots=parse_snapshots(snapshots, generations), restart_after=restart_after)
+    given = {"population": population, "generations": generations, "snapshots": parse_snapshots(snapshots),
+             "restart_after": restart_after}
+    try:
+        return Config(**{name: value for name, value in given.items() if value is not None})
+    except ConfigError as exc:
+        raise InputError(None, CONFIG_OPTIONS[exc.field], exc.problem) from None
 
 
 def robot_for_resume(recorded, robot_path, source):
@@ -106,11 +102,11 @@ def summary(run):
 @click.command("evolve")
 @robot_option
 @click.option("--seed", type=int, default=None, help="Random seed (default 0).")
-@click.option("--generations", type=int, default=None, help="Generations to run (default 2000).")
-@click.option("--population", type=int, default=None, help="Individuals per population (default 64).")
+@click.option("--generations", type=int, default=None, help=f"Generations to run (default {Config.generations}).")
+@click.option("--population", type=int, default=None, help=f"Individuals per population (default {Config.population}).")
 @click.option("--snapshots", default=None,
-              help="Comma-separated generations whose best individual is kept (default 100,200,500,1000,2000 "
-                   "within the run, and the last).")
+              help="Comma-separated generations whose best individual is kept (default "
+                   f"{','.join(map(str, DEFAULT_SNAPSHOTS))} within the run, and the last).")
 @restart_option
 @click.option("--checkpoint-every", type=int, default=CHECKPOINT_EVERY, show_default=True,
               help="Write DIR/checkpoint.json every N generations (and on Ctrl-C).")
@@ -146,8 +142,7 @@ def command(robot_path, seed, generations, population, snapshots, restart_after,
         if out is None:
             raise InputError(None, "--out", "missing: give --out DIR (or --resume DIR)")
         directory = Path(out)
-        generations = 2000 if generations is None else generations
-        config = make_config(64 if population is None else population, generations, snapshots, restart_after)
+        config = config_from_options(population, generations, snapshots, restart_after)
         robot = load_robot_option(robot_path)
         if not overwrite and any((directory / name).exists() for name in (CHECKPOINT, "best.json")):
             raise InputError(directory, None, "holds an earlier run: continue it with --resume, or --overwrite it")

@@ -4,6 +4,8 @@ from pathlib import Path
 
 import click
 
+from gaitkit.cga.config import DEFAULT_SNAPSHOTS, Config
+
 from ..options import load_robot_option, restart_option, robot_option
 
 __all__ = ["command"]
@@ -14,11 +16,12 @@ __all__ = ["command"]
 @robot_option
 @click.option("--seed", type=int, default=0, show_default=True, help="Population k uses seed SEED + k.")
 @click.option("--populations", type=int, default=5, show_default=True, help="Independent populations.")
-@click.option("--population", type=int, default=64, show_default=True, help="Individuals per population.")
-@click.option("--generations", type=int, default=2000, show_default=True, help="Generations to run.")
+@click.option("--population", type=int, default=Config.population, show_default=True,
+              help="Individuals per population.")
+@click.option("--generations", type=int, default=Config.generations, show_default=True, help="Generations to run.")
 @click.option("--snapshots", default=None,
-              help="Comma-separated snapshot generations (default 100,200,500,1000,2000 within the run, "
-                   "and the last).")
+              help=f"Comma-separated snapshot generations (default {','.join(map(str, DEFAULT_SNAPSHOTS))} within "
+                   "the run, and the last).")
 @restart_option
 @click.option("--out", "out", type=click.Path(file_okay=False), required=True, help="Output directory DIR.")
 @click.option("--physics", is_flag=True,
@@ -38,11 +41,11 @@ def command(name, robot_path, seed, populations, population, generations, snapsh
 
     from .. import __version__
     from ..progress import Progress
-    from .evolve import make_config
+    from .evolve import config_from_options
 
     if populations < 1:
         raise InputError(None, "--populations", f"must be at least 1, got {populations}")
-    config = make_config(population, generations, snapshots, restart_after)
+    config = config_from_options(population, generations, snapshots, restart_after)
     robot = load_robot_option(robot_path)
     directory = Path(out)
     if (directory / "experiment.json").exists():

@@ -159,11 +159,7 @@ def test_bad_options_one_line_exit_2_nothing_written(tmp_path, args, words):
     assert not out.exists()
 
 
-def test_restart_option_default_is_the_config_default(tmp_path):
-    from gaitkit.cga.config import Config
-
-    help_text = " ".join(gaitkit("evolve", "--help").stdout.split())
-    assert f"default {Config.restart_after})" in help_text
+def test_restart_after_is_recorded_and_fixed_on_resume(tmp_path):
     out = tmp_path / "run"
     assert gaitkit("evolve", *SMALL, "--restart-after", "0", "--out", out).returncode == 0
     assert json.loads((out / "best.json").read_text())["config"]["restart_after"] == 0
