@@ -11,11 +11,11 @@ import json
 import numpy as np
 from gaitkit.sim.activation import ACTIVATION_MASK
 
-from . import evolution
 from .chromosome import COORDINATOR_MASK, INHIBITOR_MASK, parse_chromosome
 from .config import Config
 from .population import Genomes
 from .run import Population, Run, Snapshot, Stats
+from .state import State
 
 __all__ = ["FORMAT", "VERSION", "dumps", "loads", "robot_identity"]
 
@@ -104,11 +104,11 @@ def loads(text, robot, source="<checkpoint>"):
         raise ValueError(f"fitness of shape {fitness.shape} does not match the populations")
     if version == 1:
         stalled = [_stalled([row[1] for row in p["stats"]]) for p in document["populations"]]
-        state = dataclasses.replace(evolution.State.crowned(int(document["generation"]), genomes, fitness),
+        state = dataclasses.replace(State.crowned(int(document["generation"]), genomes, fitness),
                                     stalled=np.array(stalled, dtype=np.int64))
     else:
         counters = (np.array(data[name], dtype=np.int64) for name in ("champion_fitness", "stalled", "restarts"))
-        state = evolution.State(int(document["generation"]), genomes, fitness,
+        state = State(int(document["generation"]), genomes, fitness,
                                 _genomes(data["champions"], config.layout, "state.champions"), *counters)
         for name in ("champion_fitness", "stalled", "restarts"):
             if getattr(state, name).shape != (count,) or len(state.champions) != count:

@@ -22,77 +22,11 @@ from . import crossover, gene_evaluation, mutation, selection
 from .config import Config
 from .fitness import evaluate, kernel_tables, play_batch, play_rows
 from .population import Genomes, random_genomes, repair_rows
+from .state import State, crown
 from .streams import Streams
 
 __all__ = ["Config", "History", "Proposal", "State", "advance", "ask", "distances", "init",
            "restart", "step", "tell"]
-
-
-def _best_rows(fitness):
-    """Row of each population's fittest individual (the first of equals) in stacked (S, P) ``fitness``."""
-    return np.arange(fitness.shape[0]) * fitness.shape[1] + np.argmax(fitness, axis=1)
-
-
-@dataclass(frozen=True)
-class State:
-    """``S`` populations of ``P`` after ``generation`` generations: genomes (S * P rows, population by
-    population) and fitness (S, P); per population its champion (the best individual so far, the first of
-    equals to appear), the champion's fitness, the generations since the champion last changed, and the
-    restarts so far (each (S,) or S rows)."""
-
-    generation: int
-    genomes: Genomes
-    fitness: np.ndarray
-    champions: Genomes
-    champion_fitness: np.ndarray
-    stalled: np.ndarray
-    restarts: np.ndarray
-
-    @classmethod
-    def crowned(cls, generation, genomes, fitness, previous=None):
-        """A state whose champions are ``previous``'s, replaced where a population now has a fitter
-        individual (``previous`` None: each population's best now, nothing stalled or restarted)."""
-        populations = fitness.shape[0]
-        best = _best_rows(fitness)
-        best_fitness = fitness.max(axis=1)
-        if previous is None:
-            zeros = np.zeros(populations, dtype=np.int64)
-            return cls(generation, genomes, fitness, genomes.take(best), best_fitness, zeros, zeros)
-        improved = best_fitness > previous.champion_fitness
-        if improved.any():
-            rows = np.arange(populations)
-            champions = Genomes.concatenate([previous.champions, genomes.take(best)]).take(
-                np.where(improved, rows + populations, rows))
-        else:
-            champions = previous.champions
-        return cls(generation, genomes, fitness, champions, np.where(improved, best_fitness, previous.champion_fitness),
-                   np.where(improved, 0, previous.stalled + 1), previous.restarts)
-
-    @property
-    def populations(self):
-        return self.fitness.shape[0]
-
-    @property
-    def size(self):
-        return self.fitness.shape[1]
-
-    def best(self):
-        """Row of each population's fittest individual now (the first of equals), shape (S,)."""
-        return _best_rows(self.fitness)
-
-    def population(self, k):
-        """Population ``k`` alone."""
-        return State(self.generation, self.genomes.take(np.arange(k * self.size, (k + 1) * self.size)),
-                     self.fitness[k:k + 1], self.champions.take([k]), self.champion_fitness[k:k + 1],
-                     self.stalled[k:k + 1], self.restarts[k:k + 1])
-
-    @staticmethod
-    def stack(states):
-        """Populations of several states (of one generation and size) as one state."""
-        return State(states[0].generation, Genomes.concatenate([s.genomes for s in states]),
-                     np.concatenate([s.fitness for s in states]), Genomes.concatenate([s.champions for s in states]),
-                     *(np.concatenate([getattr(s, name) for s in states])
-                       for name in ("champion_fitness", "stalled", "restarts")))
 
 
 @dataclass(frozen=True)
@@ -289,6 +223,10 @@ def tell(state, config, proposal, fitness, refined=None, refined_fitness=None):
     return State.crowned(state.generation + 1, Genomes(*arrays, genomes.tail_length), next_fitness, state)
 
 
+#: The crowning rule (:func:`cga.state.crown`) compiled as it is, for the compiled generations.
+_crown = numba.njit(cache=True)(crown)
+
+
 @numba.njit(cache=True)
 def _conclude(tables, activations, repetitions, coordinators, inhibitors, fitness, offspring_activations,
               offspring_repetitions, offspring_coordinators, offspring_inhibitors, offspring_fitness, targets, traces,
@@ -314,17 +252,14 @@ def _conclude(tables, activations, repetitions, coordinators, inhibitors, fitnes
         offspring_coordinators, offspring_inhibitors, offspring_fitness, targets, refined_activations,
         refined_repetitions, refined_fitness, elite)
     populations, size = next_fitness.shape
+    crowned = np.empty(populations, dtype=np.int64)
+    _crown(next_fitness, champion_fitness, stalled, crowned)
     for k in range(populations):
-        best = np.argmax(next_fitness[k])
-        if next_fitness[k, best] > champion_fitness[k]:
-            row = k * size + best
+        if crowned[k] >= 0:
+            row = k * size + crowned[k]
             for g in range(genes):
                 champion_activations[k, g], champion_repetitions[k, g] = act[row, g], rep[row, g]
             champion_coordinators[k], champion_inhibitors[k] = coord[row], inhib[row]
-            champion_fitness[k] = next_fitness[k, best]
-            stalled[k] = 0
-        else:
-            stalled[k] += 1
     return act, rep, coord, inhib, next_fitness
 
 

@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 from gaitkit.cga import checkpoint
 from gaitkit.cga.config import DEFAULT_SNAPSHOTS, Config, ConfigError
-from gaitkit.cga.evolution import State, init, restart, step
+from gaitkit.cga.evolution import init, restart, step
 from gaitkit.cga.run import Run
+from gaitkit.cga.state import State
 from gaitkit.cga.streams import Streams
 from gaitkit.sim.robot import default_robot
 
