@@ -1,7 +1,7 @@
 """A run: several independent populations evolved side by side, with per-generation statistics and snapshots.
 
-:class:`Run` drives :func:`cga.evolution.advance` (the pure :func:`cga.evolution.step`, many generations at a
-time); it owns each population's Generator (seeded from the population's seed) and records, for every
+:class:`Run` drives :func:`cga.compiled.advance` (the pure :func:`cga.evolution.step`, many generations at a
+time, compiled); it owns each population's Generator (seeded from the population's seed) and records, for every
 generation from 0 (the random start) on, the champion's fitness (the best so far), the mean and least fitness
 of the population now, the champion's distance in 300 activations and the restarts so far, and at each
 snapshot generation the champion.
@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import evolution
+from . import compiled, evolution
 from .streams import Streams
 
 __all__ = ["CHUNK", "Population", "Run", "Snapshot", "Stats"]
@@ -78,7 +78,7 @@ def _interrupts_held():
 class Run:
     """Populations evolving under one config on one robot; :meth:`advance` runs generations of all.
 
-    ``state`` is the stacked :class:`cga.evolution.State`, ``populations`` the per-population records. Both
+    ``state`` is the stacked :class:`cga.state.State`, ``populations`` the per-population records. Both
     are replaced together in one assignment per chunk of generations, so an interrupted run is the run as of
     its last completed chunk (the Generators are reset from the recorded states before each chunk).
     """
@@ -138,12 +138,12 @@ class Run:
             self._chunk(stop - self.generation)
 
     def _chunk(self, generations):
-        """``generations`` generations in one :func:`cga.evolution.advance`, committed together."""
+        """``generations`` generations in one :func:`cga.compiled.advance`, committed together."""
         for generator, population in zip(self._generators, self.populations, strict=True):
             generator.bit_generator.state = population.rng_state
         distances = [p.stats[-1].best_distance for p in self.populations]
         with _interrupts_held():
-            state, history = evolution.advance(self.robot, self.config, self.state, self._generators, generations,
+            state, history = compiled.advance(self.robot, self.config, self.state, self._generators, generations,
                                                distances)
             populations = [Population(p.seed, g.bit_generator.state, p.stats, p.snapshots)
                            for p, g in zip(self.populations, self._generators, strict=True)]
@@ -153,7 +153,7 @@ class Run:
         """``populations`` with the statistics of the generations up to ``state``'s (from ``history``, or
         ``state`` alone for generation 0) added, and its snapshot if ``state``'s generation is one."""
         if history is None:
-            history = evolution.History(state.champion_fitness[None], state.fitness.mean(axis=1)[None],
+            history = compiled.History(state.champion_fitness[None], state.fitness.mean(axis=1)[None],
                                         state.fitness.min(axis=1)[None], evolution.distances(self.robot, state)[None],
                                         state.restarts[None])
         first = state.generation - len(history.best) + 1

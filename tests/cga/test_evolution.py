@@ -4,9 +4,9 @@ import sys
 
 import numpy as np
 import pytest
-from gaitkit.cga import checkpoint
+from gaitkit.cga import checkpoint, compiled
 from gaitkit.cga.config import DEFAULT_SNAPSHOTS, Config, ConfigError
-from gaitkit.cga.evolution import init, restart, step
+from gaitkit.cga.evolution import distances, init, restart, step
 from gaitkit.cga.run import Run
 from gaitkit.cga.state import State
 from gaitkit.cga.streams import Streams
@@ -204,74 +204,70 @@ def test_champion_is_the_best_ever_seen_through_restarts():
     assert state.restarts.sum() >= 2
 
 
-def _operators_by_hand(robot, config, state, rng):
-    """One generation (no restart) composed from the public operators, as the paper describes it: the golden
-    model of :func:`cga.evolution.step`, which runs the same steps in two compiled calls."""
-    from gaitkit.cga import crossover, gene_evaluation, mutation, selection
-    from gaitkit.cga.fitness import evaluate
-    from gaitkit.cga.population import Genomes, repair
+def _twins(seeds):
+    """Two lists of Generators, one per seed, in the same states: one for each side of a comparison."""
+    return [np.random.default_rng(s) for s in seeds], [np.random.default_rng(s) for s in seeds]
 
-    populations, size = state.fitness.shape
-    count = size - config.elite
-    pairs = (count + 1) // 2
-    if config.selection == "tournament":
-        parents = selection.tournament(state.fitness, 2 * pairs, rng, config.tournament_size)
-    else:
-        spin = getattr(selection, config.selection)
-        parents = spin(state.fitness, 2 * pairs, rng, config.scaling, config.sigma_factor)
-    parents = parents + np.arange(populations)[:, None] * size
-    first, second = crossover.recombine(state.genomes.take(parents[:, 0::2].ravel()),
-                                        state.genomes.take(parents[:, 1::2].ravel()), rng, config.gene_crossover,
-                                        config.crossover_rate)
-    # Each population's children: the first children of its pairs, then the second ones, the first ``count``.
-    rows = [(n >= pairs) * populations * pairs + k * pairs + n % pairs
-            for k in range(populations) for n in range(count)]
-    children = Genomes.concatenate([first, second]).take(rows)
-    children = mutation.mutate(children, config.layout, config.mutation_rate, rng, config.affecter_rate)
-    children = repair(children, config.layout, rng)
-    picks, made = gene_evaluation.pick(populations, count, rng)
-    targets = (picks + np.arange(populations)[:, None] * count)[made]
-    fitness, traces = evaluate(robot, children, trace=targets)
-    refined = gene_evaluation.refine(children.take(targets), traces)
-    refined_fitness = evaluate(robot, refined)
-    keep = refined_fitness >= fitness[targets]
-    activations, repetitions = children.activations.copy(), children.repetitions.copy()
-    activations[targets[keep]], repetitions[targets[keep]] = refined.activations[keep], refined.repetitions[keep]
-    fitness[targets[keep]] = refined_fitness[keep]
-    children = Genomes(activations, repetitions, children.coordinators, children.inhibitors, children.tail_length)
-    elite = np.argsort(-state.fitness, axis=1, kind="stable")[:, :config.elite]
-    next_rows, next_fitness = [], []
-    for k in range(populations):
-        next_rows += [("elite", k * size + e) for e in elite[k]] + [("child", k * count + n) for n in range(count)]
-        next_fitness.append(np.concatenate([state.fitness[k, elite[k]], fitness[k * count:(k + 1) * count]]))
-    genomes = Genomes.concatenate([state.genomes.take([r]) if kind == "elite" else children.take([r])
-                                   for kind, r in next_rows])
-    return State.crowned(state.generation + 1, genomes, np.array(next_fitness), state)
+
+def _same_state(actual, expected):
+    for name in ("generation", "fitness", "champion_fitness", "stalled", "restarts"):
+        assert np.array_equal(getattr(actual, name), getattr(expected, name)), name
+    for part in ("genomes", "champions"):
+        for name in ("activations", "repetitions", "coordinators", "inhibitors"):
+            assert np.array_equal(getattr(getattr(actual, part), name), getattr(getattr(expected, part), name)), \
+                (part, name)
 
 
 @pytest.mark.parametrize("change", [{}, {"selection": "universal", "scaling": "window"},
                                     {"selection": "tournament", "tournament_size": 3, "elite": 3},
                                     {"elite": 0, "gene_crossover": 0.7, "crossover_rate": 0.6}])
 def test_step_is_the_operators_in_order(change):
+    # One compiled generation (cga.compiled) against the readable one (evolution.step: the public operators
+    # composed), generation after generation, statistics, genomes and Generators.
     robot = random_robot(np.random.default_rng(31))
     config = Config(population=11, generations=10, snapshots=(10,), restart_after=0, **change)
     state = init(robot, config, Streams([np.random.default_rng(s) for s in (5, 6, 7)]))
     for _ in range(4):
-        seeds = [np.random.default_rng(s) for s in range(3)]
-        states = [g.bit_generator.state for g in seeds]
-        twins = [np.random.default_rng() for _ in seeds]
-        for twin, s in zip(twins, states, strict=True):
-            twin.bit_generator.state = s
-        expected = _operators_by_hand(robot, config, state, Streams(seeds))
-        actual = step(robot, config, state, Streams(twins))
-        for name in ("fitness", "champion_fitness", "stalled", "restarts"):
-            assert getattr(actual, name).tolist() == getattr(expected, name).tolist(), name
-        for part in ("genomes", "champions"):
-            for name in ("activations", "repetitions", "coordinators", "inhibitors"):
-                assert getattr(getattr(actual, part), name).tolist() == \
-                    getattr(getattr(expected, part), name).tolist(), (part, name)
-        assert [g.bit_generator.state for g in twins] == [g.bit_generator.state for g in seeds]
+        readable, fast = _twins(range(3))
+        expected = step(robot, config, state, Streams(readable))
+        actual, _ = compiled.advance(robot, config, state, fast, 1, distances(robot, state))
+        _same_state(actual, expected)
+        assert [g.bit_generator.state for g in fast] == [g.bit_generator.state for g in readable]
         state = actual
+
+
+@pytest.mark.parametrize("change", [
+    {},
+    {"restart_after": 3},
+    {"elite": 0, "restart_after": 2},
+    {"gene_evaluation": False, "restart_after": 4},
+    {"selection": "universal", "scaling": "window", "restart_after": 5},
+    {"selection": "tournament", "tournament_size": 3, "elite": 4},
+    {"population": 2, "elite": 0, "restart_after": 3},
+    {"population": 3, "tail_length": 0, "cycle_length": 5, "max_repetitions": 3, "restart_after": 4},
+    {"crossover_rate": 0.5, "gene_crossover": 1.0, "mutation_rate": 0.3, "affecter_rate": 0.0, "sigma_factor": 0.5},
+], ids=lambda change: ",".join(f"{k}={v}" for k, v in change.items()) or "defaults")
+def test_compiled_generations_are_step_after_step(change):
+    # cga.compiled.advance draws a stretch's uniforms ahead and splits its work at restarts; the reference is
+    # evolution.step, one generation at a time, drawing as it goes.
+    robot = random_robot(np.random.default_rng(17))
+    config = Config(**{"population": 11, "generations": 30, "restart_after": 0, **change})
+    readable, fast = _twins((3, 1, 4))
+    state = init(robot, config, Streams(readable))
+    start = init(robot, config, Streams(fast))
+    rows = []
+    for _ in range(config.generations):
+        state = step(robot, config, state, Streams(readable))
+        rows.append((state.champion_fitness.tolist(), state.fitness.mean(axis=1).tolist(),
+                     state.fitness.min(axis=1).tolist(), distances(robot, state).tolist(), state.restarts.tolist()))
+    middle, first = compiled.advance(robot, config, start, fast, 12, distances(robot, start))
+    end, second = compiled.advance(robot, config, middle, fast, config.generations - 12, first.distance[-1])
+    history = [np.concatenate([getattr(first, n), getattr(second, n)]).tolist()
+               for n in ("best", "mean", "least", "distance", "restarts")]
+    assert list(zip(*history, strict=True)) == rows
+    assert [g.bit_generator.state for g in fast] == [g.bit_generator.state for g in readable]
+    _same_state(end, state)
+    assert (state.restarts.sum() > 0) == (config.restart_after > 0)
 
 
 @pytest.mark.parametrize("config", [SMALL, RESTLESS], ids=["small", "restless"])
