@@ -18,7 +18,7 @@ from gaitkit.sim.model import DISTANCE_ACTIVATIONS, FITNESS_ACTIVATIONS
 from . import crossover, gene_evaluation, mutation, selection
 from .evolution import restart
 from .fitness import evaluate, kernel_tables, play_batch, play_rows
-from .population import Genomes, repair_rows
+from .population import REPAIR_UNIFORMS, Genomes, repair_rows
 from .state import State, crown
 from .streams import Streams
 
@@ -31,8 +31,9 @@ def _segments(config, genes):
     count = config.population - config.elite
     pairs = (count + 1) // 2
     return np.array([selection.uniforms_needed(config.selection, 2 * pairs, config.tournament_size),
-                     pairs * crossover.uniforms_per_pair(genes), count * mutation.uniforms_per_chromosome(genes),
-                     count * 2, 3 if config.gene_evaluation else 0], dtype=np.int64)
+                     pairs * sum(crossover.uniforms_per_pair(genes).values()),
+                     count * mutation.uniforms_per_chromosome(genes), count * REPAIR_UNIFORMS,
+                     gene_evaluation.PICK_UNIFORMS if config.gene_evaluation else 0], dtype=np.int64)
 
 
 @numba.njit(cache=True)

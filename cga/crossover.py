@@ -17,10 +17,16 @@ from .population import Genomes
 __all__ = ["circular", "cross_pairs", "gene_by_gene", "recombine", "uniforms_per_pair"]
 
 
+#: Uniforms per pair of :func:`recombine`'s draws (``_PER_GENE``: per pair and gene), in the order it draws them.
+_KIND, _RING, _PER_GENE, _AFFECTERS = 2, 5, 4, 2
+
+
 def uniforms_per_pair(genes):
-    """Uniforms :func:`recombine` draws per pair of ``genes``-gene parents: kind 2, circular 5, per gene 4,
-    affecters 2 (in that order, one call each)."""
-    return 2 + 5 + 4 * genes + 2
+    """Uniforms :func:`recombine` draws per pair of ``genes``-gene parents, by draw, in the order it draws them
+    (one call each): ``kind`` (recombine or copy, gene-by-gene or circular), ``ring`` (the circular crossover's
+    tail point, section start and length, two affecter swaps), ``genes`` (the gene-by-gene crossover's four
+    choices per gene), ``affecters`` (its two affecter masks)."""
+    return {"kind": _KIND, "ring": _RING, "genes": _PER_GENE * genes, "affecters": _AFFECTERS}
 
 
 @numba.njit(cache=True, inline="always")
@@ -102,7 +108,8 @@ def gene_by_gene(a, b, rng):
 def recombine(a, b, rng, gene_crossover=0.25, crossover_rate=1.0):
     """Each pair's children: with probability ``crossover_rate`` recombined, ``gene_crossover`` of those by
     :func:`gene_by_gene`, the others by :func:`circular`; the pairs not recombined are copied."""
-    kind = rng.random((len(a), 2))
-    ring = rng.random((len(a), 5))
-    genes = rng.random((*a.activations.shape, 4))
-    return _children(a, b, kind, ring, genes, rng.random((len(a), 2)), gene_crossover, crossover_rate)
+    kind = rng.random((len(a), _KIND))
+    ring = rng.random((len(a), _RING))
+    genes = rng.random((*a.activations.shape, _PER_GENE))
+    affecters = rng.random((len(a), _AFFECTERS))
+    return _children(a, b, kind, ring, genes, affecters, gene_crossover, crossover_rate)

@@ -19,12 +19,16 @@ import numpy as np
 
 from .population import Genomes
 
-__all__ = ["compact", "compact_rows", "pick", "pick_rows", "refine", "refine_rows"]
+__all__ = ["PICK_UNIFORMS", "compact", "compact_rows", "pick", "pick_rows", "refine", "refine_rows"]
+
+#: Uniforms :func:`pick` draws per population: the first pick, the second, whether the second counts.
+PICK_UNIFORMS = 3
 
 
 @numba.njit(cache=True)
 def pick_rows(draws, size, picks, made):
-    """:func:`pick` for each population from its three uniforms ``draws[k]``, into ``picks`` and ``made``."""
+    """:func:`pick` for each population from its :data:`PICK_UNIFORMS` uniforms ``draws[k]``, into ``picks``
+    and ``made``."""
     for k in range(draws.shape[0]):
         first = min(np.int64(draws[k, 0] * size), size - 1)
         second = np.int64(draws[k, 1] * max(size - 1, 1))
@@ -40,7 +44,7 @@ def pick(populations, size, rng):
     probability 1/2): an (S, 2) index array and an (S, 2) mask of the picks made."""
     picks = np.empty((populations, 2), dtype=np.int64)
     made = np.empty((populations, 2), dtype=np.bool_)
-    pick_rows(rng.random((populations, 3)), size, picks, made)
+    pick_rows(rng.random((populations, PICK_UNIFORMS)), size, picks, made)
     return picks, made
 
 

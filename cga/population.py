@@ -8,7 +8,10 @@ from gaitkit.sim.activation import ACTIVATION_MASK
 
 from .chromosome import COORDINATOR_MASK, INHIBITOR_MASK, Chromosome
 
-__all__ = ["Genomes", "random_genomes", "repair", "repair_rows"]
+__all__ = ["REPAIR_UNIFORMS", "Genomes", "random_genomes", "repair", "repair_rows"]
+
+#: Uniforms :func:`repair` draws per chromosome, needed or not: the cycle gene, its repetitions.
+REPAIR_UNIFORMS = 2
 
 
 @dataclass(frozen=True)
@@ -92,7 +95,7 @@ def random_genomes(layout, count, rng):
 
 @numba.njit(cache=True)
 def repair_rows(repetitions, draws, tail, cycle_length, max_repetitions):
-    """In place: each row whose cycle repetitions sum to 0 gets, from its two uniforms ``draws[row]``, one cycle
+    """In place: each row whose cycle repetitions sum to 0 gets, from its uniforms ``draws[row]``, one cycle
     gene with 1..``max_repetitions`` repetitions; True if any row needed it."""
     repaired = False
     for row in range(repetitions.shape[0]):
@@ -112,7 +115,7 @@ def repair(genomes, layout, rng):
     Repair rather than resampling: the rest of the chromosome is kept. Two uniforms are drawn per
     chromosome whether it needs them or not, so every population consumes its stream alike.
     """
-    draws = rng.random((len(genomes), 2))
+    draws = rng.random((len(genomes), REPAIR_UNIFORMS))
     repetitions = genomes.repetitions.copy()
     if not repair_rows(repetitions, draws, layout.tail_length, layout.cycle_length, layout.max_repetitions):
         return genomes
