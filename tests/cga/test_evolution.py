@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from gaitkit.cga import checkpoint, compiled
 from gaitkit.cga.config import DEFAULT_SNAPSHOTS, Config, ConfigError
-from gaitkit.cga.evolution import distances, init, restart, step
+from gaitkit.cga.evolution import ask, distances, init, restart, step
 from gaitkit.cga.run import Run
 from gaitkit.cga.state import State
 from gaitkit.cga.streams import Streams
@@ -234,6 +234,35 @@ def test_step_is_the_operators_in_order(change):
         _same_state(actual, expected)
         assert [g.bit_generator.state for g in fast] == [g.bit_generator.state for g in readable]
         state = actual
+
+
+class _Recording(Streams):
+    """Streams that note how many uniforms each draw takes per population."""
+
+    def __init__(self, generators):
+        super().__init__(generators)
+        self.widths = []
+
+    def random(self, size):
+        out = super().random(size)
+        self.widths.append(out.size // len(self))
+        return out
+
+
+@pytest.mark.parametrize("change", [{}, {"selection": "universal"}, {"selection": "tournament", "tournament_size": 3},
+                                    {"gene_evaluation": False, "elite": 0}, {"population": 7, "elite": 2},
+                                    {"tail_length": 0, "cycle_length": 4}])
+def test_the_compiled_draws_are_the_operators_draws_in_order(change):
+    robot = default_robot()
+    config = Config(**{"population": 12, "generations": 10, **change})
+    state = init(robot, config, Streams([np.random.default_rng(1), np.random.default_rng(2)]))
+    rng = _Recording([np.random.default_rng(3), np.random.default_rng(4)])
+    ask(state, config, rng)
+    draws = compiled.Draws.layout(config, config.layout.genes)
+    assert draws._fields == ("selection", "kind", "ring", "genes", "affecters", "mutation", "repair", "picks")
+    assert [stop - start for start, stop in draws if stop > start] == rng.widths
+    assert [start for start, _ in draws] == [0] + [stop for _, stop in draws][:-1]
+    assert draws.size == sum(rng.widths)
 
 
 @pytest.mark.parametrize("change", [

@@ -29,3 +29,18 @@ def test_crowned_state_keeps_or_replaces_each_champion():
     assert later.champions.coordinators.tolist() == [1, 4]             # kept (an equal); crowned (row 3 + 1)
     assert later.champion_fitness.tolist() == [4, 3] and later.stalled.tolist() == [1, 0]
     assert first.stalled.tolist() == [0, 0]                            # the previous state is left as it was
+
+
+def test_the_compiled_crown_is_crown():
+    from gaitkit.cga.compiled import _crown
+
+    rng = np.random.default_rng(8)
+    for _ in range(20):
+        fitness = rng.integers(-3, 4, size=(5, 7))
+        champion_fitness, stalled = rng.integers(-3, 4, size=5), rng.integers(0, 9, size=5)
+        results = []
+        for rule in (crown, _crown):
+            arrays = champion_fitness.copy(), stalled.copy(), np.empty(5, dtype=np.int64)
+            rule(fitness, *arrays)
+            results.append([a.tolist() for a in arrays])
+        assert results[0] == results[1]
