@@ -86,7 +86,7 @@ def ask(state, config, rng):
     children for Gene-by-Gene Evaluation: ``population - elite`` children per population.
 
     The operators draw from ``rng`` in this order, each population from its own Generator; the compiled
-    generations (:mod:`cga.compiled`) take the same numbers from one block.
+    generations take the same numbers from one block, each operator's span named in :class:`cga.compiled.Draws`.
     """
     populations, size = state.fitness.shape
     count = size - config.elite

@@ -3,7 +3,8 @@ sampling), and tournaments.
 
 Each takes the fitness of one population (P,) or of several stacked ones (S, P) and returns indices into each
 population, of shape (count,) or (S, count). Each draws its uniforms with one call and selects in a compiled
-loop, :func:`select`, which :func:`cga.evolution.ask` also calls on its own block of uniforms.
+loop, :func:`select`, which the compiled generations (:mod:`cga.compiled`) also call on a block of uniforms
+drawn ahead.
 """
 
 import numba
