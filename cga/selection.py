@@ -3,17 +3,20 @@ sampling), and tournaments.
 
 Each takes the fitness of one population (P,) or of several stacked ones (S, P) and returns indices into each
 population, of shape (count,) or (S, count). Each draws its uniforms with one call and selects in a compiled
-loop, :func:`select`, which :func:`cga.evolution.ask` also calls on its own block of uniforms.
+loop, :func:`select`, which the compiled generations (:mod:`cga.compiled`) also call on a block of uniforms
+drawn ahead.
 """
 
 import numba
 import numpy as np
 
+from .config import SCALINGS, SELECTIONS
+
 __all__ = ["METHODS", "SCALINGS", "proportional", "select", "tournament", "uniforms_needed", "universal"]
 
-#: Selection methods and proportional scalings, by their numbers in :func:`select`.
-METHODS = ("proportional", "universal", "tournament")
-SCALINGS = ("sigma", "window")
+#: Selection methods and proportional scalings (:mod:`cga.config` names them); :func:`select` numbers the
+#: methods by their place in :data:`METHODS`.
+METHODS = SELECTIONS
 
 
 def uniforms_needed(method, count, tournament_size=2):
