@@ -47,7 +47,7 @@ def bench_cga():
 
     verdict = "meets" if wall <= TARGET_SECONDS else "MISSES"
     print(f"cga/paper      {wall:12.2f} s   5 x 64 x 2000 generations ({verdict} the {TARGET_SECONDS:.0f} s target), "
-          f"{sum(result.tripods())}/{populations} tripods")
+          f"{sum(result.tripods_in_nature())}/{populations} tripods in nature")
     print(f"cga/paper-rate {evaluations / wall:12,.0f} evaluations/s of {FITNESS_ACTIVATIONS} activations "
           f"(about {evaluations:,} in all)")
     # CPU time over wall time: how much the kernel's second thread actually ran (2.0 at best on 2 cores).

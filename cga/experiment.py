@@ -2,20 +2,20 @@
 
 :func:`run_paper_experiment` evolves them side by side (one kernel call for all populations' offspring per
 generation) and reports, for each snapshot generation, the best individual's 300-activation distance
-averaged over the populations (the model side of the paper's Figure 4), and for each final gait whether it
-is a tripod. Population ``k`` (from 0) uses seed ``seed + k``, so ``gaitkit evolve --seed`` with that seed and
+averaged over the populations (the model side of the paper's Figure 4), and for each final gait both tripod
+verdicts of :mod:`sim.analysis`: whether it is a tripod in nature (the paper's question) and its gait class.
+Population ``k`` (from 0) uses seed ``seed + k``, so ``gaitkit evolve --seed`` with that seed and
 the same config reproduces it alone.
 """
 
 from dataclasses import dataclass
 
-from gaitkit.sim.analysis import analyse
+from gaitkit.sim.analysis import analyse, tripod_in_nature
 from gaitkit.sim.model import subunits_to_cm
 
 from .evolution import Config
 from .expansion import expand
 from .run import Run
-from .tripod import is_tripod
 
 __all__ = ["FORMAT", "PAPER_POPULATIONS", "ExperimentResult", "experiment_document", "population_seeds",
            "run_paper_experiment"]
@@ -54,15 +54,15 @@ class ExperimentResult:
         """Each population's final best gait, expanded to its activation sequence."""
         return [expand(self.run.best(k).chromosome) for k in range(len(self.populations))]
 
-    def tripods(self):
-        """For each population, whether its final best gait is a tripod (:mod:`cga.tripod`: the two tripods
-        alternately support the robot)."""
-        return [is_tripod(self.run.robot, gait) for gait in self.final_gaits()]
+    def tripods_in_nature(self):
+        """For each population, whether its final best gait is a tripod in nature
+        (:func:`sim.analysis.tripod_in_nature`: the two tripods alternately support the robot)."""
+        return [tripod_in_nature(self.run.robot, gait) for gait in self.final_gaits()]
 
     def classes(self):
-        """For each population, the class :func:`sim.analysis.analyse` gives its final best gait. Stricter than
-        :meth:`tripods` for a tripod: both tripods touch down and lift off half a stride apart, so a tripod
-        whose two halves stand unequally long is "other" there."""
+        """For each population, the gait class :func:`sim.analysis.analyse` gives its final best gait. Stricter
+        than :meth:`tripods_in_nature` for a tripod: both tripods touch down and lift off half a stride apart,
+        so a tripod whose two halves stand unequally long is "other" there."""
         return [analyse(self.run.robot, gait).classification for gait in self.final_gaits()]
 
 
@@ -82,7 +82,8 @@ def experiment_document(result, version):
     """``experiment.json``: the Figure 4 means and the per-population verdicts."""
     from .checkpoint import robot_identity
 
-    tripods = result.tripods()
+    # "tripod" is the in-nature verdict: the key name is older than the gait class beside it.
+    tripods = result.tripods_in_nature()
     classes = result.classes()
     return {
         "format": FORMAT,

@@ -5,6 +5,14 @@ stance-onset phases relative to leg 0, the stride period, the fewest legs in sta
 and a classification (tripod, ripple/tetrapod, wave/metachronal or other) with the evidence behind it.
 ``docs/analysis.md`` defines every quantity.
 
+Two tripod verdicts live here, under two names, because they answer two questions:
+
+* :func:`tripod_in_nature`, the paper's "tripod in nature": the two :data:`TRIPODS` alternately support the
+  robot (each activation leaves one of them or all six legs on the ground). The CGA's experiment records it.
+* the **gait class** "tripod" (:func:`classify`): the stricter phase test, both tripods touching down *and*
+  lifting off half a stride apart. A tripod whose two halves stand unequally long is a tripod in nature and
+  of class "other"; the commands print both, named.
+
 The steady state always exists: a leg's positions depend only on its own bits, and one cycle maps each
 coordinate through a composition of clamped additions, a non-decreasing map of an integer interval, whose
 orbits are monotone and so reach a fixed point within the coordinate's range. :func:`steady_cycle` still
@@ -20,21 +28,24 @@ from .model import DISTANCE_ACTIVATIONS, initial_state, simulate, step, subunits
 __all__ = [
     "CLASSES",
     "DEFAULT_TOLERANCE",
-    "TRIPOD_GROUPS",
+    "TRIPODS",
     "GaitAnalysis",
     "NotPeriodicError",
     "SteadyCycle",
     "analyse",
     "classify",
-    "is_tripod",
     "stability_margin",
     "steady_cycle",
+    "tripod_in_nature",
 ]
 
 #: The classes :func:`classify` returns.
 CLASSES = ("tripod", "ripple/tetrapod", "wave/metachronal", "other")
-#: The two tripods: legs 0, 3, 4 (R1, L2, R3) and legs 1, 2, 5 (L1, R2, L3).
-TRIPOD_GROUPS = ((0, 3, 4), (1, 2, 5))
+#: The two tripods: legs 0, 3, 4 (R1, L2, R3) and legs 1, 2, 5 (L1, R2, L3), each the front and rear leg
+#: of one side with the middle leg of the other.
+TRIPODS = ((0, 3, 4), (1, 2, 5))
+#: :func:`tripod_in_nature` judges the pass of the cycle that follows this many warm-up passes after the tail.
+IN_NATURE_WARM_UP_PASSES = 3
 #: Each side's legs from rear to front, right then left.
 _SIDES = (("right", (4, 2, 0)), ("left", (5, 3, 1)))
 #: Default phase tolerance, as a fraction of the stride.
@@ -165,13 +176,9 @@ class GaitAnalysis:
     belly_down: int             #: activations of the cycle with the body on its belly
     distance_cm: float          #: the paper's distance: cm in 300 activations from the start posture
     cycle_distance_cm: float    #: forward movement over the analysed cycle
-    classification: str         #: one of :data:`CLASSES`
+    tripod_in_nature: bool      #: the paper's support-set verdict, :func:`tripod_in_nature`
+    classification: str         #: the gait class, one of :data:`CLASSES` (:func:`classify`)
     evidence: tuple             #: lines explaining the classification
-
-    @property
-    def tripod(self):
-        """True if the gait is classified as a tripod."""
-        return self.classification == "tripod"
 
 
 def analyse(robot, sequence, tolerance=DEFAULT_TOLERANCE, max_cycles=None):
@@ -210,12 +217,22 @@ def analyse(robot, sequence, tolerance=DEFAULT_TOLERANCE, max_cycles=None):
         legs_in_stance=counts, min_legs_in_stance=min(counts), margin_mm=tuple(margins),
         min_margin_mm=min_margin, min_margin_at=min_at, belly_down=sum(s.belly_down for s in cycle.steps),
         distance_cm=subunits_to_cm(distance), cycle_distance_cm=subunits_to_cm(sum(s.movement for s in cycle.steps)),
-        classification=classification, evidence=tuple(evidence))
+        tripod_in_nature=tripod_in_nature(robot, sequence), classification=classification, evidence=tuple(evidence))
 
 
-def is_tripod(robot, sequence, tolerance=DEFAULT_TOLERANCE):
-    """True if ``sequence``'s steady-state cycle on ``robot`` is a tripod gait (see :func:`classify`)."""
-    return analyse(robot, sequence, tolerance).tripod
+def tripod_in_nature(robot, sequence):
+    """The paper's "tripod in nature": do the two :data:`TRIPODS` alternately support ``robot``?
+
+    After the tail and :data:`IN_NATURE_WARM_UP_PASSES` passes of the cycle, every activation of the next pass
+    must leave exactly one tripod or all six legs on the ground, and each tripod must be the one on the ground
+    at least once. Unlike the gait class (:func:`classify`) it does not ask how long each tripod stands.
+    """
+    period = len(sequence.cycle)
+    steps = simulate(robot, sequence.activations(len(sequence.tail) + (IN_NATURE_WARM_UP_PASSES + 1) * period))
+    supports = [frozenset(leg for leg, grounded in enumerate(s.grounded) if grounded) for s in steps[-period:]]
+    tripods = [frozenset(tripod) for tripod in TRIPODS]
+    allowed = (*tripods, frozenset(range(LEG_COUNT)))
+    return all(s in allowed for s in supports) and all(tripod in supports for tripod in tripods)
 
 
 def _edges(row, rising):
@@ -288,7 +305,7 @@ def classify(stance, tolerance=DEFAULT_TOLERANCE):
 
     tripod, reasons = _tripod_test(phase, lift, tolerance)
     if tripod:
-        (a, b) = TRIPOD_GROUPS
+        (a, b) = TRIPODS
         evidence.append(f"tripod: {_names(a)} move together, {_names(b)} move together half a stride later "
                         f"(within {tolerance:g} of a stride)")
         return "tripod", evidence
@@ -296,7 +313,7 @@ def classify(stance, tolerance=DEFAULT_TOLERANCE):
     triples = _alternating_triples(stance, phase, tolerance)
     if triples:
         evidence.append(f"two groups of three alternate ({{{_names(triples[0])}}} and {{{_names(triples[1])}}}), "
-                        f"but not the tripods {{{_names(TRIPOD_GROUPS[0])}}} and {{{_names(TRIPOD_GROUPS[1])}}}")
+                        f"but not the tripods {{{_names(TRIPODS[0])}}} and {{{_names(TRIPODS[1])}}}")
 
     swing = max(LEG_COUNT - sum(stance[leg][t] for leg in range(LEG_COUNT)) for t in range(period))
     advances = []
@@ -329,7 +346,7 @@ def classify(stance, tolerance=DEFAULT_TOLERANCE):
 def _tripod_test(phase, lift, tolerance):
     """Whether the phases make a tripod, and if not, the first reason why."""
     reasons = []
-    for group, offset in zip(TRIPOD_GROUPS, (0.0, 0.5), strict=True):
+    for group, offset in zip(TRIPODS, (0.0, 0.5), strict=True):
         for leg in group:
             if _circular_distance(phase[leg], offset) > tolerance:
                 reasons.append(f"{LEG_LABELS[leg]} touches down at phase {phase[leg]:.2f}, not {offset:.2f}")

@@ -88,7 +88,7 @@ def _load_checkpoint(directory, robot_path):
 def summary(run):
     """The lines ``evolve`` prints about a one-population run's best individual."""
     from gaitkit.cga.expansion import expand
-    from gaitkit.cga.tripod import is_tripod
+    from gaitkit.sim.analysis import tripod_in_nature
     from gaitkit.sim.model import subunits_to_cm
 
     best = run.best(0)
@@ -98,7 +98,7 @@ def summary(run):
         f"best in {best.generation} generations ({restarts} restart{'' if restarts == 1 else 's'}): "
         f"fitness {best.fitness} (100 activations), "
         f"distance {subunits_to_cm(best.distance):.2f} cm (300 activations), "
-        f"tripod: {'yes' if is_tripod(run.robot, sequence) else 'no'}",
+        f"tripod: {'yes' if tripod_in_nature(run.robot, sequence) else 'no'}",
         "expanded: [" + ", ".join(f"0x{a:03X}" if a >= 0 else str(a) for a in sequence.marked()) + "]",
     ]
 

@@ -89,8 +89,9 @@ def build_report(output, robot, note, version):
             warnings.append(f"{label}: recorded distance {run.best.distance_cm:.2f} cm, the model gives "
                             f"{analysis.distance_cm:.2f} cm on this robot")
         recorded_tripod = "-" if entry is None else ("yes" if entry["tripod"] else "no")
-        if entry is not None and entry["tripod"] != analysis.tripod:
-            warnings.append(f"{label}: recorded tripod={entry['tripod']}, the analysis says {analysis.classification}")
+        if entry is not None and entry["tripod"] != analysis.tripod_in_nature:
+            warnings.append(f"{label}: recorded tripod in nature={entry['tripod']}, the model gives "
+                            f"{analysis.tripod_in_nature}")
         margin = "-" if analysis.min_margin_mm is None else round(analysis.min_margin_mm, 1)
         stride = "-" if analysis.stride_period is None else f"{analysis.stride_period:g}"
         rows.append([label, run.best.seed, run.best.generation, run.best.fitness, round(run.best.distance_cm, 2),

@@ -33,16 +33,16 @@ def test_figure_4_is_computed_from_the_snapshots(paper):
     assert all(p.snapshots[2000].distance > p.stats[0].best_distance for p in paper.populations)
     assert sum(p.snapshots[2000].distance == tripod for p in paper.populations) >= 3
     document = experiment_document(paper, "test")
-    assert [p["tripod"] for p in document["populations"]] == paper.tripods()
+    assert [p["tripod"] for p in document["populations"]] == paper.tripods_in_nature()
     assert [p["class"] for p in document["populations"]] == paper.classes()
     assert [p["restarts"] for p in document["populations"]] == [p.stats[-1].restarts for p in paper.populations]
 
 
-def test_all_five_populations_end_in_a_tripod(paper):
+def test_all_five_populations_end_in_a_tripod_in_nature(paper):
     # As in the paper. Without restarts population 3 stays at a 134 cm local optimum (docs/cga.md).
-    assert paper.tripods() == [True] * 5
+    assert paper.tripods_in_nature() == [True] * 5
     assert all(p.stats[-1].restarts > 0 for p in paper.populations)
-    # Every gait the ground-contact verdict calls a tripod is a tripod or "other" (a tripod whose halves stand
-    # unequally long) to the stricter classifier, never a ripple or a wave; most are tripods to both.
+    # Every tripod in nature is of gait class tripod or "other" (a tripod whose halves stand unequally long),
+    # never a ripple or a wave; most are of both.
     classes = paper.classes()
     assert set(classes) <= {"tripod", "other"} and classes.count("tripod") >= 3

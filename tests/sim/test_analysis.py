@@ -9,9 +9,9 @@ from gaitkit.sim.analysis import (
     NotPeriodicError,
     analyse,
     classify,
-    is_tripod,
     stability_margin,
     steady_cycle,
+    tripod_in_nature,
 )
 from gaitkit.sim.model import support_contains_com
 from gaitkit.sim.robot import default_robot
@@ -86,7 +86,7 @@ def test_classifier_on_hand_written_gaits(robot, name):
     sequence, expected = CASES[name]
     result = analyse(robot, sequence)
     assert result.classification == expected, result.evidence
-    assert is_tripod(robot, sequence) == (expected == "tripod")
+    assert result.tripod_in_nature == tripod_in_nature(robot, sequence)
     assert result.evidence
 
 

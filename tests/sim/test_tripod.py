@@ -1,8 +1,10 @@
+"""The paper's "tripod in nature" (sim.analysis.tripod_in_nature) on bundled and constructed gaits."""
+
 import json
 from pathlib import Path
 
 import pytest
-from gaitkit.cga.tripod import is_tripod
+from gaitkit.sim.analysis import analyse, tripod_in_nature
 from gaitkit.sim.robot import default_robot
 from gaitkit.sim.sequence import ActivationSequence, load_sequence
 
@@ -12,7 +14,7 @@ GAITS = Path(__file__).resolve().parents[2] / "examples" / "gaits"
 @pytest.mark.parametrize(("name", "tripod"), [("tripod", True), ("ripple", False), ("wave", False),
                                                ("all-together", False), ("standing", False), ("random", False)])
 def test_bundled_gaits(name, tripod):
-    assert is_tripod(default_robot(), load_sequence(GAITS / f"{name}.json")) is tripod
+    assert tripod_in_nature(default_robot(), load_sequence(GAITS / f"{name}.json")) is tripod
 
 
 @pytest.mark.parametrize(("marked", "tripod"), [
@@ -24,9 +26,23 @@ def test_bundled_gaits(name, tripod):
     ([-1, 0x969, 0x969, 0x969, 0x696, 0x696, 0x696, 0x556], False),  # a step on five legs
 ])
 def test_constructed_gaits(marked, tripod):
-    assert is_tripod(default_robot(), ActivationSequence.from_marked(marked)) is tripod
+    assert tripod_in_nature(default_robot(), ActivationSequence.from_marked(marked)) is tripod
 
 
 def test_mirrored_tripod_is_a_tripod():
     sequence = ActivationSequence.from_marked(json.loads((GAITS / "tripod.json").read_text()))
-    assert is_tripod(default_robot(), sequence.mirrored())
+    assert tripod_in_nature(default_robot(), sequence.mirrored())
+
+
+#: ``gaitkit evolve --seed 0``'s champion: per cycle one tripod alone for two activations, all six legs for one,
+#: the other tripod alone for three.
+UNEQUAL_HALVES = [-1, 0x969, 0x969, 0x141, 0x696, 0x696, 0x696]
+
+
+def test_a_tripod_in_nature_with_unequal_halves_is_of_gait_class_other():
+    sequence = ActivationSequence.from_marked(UNEQUAL_HALVES)
+    analysis = analyse(default_robot(), sequence)
+    assert tripod_in_nature(default_robot(), sequence) and analysis.tripod_in_nature
+    assert analysis.classification == "other"
+    assert "not a tripod: L1 touches down at phase 0.67, not 0.50" in analysis.evidence
+
