@@ -20,7 +20,7 @@ bounds its search and raises :class:`NotPeriodicError` past the bound.
 """
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from .activation import LEG_COUNT, LEG_LABELS
 from .model import DISTANCE_ACTIVATIONS, initial_state, simulate, step, subunits_to_cm
@@ -158,27 +158,27 @@ def _segment_distance(p, a, b):
 class GaitAnalysis:
     """Everything :func:`analyse` measures over one steady-state cycle (``docs/analysis.md``)."""
 
-    start: int                  #: index of the analysed cycle's first activation in the played sequence
-    settle_cycles: int          #: cycle repetitions before the state became periodic
-    period: int                 #: activations in the analysed cycle
-    stance: tuple               #: per leg, a bool per activation: the model's grounded flag
-    duty: tuple                 #: per leg, the fraction of the cycle in stance
-    onsets: tuple               #: per leg, the activations (within the cycle) where a stance begins
-    strides: int                #: strides per cycle (0 if no leg ever changes between stance and swing)
-    stride_period: float        #: activations per stride (``period / strides``; ``None`` without strides)
-    phase: tuple                #: per leg, stance-onset phase relative to leg 0 in [0, 1) (``None`` if undefined)
-    liftoff_phase: tuple        #: per leg, stance-end phase relative to leg 0's stance onset (``None`` likewise)
-    legs_in_stance: tuple       #: per activation, how many legs are in stance
+    start: int                   #: index of the analysed cycle's first activation in the played sequence
+    settle_cycles: int           #: cycle repetitions before the state became periodic
+    period: int                  #: activations in the analysed cycle
+    stance: tuple                #: per leg, a bool per activation: the model's grounded flag
+    duty: tuple                  #: per leg, the fraction of the cycle in stance
+    onsets: tuple                #: per leg, the activations (within the cycle) where a stance begins
+    strides: int                 #: strides per cycle (0 if no leg ever changes between stance and swing)
+    stride_period: float | None  #: activations per stride (``period / strides``; ``None`` without strides)
+    phase: tuple                 #: per leg, stance-onset phase relative to leg 0 in [0, 1) (``None`` if undefined)
+    liftoff_phase: tuple         #: per leg, stance-end phase relative to leg 0's stance onset (``None`` likewise)
+    legs_in_stance: tuple        #: per activation, how many legs are in stance
     min_legs_in_stance: int
-    margin_mm: tuple            #: per activation, the static stability margin (``None`` when belly down)
-    min_margin_mm: float        #: the smallest margin over the cycle (``None`` if belly down throughout)
-    min_margin_at: int          #: the activation (within the cycle) where it occurs
-    belly_down: int             #: activations of the cycle with the body on its belly
-    distance_cm: float          #: the paper's distance: cm in 300 activations from the start posture
-    cycle_distance_cm: float    #: forward movement over the analysed cycle
-    tripod_in_nature: bool      #: the paper's support-set verdict, :func:`tripod_in_nature`
-    classification: str         #: the gait class, one of :data:`CLASSES` (:func:`classify`)
-    evidence: tuple             #: lines explaining the classification
+    margin_mm: tuple             #: per activation, the static stability margin (``None`` when belly down)
+    min_margin_mm: float | None  #: the smallest margin over the cycle (``None`` if belly down throughout)
+    min_margin_at: int | None    #: the activation (within the cycle) where it occurs
+    belly_down: int              #: activations of the cycle with the body on its belly
+    distance_cm: float           #: the paper's distance: cm in 300 activations from the start posture
+    cycle_distance_cm: float     #: forward movement over the analysed cycle
+    tripod_in_nature: bool       #: the paper's support-set verdict, :func:`tripod_in_nature`
+    classification: str          #: the gait class, one of :data:`CLASSES` (:func:`classify`)
+    evidence: tuple              #: lines explaining the classification
 
 
 def analyse(robot, sequence, tolerance=DEFAULT_TOLERANCE, max_cycles=None):
@@ -284,96 +284,135 @@ def classify(stance, tolerance=DEFAULT_TOLERANCE):
 
     Phases are compared within ``tolerance`` (a fraction of the stride).
     """
+    findings = _findings(stance, tolerance)
+    classification, rule = _decide(findings)
+    return classification, _evidence(findings, rule, tolerance)
+
+
+@dataclass(frozen=True)
+class _Findings:
+    """What :func:`classify` reads off a stance pattern, each fact computed once. The phase facts (from
+    ``phase`` on) are left empty unless every leg touches down: phases need a stance onset in every leg."""
+
+    stance: tuple
+    groups: tuple           #: per distinct stance timeline, the legs that share it (in leg order)
+    still: tuple            #: legs that never touch down (in stance or in swing throughout)
+    touchdowns: tuple       #: per leg, stance onsets per cycle
+    swing: int              #: the most legs in swing at once
+    phase: tuple = ()       #: per leg, stance-onset phase relative to leg 0
+    lift: tuple = ()        #: per leg, lift-off phase relative to leg 0's onset
+    misses: tuple = ()      #: where the tripod test fails: (leg, "touches down" or "lifts off", phase, wanted)
+    triples: tuple = ()     #: two groups of three identical timelines half a stride apart, if the legs form them
+    advances: tuple = ()    #: per side and pair of neighbours: (side, leg behind, leg ahead, phase advance)
+    metachronal: bool = False  #: every advance in [tolerance, 1/2 - tolerance]
+    in_phase: tuple = ()    #: the right leg of each segment whose two legs touch down in phase
+
+
+def _findings(stance, tolerance):
     period = len(stance[0])
     onsets = [_edges(row, True) for row in stance]
-    liftoffs = [_edges(row, False) for row in stance]
-    evidence = [_groups_line(stance)]
-    still = [leg for leg in range(LEG_COUNT) if not onsets[leg]]
-    if still:
-        words = [f"{LEG_LABELS[leg]} {'in stance' if stance[leg][0] else 'in swing'} throughout" for leg in still]
-        return "other", [*evidence, "not a walking gait: " + "; ".join(words)]
-    steps = [len(o) for o in onsets]
-    if len(set(steps)) > 1:
-        counts = ", ".join(f"{LEG_LABELS[leg]} {steps[leg]}" for leg in range(LEG_COUNT))
-        return "other", [*evidence, f"irregular: the legs touch down unequally often per cycle ({counts})"]
-    strides = steps[0]
-    phase = [_relative_phase(o, onsets[0], period) for o in onsets]
-    lift = [_relative_phase(o, onsets[0], period) for o in liftoffs]
-    evidence.append(f"{strides} stride(s) of {period / strides:g} activations per cycle of {period}")
-    evidence.append("stance-onset phase relative to R1: " + _phases(phase, range(LEG_COUNT)))
-    evidence.append("lift-off phase relative to R1's onset: " + _phases(lift, range(LEG_COUNT)))
+    groups = {}
+    for leg in range(LEG_COUNT):
+        groups.setdefault(stance[leg], []).append(leg)
+    base = _Findings(
+        stance=stance, groups=tuple(tuple(g) for g in groups.values()),
+        still=tuple(leg for leg in range(LEG_COUNT) if not onsets[leg]),
+        touchdowns=tuple(len(o) for o in onsets),
+        swing=max(LEG_COUNT - sum(stance[leg][t] for leg in range(LEG_COUNT)) for t in range(period)))
+    if base.still:
+        return base
+    phase = tuple(_relative_phase(o, onsets[0], period) for o in onsets)
+    lift = tuple(_relative_phase(_edges(row, False), onsets[0], period) for row in stance)
+    advances = tuple((side, behind, ahead, (phase[ahead] - phase[behind]) % 1.0)
+                     for side, (rear, middle, front) in _SIDES for behind, ahead in ((rear, middle), (middle, front)))
+    return replace(
+        base, phase=phase, lift=lift, misses=_tripod_misses(phase, lift, tolerance),
+        triples=_alternating_triples(base.groups, phase, tolerance), advances=advances,
+        metachronal=all(tolerance <= a[3] <= 0.5 - tolerance for a in advances),
+        in_phase=tuple(leg for leg in (0, 2, 4) if _circular_distance(phase[leg], phase[leg + 1]) <= tolerance))
 
-    tripod, reasons = _tripod_test(phase, lift, tolerance)
-    if tripod:
+
+def _decide(f):
+    """The class and the rule that decided it (one of the rules :func:`_evidence` words)."""
+    if f.still:
+        return "other", "still"
+    if len(set(f.touchdowns)) > 1:
+        return "other", "irregular"
+    if not f.misses:
+        return "tripod", "tripod"
+    if not f.metachronal:
+        return "other", "not metachronal"
+    if f.in_phase:
+        return "other", "in phase"
+    if f.swing <= 1:
+        return "wave/metachronal", "wave"
+    if f.swing == 2:
+        return "ripple/tetrapod", "ripple"
+    return "other", "too many in swing"
+
+
+def _evidence(f, rule, tolerance):
+    """The evidence lines: the facts read, in the order the tests use them, up to the deciding ``rule``."""
+    lines = [_groups_line(f.groups)]
+    if rule == "still":
+        words = [f"{LEG_LABELS[leg]} {'in stance' if f.stance[leg][0] else 'in swing'} throughout" for leg in f.still]
+        return [*lines, "not a walking gait: " + "; ".join(words)]
+    if rule == "irregular":
+        counts = ", ".join(f"{LEG_LABELS[leg]} {f.touchdowns[leg]}" for leg in range(LEG_COUNT))
+        return [*lines, f"irregular: the legs touch down unequally often per cycle ({counts})"]
+    period, strides = len(f.stance[0]), f.touchdowns[0]
+    lines += [f"{strides} stride(s) of {period / strides:g} activations per cycle of {period}",
+              "stance-onset phase relative to R1: " + _phases(f.phase, range(LEG_COUNT)),
+              "lift-off phase relative to R1's onset: " + _phases(f.lift, range(LEG_COUNT))]
+    if rule == "tripod":
         (a, b) = TRIPODS
-        evidence.append(f"tripod: {_names(a)} move together, {_names(b)} move together half a stride later "
-                        f"(within {tolerance:g} of a stride)")
-        return "tripod", evidence
-    evidence.append("not a tripod: " + reasons[0])
-    triples = _alternating_triples(stance, phase, tolerance)
-    if triples:
-        evidence.append(f"two groups of three alternate ({{{_names(triples[0])}}} and {{{_names(triples[1])}}}), "
-                        f"but not the tripods {{{_names(TRIPODS[0])}}} and {{{_names(TRIPODS[1])}}}")
-
-    swing = max(LEG_COUNT - sum(stance[leg][t] for leg in range(LEG_COUNT)) for t in range(period))
-    advances = []
-    for side, (rear, middle, front) in _SIDES:
-        for behind, ahead in ((rear, middle), (middle, front)):
-            advance = (phase[ahead] - phase[behind]) % 1.0
-            advances.append(advance)
-            evidence.append(f"{side}: {LEG_LABELS[ahead]} touches down {advance:.2f} of a stride after "
-                            f"{LEG_LABELS[behind]}")
-    metachronal = all(tolerance <= a <= 0.5 - tolerance for a in advances)
-    pairs = [(_circular_distance(phase[leg], phase[leg + 1]), leg) for leg in (0, 2, 4)]
-    in_phase = [leg for d, leg in pairs if d <= tolerance]
-    evidence.append(f"at most {swing} leg(s) in swing at once")
-    if not metachronal:
-        evidence.append(f"not metachronal: on some side a leg does not touch down {tolerance:g}..{0.5 - tolerance:g} "
-                        "of a stride after the one behind it")
-        return "other", evidence
-    if in_phase:
-        evidence.append("not metachronal: " + "; ".join(f"{LEG_LABELS[leg]} and {LEG_LABELS[leg + 1]} in phase"
-                                                        for leg in in_phase))
-        return "other", evidence
-    evidence.append("metachronal: each side touches down rear to front, the two sides out of phase")
-    if swing <= 1:
-        return "wave/metachronal", [*evidence, "wave: one leg in swing at a time"]
-    if swing == 2:
-        return "ripple/tetrapod", [*evidence, "ripple/tetrapod: two legs in swing at a time"]
-    return "other", [*evidence, f"{swing} legs in swing at once: neither wave nor ripple"]
+        return [*lines, f"tripod: {_names(a)} move together, {_names(b)} move together half a stride later "
+                        f"(within {tolerance:g} of a stride)"]
+    leg, event, phase, wanted = f.misses[0]
+    lines.append(f"not a tripod: {LEG_LABELS[leg]} {event} at phase {phase:.2f}, not {wanted:.2f}")
+    if f.triples:
+        first, second = f.triples
+        lines.append(f"two groups of three alternate ({{{_names(first)}}} and {{{_names(second)}}}), "
+                     f"but not the tripods {{{_names(TRIPODS[0])}}} and {{{_names(TRIPODS[1])}}}")
+    lines += [f"{side}: {LEG_LABELS[ahead]} touches down {advance:.2f} of a stride after {LEG_LABELS[behind]}"
+              for side, behind, ahead, advance in f.advances]
+    lines.append(f"at most {f.swing} leg(s) in swing at once")
+    if rule == "not metachronal":
+        return [*lines, f"not metachronal: on some side a leg does not touch down {tolerance:g}..{0.5 - tolerance:g} "
+                        "of a stride after the one behind it"]
+    if rule == "in phase":
+        return [*lines, "not metachronal: " + "; ".join(f"{LEG_LABELS[leg]} and {LEG_LABELS[leg + 1]} in phase"
+                                                        for leg in f.in_phase)]
+    lines.append("metachronal: each side touches down rear to front, the two sides out of phase")
+    final = {"wave": "wave: one leg in swing at a time", "ripple": "ripple/tetrapod: two legs in swing at a time",
+             "too many in swing": f"{f.swing} legs in swing at once: neither wave nor ripple"}
+    return [*lines, final[rule]]
 
 
-def _tripod_test(phase, lift, tolerance):
-    """Whether the phases make a tripod, and if not, the first reason why."""
-    reasons = []
+def _tripod_misses(phase, lift, tolerance):
+    """Where the phases fail the tripod test, each as (leg, event, its phase, the phase wanted); () for a tripod."""
+    misses = []
     for group, offset in zip(TRIPODS, (0.0, 0.5), strict=True):
         for leg in group:
             if _circular_distance(phase[leg], offset) > tolerance:
-                reasons.append(f"{LEG_LABELS[leg]} touches down at phase {phase[leg]:.2f}, not {offset:.2f}")
+                misses.append((leg, "touches down", phase[leg], offset))
             if _circular_distance(lift[leg], lift[0] + offset) > tolerance:
-                reasons.append(f"{LEG_LABELS[leg]} lifts off at phase {lift[leg]:.2f}, not "
-                               f"{(lift[0] + offset) % 1:.2f}")
-    return not reasons, reasons
+                misses.append((leg, "lifts off", lift[leg], (lift[0] + offset) % 1))
+    return tuple(misses)
 
 
-def _alternating_triples(stance, phase, tolerance):
-    """The two groups if the legs form two groups of three identical timelines half a stride apart, else None."""
-    groups = {}
-    for leg in range(LEG_COUNT):
-        groups.setdefault(stance[leg], []).append(leg)
-    if sorted(len(g) for g in groups.values()) != [3, 3]:
-        return None
-    first, second = sorted(groups.values())
+def _alternating_triples(groups, phase, tolerance):
+    """The two groups if the legs form two groups of three identical timelines half a stride apart, else ()."""
+    if sorted(len(g) for g in groups) != [3, 3]:
+        return ()
+    first, second = sorted(groups)
     if _circular_distance(phase[first[0]], phase[second[0]] + 0.5) > tolerance:
-        return None
-    return tuple(first), tuple(second)
+        return ()
+    return first, second
 
 
-def _groups_line(stance):
-    groups = {}
-    for leg in range(LEG_COUNT):
-        groups.setdefault(stance[leg], []).append(leg)
-    together = [g for g in groups.values() if len(g) > 1]
+def _groups_line(groups):
+    together = [g for g in groups if len(g) > 1]
     if not together:
         return "no two legs share a stance timeline"
     return "legs with identical stance timelines: " + "; ".join("{" + _names(g) + "}" for g in together)
