@@ -9,7 +9,7 @@ import io
 import json
 
 import numpy as np
-from gaitkit.sim.analysis import tripod_in_nature
+from gaitkit.sim.analysis import analyse, tripod_in_nature
 from gaitkit.sim.batch import expand, total_movement
 from gaitkit.sim.model import DISTANCE_ACTIVATIONS, FITNESS_ACTIVATIONS, subunits_to_cm
 from gaitkit.sim.sequence import ActivationSequence
@@ -86,9 +86,11 @@ def write_experiment_dir(path, robot, seeds=(1, 2, 3), generations=30, snapshots
             distances[g].append(snapshot["distance_cm"])
             physical[g].append(snapshot.get("physics_distance_cm"))
         sequence = ActivationSequence.from_marked(best["expanded"])
+        # The verdicts as cga.experiment.experiment_document records them; this search never restarts.
         populations.append({"seed": seed, "final_distance_cm": best["distance_cm"],
-                            "tripod": tripod_in_nature(robot, sequence)})
-    data = {"format": "gaitkit-experiment", "snapshots": list(snapshots),
+                            "tripod": tripod_in_nature(robot, sequence),
+                            "class": analyse(robot, sequence).classification, "restarts": 0})
+    data = {"format": "gaitkit-experiment", "version": 1, "snapshots": list(snapshots),
             "mean_distance_cm": {str(g): float(np.mean(v)) for g, v in distances.items()},
             "populations": populations, "robot": _robot_record(robot)}
     if physics:

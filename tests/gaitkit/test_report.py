@@ -54,6 +54,24 @@ def test_experiment_report(experiment, tmp_path):
     assert "warning" not in result.stderr
 
 
+def test_the_fixture_records_what_the_experiment_records(experiment):
+    from gaitkit.cga.evolution import Config
+    from gaitkit.cga.experiment import experiment_document, run_paper_experiment
+    from gaitkit.sim.analysis import analyse, tripod_in_nature
+    from gaitkit.sim.sequence import ActivationSequence
+
+    robot = default_robot()
+    small = run_paper_experiment(robot, Config(population=4, generations=2, snapshots=(2,)), populations=1)
+    production = experiment_document(small, "test")
+    fixture = json.loads((experiment / "experiment.json").read_text())
+    assert [set(p) for p in fixture["populations"]] == [set(production["populations"][0])] * 3
+    for index, entry in enumerate(fixture["populations"], start=1):
+        best = json.loads((experiment / f"population-{index}" / "best.json").read_text())
+        sequence = ActivationSequence.from_marked(best["expanded"])
+        assert entry["tripod"] == tripod_in_nature(robot, sequence)
+        assert entry["class"] == analyse(robot, sequence).classification
+
+
 def test_evolve_report_default_location(tmp_path):
     run = tmp_path / "run"
     best = write_evolve_dir(run, default_robot(), seed=5, generations=12, snapshots=(4, 12))
