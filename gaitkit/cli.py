@@ -18,8 +18,8 @@ EXIT_INTERRUPTED = 130
 #: name -> (module, one-line help). Modules import numpy, amaranth and friends; ``--help`` must not.
 COMMANDS = {
     "simulate": ("gaitkit.commands.simulate", "Run a gait on the leg-state model and print its distance."),
-    "compare": ("gaitkit.commands.compare", "Print a distance table for several gaits on one robot."),
-    "show": ("gaitkit.commands.show", "Draw a gait's stance diagram and print its metrics and class."),
+    "compare": ("gaitkit.commands.compare", "Print distances and both tripod verdicts for several gaits."),
+    "show": ("gaitkit.commands.show", "Draw a gait's stance diagram; print its metrics and tripod verdicts."),
     "report": ("gaitkit.commands.report", "Write an HTML report of an evolve or experiment directory."),
     "build": ("gaitkit.commands.build", "Build a bitstream for an iCEBreaker or iCEstick and report it."),
     "verify": ("gaitkit.commands.verify", "Verify the Verilog at the real clock in CXXRTL against the model."),

@@ -11,6 +11,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
+from gaitkit.sim.analysis import CLASSES
 from gaitkit.sim.errors import InputError
 from gaitkit.sim.sequence import ActivationSequence
 
@@ -59,7 +60,8 @@ class Experiment:
     snapshots: tuple            #: snapshot generations
     mean_distance_cm: dict      #: generation -> mean over the populations (as recorded)
     physics_distance_cm: dict   #: generation -> mean physics distance, or None when not recorded
-    populations: tuple          #: dicts: seed, final_distance_cm, tripod (as recorded)
+    populations: tuple          #: dicts as recorded: seed, final_distance_cm, tripod (the in-nature verdict),
+                                #: and since restarts class (the gait class) and restarts
     runs: tuple                 #: :class:`EvolveRun` per population
     robot: dict
 
@@ -161,7 +163,9 @@ def _load_experiment(path):
         _integer(entry, "seed", file, field)
         _number(entry, "final_distance_cm", file, field)
         if not isinstance(entry.get("tripod"), bool):
-            raise InputError(file, f"{field}.tripod", "must be true or false")
+            raise InputError(file, f"{field}.tripod", f"must be true or false, got {entry.get('tripod')!r}")
+        if "class" in entry and entry["class"] not in CLASSES:
+            raise InputError(file, f"{field}.class", f"must be one of {', '.join(CLASSES)}, got {entry['class']!r}")
     runs = []
     for index in range(1, len(populations) + 1):
         folder = path / f"population-{index}"

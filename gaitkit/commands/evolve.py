@@ -86,19 +86,22 @@ def _load_checkpoint(directory, robot_path):
 
 
 def summary(run):
-    """The lines ``evolve`` prints about a one-population run's best individual."""
+    """The lines ``evolve`` prints about a one-population run's best individual, both tripod verdicts named."""
     from gaitkit.cga.expansion import expand
-    from gaitkit.sim.analysis import tripod_in_nature
+    from gaitkit.sim.analysis import analyse
     from gaitkit.sim.model import subunits_to_cm
+
+    from ..render import verdicts
 
     best = run.best(0)
     sequence = expand(best.chromosome)
+    analysis = analyse(run.robot, sequence)
     restarts = run.populations[0].stats[-1].restarts
     return [
         f"best in {best.generation} generations ({restarts} restart{'' if restarts == 1 else 's'}): "
         f"fitness {best.fitness} (100 activations), "
-        f"distance {subunits_to_cm(best.distance):.2f} cm (300 activations), "
-        f"tripod: {'yes' if tripod_in_nature(run.robot, sequence) else 'no'}",
+        f"distance {subunits_to_cm(best.distance):.2f} cm (300 activations)",
+        verdicts.both(analysis.tripod_in_nature, analysis.classification),
         "expanded: [" + ", ".join(f"0x{a:03X}" if a >= 0 else str(a) for a in sequence.marked()) + "]",
     ]
 

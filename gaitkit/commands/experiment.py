@@ -26,8 +26,8 @@ __all__ = ["command"]
 def command(name, robot_path, seed, populations, population, generations, snapshots, restart_after, out, physics):
     """Run the paper's experiment (5 populations x 64 individuals x 2000 generations) and print, per
     snapshot generation, the best gaits' mean distance in 300 activations (Figure 4, model side), and
-    whether each final gait is a tripod. Writes DIR/population-1 ... (each like an evolve DIR) and
-    DIR/experiment.json."""
+    both tripod verdicts of each final gait (tripod in nature, gait class). Writes DIR/population-1 ...
+    (each like an evolve DIR) and DIR/experiment.json."""
     from gaitkit.cga import checkpoint
     from gaitkit.cga.chromosome import dumps_json
     from gaitkit.cga.experiment import experiment_document, run_paper_experiment
@@ -38,6 +38,7 @@ def command(name, robot_path, seed, populations, population, generations, snapsh
 
     from .. import __version__
     from ..progress import Progress
+    from ..render import verdicts
     from .evolve import make_config
 
     if populations < 1:
@@ -76,10 +77,10 @@ def command(name, robot_path, seed, populations, population, generations, snapsh
         cells = "  ".join(f"{subunits_to_cm(p.snapshots[generation].distance):7.2f}" for p in result.populations)
         click.echo(f"{generation:>10}  {mean:8.2f}  {cells}")
     for k, (population, entry) in enumerate(zip(result.populations, document["populations"], strict=True), 1):
-        verdict = "tripod" if entry["tripod"] else "NOT a tripod"
-        restarts = entry["restarts"]
-        click.echo(f"population {k} (seed {population.seed}): {entry['final_distance_cm']:.2f} cm, {verdict} "
-                   f"(gait class: {entry['class']}; {restarts} restart{'' if restarts == 1 else 's'})")
+        restarts = f"{entry['restarts']} restart{'' if entry['restarts'] == 1 else 's'}"
+        click.echo(f"population {k} (seed {population.seed}): {entry['final_distance_cm']:.2f} cm, "
+                   f"{verdicts.both(entry['tripod'], entry['class'], explained=False)}; {restarts}")
+    click.echo(verdicts.LEGEND)
     if physics:
         click.echo("Figures 4 and 5 (physics): " + ", ".join(str(p) for p in figures))
         echo_report(document["physics"])

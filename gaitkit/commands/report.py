@@ -47,7 +47,7 @@ def build_report(output, robot, note, version):
     :class:`~gaitkit.runs.EvolveRun`, the gaits analysed on ``robot``."""
     from gaitkit.sim.activation import LEG_LABELS
 
-    from ..render import html
+    from ..render import html, verdicts
     from ..render.plots import fitness_chart, gait_chart, generations_chart, scatter_chart
     from ..render.terminal import diagram, metrics
     from ..runs import Experiment
@@ -80,7 +80,7 @@ def build_report(output, robot, note, version):
     recorded = output.populations if experiment else [None]
     for (label, run), entry in zip(runs, recorded, strict=True):
         analysis = steady_analysis(robot, run.best.sequence, run.best.path)
-        title = f"{label}: {analysis.classification}, {analysis.distance_cm:.1f} cm in 300 activations"
+        title = verdicts.chart_title(label, analysis)
         name = f"gait-{label}.png"
         images[name] = gait_chart(analysis, title)
         gait_blocks += [html.heading(f"{label}: best gait (generation {run.best.generation})", 3),
@@ -88,20 +88,25 @@ def build_report(output, robot, note, version):
         if abs(analysis.distance_cm - run.best.distance_cm) > DISTANCE_SLACK_CM:
             warnings.append(f"{label}: recorded distance {run.best.distance_cm:.2f} cm, the model gives "
                             f"{analysis.distance_cm:.2f} cm on this robot")
-        recorded_tripod = "-" if entry is None else ("yes" if entry["tripod"] else "no")
+        # Recorded verdicts are checked against the same verdict recomputed, never one against the other.
         if entry is not None and entry["tripod"] != analysis.tripod_in_nature:
-            warnings.append(f"{label}: recorded tripod in nature={entry['tripod']}, the model gives "
-                            f"{analysis.tripod_in_nature}")
+            warnings.append(f"{label}: recorded {verdicts.IN_NATURE} {verdicts.yes_no(entry['tripod'])}, the model "
+                            f"gives {verdicts.yes_no(analysis.tripod_in_nature)}")
+        if entry is not None and entry.get("class", analysis.classification) != analysis.classification:
+            warnings.append(f"{label}: recorded {verdicts.GAIT_CLASS} {entry['class']}, the model gives "
+                            f"{analysis.classification}")
         margin = "-" if analysis.min_margin_mm is None else round(analysis.min_margin_mm, 1)
         stride = "-" if analysis.stride_period is None else f"{analysis.stride_period:g}"
         rows.append([label, run.best.seed, run.best.generation, run.best.fitness, round(run.best.distance_cm, 2),
-                     round(analysis.distance_cm, 2), analysis.classification, recorded_tripod, stride,
+                     round(analysis.distance_cm, 2), verdicts.yes_no(analysis.tripod_in_nature),
+                     analysis.classification, stride,
                      *(round(d, 2) for d in analysis.duty), analysis.min_legs_in_stance, margin])
 
     blocks.append(html.heading("Summary"))
     blocks.append(html.table(["run", "seed", "generation", "fitness", "distance cm (recorded)", "distance cm (model)",
-                              "class", "tripod (recorded)", "stride", *(f"duty {x}" for x in LEG_LABELS),
+                              verdicts.IN_NATURE, verdicts.GAIT_CLASS, "stride", *(f"duty {x}" for x in LEG_LABELS),
                               "min stance", "min margin mm"], rows))
+    blocks.append(html.paragraph(verdicts.LEGEND))
     blocks += [html.paragraph(w, "warning") for w in warnings]
     blocks.append(html.heading("Fitness over generations"))
     blocks.append(html.image(images["fitness.png"], "best and mean fitness per population"))

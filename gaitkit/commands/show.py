@@ -1,4 +1,4 @@
-"""``gaitkit show``: a gait's diagram, metrics and class on the leg-state model."""
+"""``gaitkit show``: a gait's diagram, metrics and both tripod verdicts on the leg-state model."""
 
 import click
 
@@ -27,11 +27,13 @@ def steady_analysis(robot, sequence, source):
               help="Also draw them into this SVG file.")
 def command(gait, robot_path, png_path, svg_path):
     """Print GAIT's diagram over one steady-state cycle (legs by the paper's numbers and R1-R3/L1-L3), its
-    duty factors, phases, stride, stability margin and class with the evidence."""
+    duty factors, phases, stride, stability margin, whether it is a tripod in nature (the paper's support
+    test) and its gait class (by phases) with the evidence."""
     from gaitkit.sim.files import write_atomic
 
     from ..gaits import load_gait
     from ..render.terminal import diagram, metrics
+    from ..render.verdicts import chart_title
 
     robot = load_robot_option(robot_path)
     sequence = load_gait(gait)
@@ -44,7 +46,7 @@ def command(gait, robot_path, png_path, svg_path):
 
         from ..render.plots import gait_chart
 
-        title = f"{Path(gait).name}: {analysis.classification}, {analysis.distance_cm:.1f} cm in 300 activations"
+        title = chart_title(Path(gait).name, analysis)
         for path, fmt in ((png_path, "png"), (svg_path, "svg")):
             if path:
                 write_atomic(path, gait_chart(analysis, title, fmt))

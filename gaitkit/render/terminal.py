@@ -2,6 +2,8 @@
 
 from gaitkit.sim.activation import LEG_COUNT, LEG_LABELS
 
+from . import verdicts
+
 __all__ = ["STANCE_MARK", "SWING_MARK", "diagram", "metrics"]
 
 STANCE_MARK = "#"
@@ -30,7 +32,7 @@ def diagram(analysis, width=WIDTH):
 
 
 def metrics(analysis):
-    """Lines of the metrics and the classification with its evidence."""
+    """Lines of the metrics and both tripod verdicts, the gait class with its evidence."""
     a = analysis
     lines = [f"steady-state cycle: activations {a.start}..{a.start + a.period - 1} of the played sequence "
              f"({a.period} activations, periodic after {a.settle_cycles} cycle repetition(s))"]
@@ -50,6 +52,7 @@ def metrics(analysis):
                      f"the cycle ({'inside' if a.min_margin_mm >= 0 else 'OUTSIDE'} the support polygon); "
                      f"belly down in {a.belly_down} activation(s)")
     lines.append(f"distance: {a.distance_cm:.2f} cm in 300 activations ({a.cycle_distance_cm:.2f} cm per cycle)")
-    lines.append(f"class: {a.classification}")
+    lines.append(verdicts.in_nature(a.tripod_in_nature))
+    lines.append(verdicts.gait_class(a.classification))
     lines.extend(f"  - {line}" for line in a.evidence)
     return lines

@@ -50,7 +50,10 @@ def test_experiment_report(experiment, tmp_path):
     for generation in recorded["snapshots"]:
         assert f"<td>{round(recorded['mean_distance_cm'][str(generation)], 2)}</td>" in text
     assert "physics cm" in text and "duty R1" in text and "Model vs physics" in text
-    assert text.count("class: ") == 3 and text.count("static stability margin: ") == 3 and "  leg 5 L3  " in text
+    assert text.count("static stability margin: ") == 3 and "  leg 5 L3  " in text
+    # Each gait's metrics and chart title name both tripod verdicts.
+    assert text.count("\ntripod in nature: ") == text.count("\ngait class: ") == 3
+    assert text.count("; tripod in nature: ") == 3
     assert "warning" not in result.stderr
 
 

@@ -34,7 +34,7 @@ def test_show_tripod_with_pictures(tmp_path):
     out = result.stdout
     for leg, label in enumerate(("R1", "L1", "R2", "L2", "R3", "L3")):
         assert f"leg {leg} {label}" in out
-    assert "legend: # stance" in out and "class: tripod" in out
+    assert "legend: # stance" in out and "gait class: tripod (phases)" in out and "tripod in nature: yes (" in out
     assert "min legs in stance: 3" in out and f"distance: {TRIPOD_CM:.2f} cm" in out
     image = np.asarray(Image.open(png).convert("RGB"))
     assert image.shape == (320, 800, 3) and image.std() > 10
@@ -44,7 +44,7 @@ def test_show_tripod_with_pictures(tmp_path):
 def test_show_wave_and_robot_option():
     result = gaitkit("show", GAITS / "wave.json", "--robot", ROOT / "robots" / "servobot.toml")
     assert result.returncode == 0, result.stderr
-    assert "class: wave/metachronal" in result.stdout and "min legs in stance: 5" in result.stdout
+    assert "gait class: wave/metachronal" in result.stdout and "min legs in stance: 5" in result.stdout
 
 
 def test_show_bad_gait_one_line_exit_2(tmp_path):

@@ -24,7 +24,7 @@ def test_tripod_diagram():
     assert rows["R1"].split()[-1] == "...###" and rows["L1"].split()[-1] == "###..."
     assert "legend" in lines[-1] and STANCE_MARK in lines[-1] and SWING_MARK in lines[-1]
     text = "\n".join(metrics(analysis))
-    assert "class: tripod" in text and "stride period: 6 activations" in text
+    assert "gait class: tripod (phases)" in text and "stride period: 6 activations" in text
     assert "0 R1       0.50   0.00" in text and "1 L1       0.50   0.50" in text
 
 
