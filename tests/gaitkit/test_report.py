@@ -50,8 +50,29 @@ def test_experiment_report(experiment, tmp_path):
     for generation in recorded["snapshots"]:
         assert f"<td>{round(recorded['mean_distance_cm'][str(generation)], 2)}</td>" in text
     assert "physics cm" in text and "duty R1" in text and "Model vs physics" in text
-    assert text.count("class: ") == 3 and text.count("static stability margin: ") == 3 and "  leg 5 L3  " in text
+    assert text.count("static stability margin: ") == 3 and "  leg 5 L3  " in text
+    # Each gait's metrics and chart title name both tripod verdicts.
+    assert text.count("\ntripod in nature: ") == text.count("\ngait class: ") == 3
+    assert text.count("; tripod in nature: ") == 3
     assert "warning" not in result.stderr
+
+
+def test_the_fixture_records_what_the_experiment_records(experiment):
+    from gaitkit.cga.evolution import Config
+    from gaitkit.cga.experiment import experiment_document, run_paper_experiment
+    from gaitkit.sim.analysis import analyse, tripod_in_nature
+    from gaitkit.sim.sequence import ActivationSequence
+
+    robot = default_robot()
+    small = run_paper_experiment(robot, Config(population=4, generations=2, snapshots=(2,)), populations=1)
+    production = experiment_document(small, "test")
+    fixture = json.loads((experiment / "experiment.json").read_text())
+    assert [set(p) for p in fixture["populations"]] == [set(production["populations"][0])] * 3
+    for index, entry in enumerate(fixture["populations"], start=1):
+        best = json.loads((experiment / f"population-{index}" / "best.json").read_text())
+        sequence = ActivationSequence.from_marked(best["expanded"])
+        assert entry["tripod"] == tripod_in_nature(robot, sequence)
+        assert entry["class"] == analyse(robot, sequence).classification
 
 
 def test_evolve_report_default_location(tmp_path):
