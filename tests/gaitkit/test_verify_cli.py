@@ -4,8 +4,6 @@ golden trace. The tests play 10 activations (51 frames, 1 s of robot time); ``ma
 import hashlib
 import json
 import os
-import subprocess
-import sys
 
 import pytest
 from gaitkit.sim import trace as trace_module
@@ -71,11 +69,9 @@ def test_bad_robot_is_one_line(tmp_path):
     assert len(result.stderr.strip().splitlines()) == 1 and str(robot) in result.stderr
 
 
-
 def test_missing_compiler_is_a_tool_failure(tmp_path):
     env = {**os.environ, "CXX": str(tmp_path / "no-such-g++")}
-    result = subprocess.run([sys.executable, "-m", "gaitkit", "verify", str(GAITS / "tripod.json"), "--full-rate",
-                             "--activations", "1"], capture_output=True, text=True, cwd=ROOT, timeout=600, env=env)
+    result = gaitkit("verify", GAITS / "tripod.json", "--full-rate", "--activations", 1, env=env)
     assert result.returncode == 3
     assert result.stderr.strip().splitlines()[-1] == (f"gaitkit: error: no C++ compiler '{tmp_path / 'no-such-g++'}' "
                                                       "found (set $CXX, or install g++)")
