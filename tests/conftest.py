@@ -2,6 +2,7 @@
 robot and gait builders are in :mod:`tests.robots` and :mod:`tests.gait_compiler.sequences`."""
 
 import importlib.abc
+import signal
 import sys
 
 import pytest
@@ -19,6 +20,12 @@ class _SourceFolderGuard(importlib.abc.MetaPathFinder):
 
 
 sys.meta_path.insert(0, _SourceFolderGuard())
+
+# The Ctrl-C tests need SIGINT delivered, here and in the processes the tests start. A shell that runs the suite
+# as a background job (no job control, as in some CI scripts) starts it with SIGINT ignored; Python then leaves
+# it ignored, and so does every child. A handler of our own is reset to the default in a child at exec.
+if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 @pytest.fixture(scope="session")
