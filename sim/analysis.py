@@ -369,7 +369,7 @@ def _evidence(f, rule, tolerance):
         return [*lines, f"tripod: {_names(a)} move together, {_names(b)} move together half a stride later "
                         f"(within {tolerance:g} of a stride)"]
     leg, event, phase, wanted = f.misses[0]
-    lines.append(f"not a tripod: {LEG_LABELS[leg]} {event} at phase {phase:.2f}, not {wanted:.2f}")
+    lines.append(f"not the tripod class: {LEG_LABELS[leg]} {event} at phase {phase:.2f}, not {wanted:.2f}")
     if f.triples:
         first, second = f.triples
         lines.append(f"two groups of three alternate ({{{_names(first)}}} and {{{_names(second)}}}), "

@@ -44,5 +44,5 @@ def test_a_tripod_in_nature_with_unequal_halves_is_of_gait_class_other():
     analysis = analyse(default_robot(), sequence)
     assert tripod_in_nature(default_robot(), sequence) and analysis.tripod_in_nature
     assert analysis.classification == "other"
-    assert "not a tripod: L1 touches down at phase 0.67, not 0.50" in analysis.evidence
+    assert "not the tripod class: L1 touches down at phase 0.67, not 0.50" in analysis.evidence
 
