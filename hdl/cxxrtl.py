@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 from gaitkit.sim.servo import check_count
 
+from . import simcache
 from .pulses import Pulses
 from .toolchain import ToolchainError, cxxrtl_include_dir, run_tool
 
@@ -87,11 +88,12 @@ def _mangle(name):
 class CxxrtlSimulator:
     """A compiled CXXRTL model of one design; :meth:`run` simulates it for a number of cycles."""
 
-    def __init__(self, executable, width, compile_seconds, verilog_sha256=""):
+    def __init__(self, executable, width, compile_seconds, verilog_sha256="", cached=False):
         self.executable = Path(executable)
         self.width = width
-        self.compile_seconds = compile_seconds
+        self.compile_seconds = compile_seconds  #: to convert and compile, or to fetch from the cache
         self.verilog_sha256 = verilog_sha256  #: of the Verilog text simulated
+        self.cached = cached                    #: taken from :mod:`hdl.simcache`, not compiled now
 
     def run(self, cycles, reset_cycles=4):
         """Simulate ``cycles`` cycles after ``reset_cycles`` cycles of reset; returns the
@@ -120,10 +122,11 @@ class CxxrtlSimulator:
         return Pulses(cycles, tuple(rises), tuple(widths), held, seconds, cpu_seconds)
 
 
-def compile_simulator(component, work_dir, name="top", verilog_text=None):
+def compile_simulator(component, work_dir, name="top", verilog_text=None, cache=True):
     """Convert ``component`` (with a ``pwm`` output, clocked by ``sync``) to Verilog module ``name`` (or
     take ``verilog_text``, that module already converted), then to CXXRTL C++, and compile it with the
-    harness in ``work_dir``; returns a :class:`CxxrtlSimulator`."""
+    harness in ``work_dir``; returns a :class:`CxxrtlSimulator`. With ``cache`` (the default), a simulator
+    compiled before from the same inputs is taken from :mod:`hdl.simcache` instead (``cached`` says so)."""
     from amaranth.back import verilog
 
     work_dir = Path(work_dir)
@@ -135,10 +138,22 @@ def compile_simulator(component, work_dir, name="top", verilog_text=None):
     if verilog_text is None:
         verilog_text = verilog.convert(component, name=name)
     (work_dir / f"{name}.v").write_text(verilog_text, encoding="utf-8")
+    top = _mangle(name)
+    compiler = os.environ.get("CXX", "g++")
+    compiler_path = shutil.which(compiler)
+    if compiler_path is None:
+        raise ToolchainError(f"no C++ compiler {compiler!r} found (set $CXX, or install g++)")
+    # -O3 simulates about 18% faster than -O2 here and compiles as fast; $CXXFLAGS overrides it.
+    flags = os.environ.get("CXXFLAGS", "-O3").split()
+    verilog_sha256 = hashlib.sha256(verilog_text.encode()).hexdigest()
+    entry = simcache.key(verilog_text, name, width, _HARNESS, compiler_path, flags, cxxrtl_include_dir()) if cache \
+        else None
+    if entry is not None and simcache.lookup(entry, work_dir):
+        return CxxrtlSimulator(work_dir / "simulate", width, time.perf_counter() - start, verilog_sha256,
+                               cached=True)
     run_tool("yosys", ["-q", "-p", f"read_verilog {name}.v; hierarchy -top {name}; write_cxxrtl design.cc"],
              cwd=work_dir, log_path=work_dir / "cxxrtl.log")
     design = (work_dir / "design.cc").read_text(encoding="utf-8")
-    top = _mangle(name)
     if f"struct {top} " not in design or "p_clk;" not in design:
         raise ToolchainError(f"{work_dir / 'design.cc'}: no {top} with a clk input; is the design clocked by sync?")
     reset = "top.p_rst.set<bool>(x)" if "p_rst;" in design else "(void)(x)"
@@ -147,15 +162,11 @@ def compile_simulator(component, work_dir, name="top", verilog_text=None):
                .replace("RESET_SET(true)", reset.replace("x", "true"))
                .replace("RESET_SET(false)", reset.replace("x", "false")))
     (work_dir / "harness.cc").write_text(harness, encoding="utf-8")
-    compiler = os.environ.get("CXX", "g++")
-    if shutil.which(compiler) is None:
-        raise ToolchainError(f"no C++ compiler {compiler!r} found (set $CXX, or install g++)")
     executable = work_dir / "simulate"
-    # -O3 simulates about 18% faster than -O2 here and compiles as fast; $CXXFLAGS overrides it.
-    flags = os.environ.get("CXXFLAGS", "-O3").split()
     result = subprocess.run([compiler, "-std=c++17", *flags, "-I", str(cxxrtl_include_dir()), "-o", str(executable),
                              str(work_dir / "harness.cc")], capture_output=True, text=True, check=False)
     if result.returncode != 0:
         raise ToolchainError(f"{compiler} failed to compile {work_dir / 'harness.cc'}:\n{result.stderr[-2000:]}")
-    return CxxrtlSimulator(executable, width, time.perf_counter() - start,
-                           hashlib.sha256(verilog_text.encode()).hexdigest())
+    if entry is not None:
+        simcache.publish(entry, work_dir)
+    return CxxrtlSimulator(executable, width, time.perf_counter() - start, verilog_sha256)

@@ -13,7 +13,7 @@ MARGIN_CYCLES = 1000
 
 
 def verify_full_rate(robot, sequence, activations, work_dir, clock_hz=12_000_000, *, rle=False,
-                     source="<sequence>"):
+                     source="<sequence>", cache=True):
     """Play ``activations`` activations of ``sequence`` (a :class:`sim.sequence.ActivationSequence`,
     compiled to a ROM image, run-length with ``rle``; ``source`` names it in errors) on a
     :class:`hdl.top.GaitController` for ``robot`` at ``clock_hz`` in CXXRTL (built in ``work_dir``) and
@@ -22,7 +22,8 @@ def verify_full_rate(robot, sequence, activations, work_dir, clock_hz=12_000_000
     :func:`hdl.verilog.to_verilog`'s, the text ``gaitkit verilog`` writes and ``gaitkit build`` synthesises.
 
     Returns ``(Verification, CxxrtlSimulator)`` (see :mod:`hdl.pulses`); raises
-    :class:`sim.errors.MismatchError` on the first difference.
+    :class:`sim.errors.MismatchError` on the first difference. ``cache``: take a simulator compiled before
+    from the same Verilog from :mod:`hdl.simcache` (and store a new one there).
     """
     from gaitkit.gait_compiler import compile_sequence, play
     from gaitkit.sim.trace import frame_count, golden_trace
@@ -36,7 +37,7 @@ def verify_full_rate(robot, sequence, activations, work_dir, clock_hz=12_000_000
     plan = controller.plan
     trace = golden_trace(robot, plan, sequence.activations(activations))
     frames = frame_count(activations, plan.frames_per_activation)
-    simulator = compile_simulator(controller, work_dir, TOP_NAME, to_verilog(controller))
+    simulator = compile_simulator(controller, work_dir, TOP_NAME, to_verilog(controller), cache=cache)
     pulses = simulator.run(frames * plan.frame_cycles + MARGIN_CYCLES)
     result = compare(pulses, trace.widths[:frames], FrameTiming.of(controller), tuple(play(image, activations)))
     return result, simulator

@@ -21,8 +21,11 @@ __all__ = ["command"]
 @click.option("--rle", is_flag=True, help="Use the run-length ROM layout.")
 @click.option("--keep", "keep_dir", type=click.Path(file_okay=False), default=None,
               help="Keep the Verilog, the generated C++ and the simulator in this folder.")
+@click.option("--no-cache", "no_cache", is_flag=True,
+              help="Compile the simulator even if one compiled from the same Verilog is cached (in "
+                   "$GAITKIT_CACHE_DIR, else ~/.cache/gaitkit), and do not store it.")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
-def command(gait, robot_path, full_rate_mode, activations, clock_hz, rle, keep_dir, as_json):
+def command(gait, robot_path, full_rate_mode, activations, clock_hz, rle, keep_dir, no_cache, as_json):
     """Verify GAIT's controller at full rate: every 20 ms frame's twelve pulse widths, measured in CXXRTL at
     the real clock, must equal the scalar model's golden trace. Exit 1 names the first differing frame."""
     import tempfile
@@ -36,10 +39,12 @@ def command(gait, robot_path, full_rate_mode, activations, clock_hz, rle, keep_d
     robot = load_robot_option(robot_path)
     sequence = load_gait(gait)
     if keep_dir is not None:
-        result, simulator = verify_full_rate(robot, sequence, activations, keep_dir, clock_hz, rle=rle, source=gait)
+        result, simulator = verify_full_rate(robot, sequence, activations, keep_dir, clock_hz, rle=rle, source=gait,
+                                             cache=not no_cache)
     else:
         with tempfile.TemporaryDirectory(prefix="gaitkit-cxxrtl-") as work_dir:
-            result, simulator = verify_full_rate(robot, sequence, activations, work_dir, clock_hz, rle=rle, source=gait)
+            result, simulator = verify_full_rate(robot, sequence, activations, work_dir, clock_hz, rle=rle,
+                                                 source=gait, cache=not no_cache)
     report = {
         "gait": str(gait),
         "robot": {"name": robot.name, "source": robot.source, "sha256": robot.digest},
@@ -52,6 +57,7 @@ def command(gait, robot_path, full_rate_mode, activations, clock_hz, rle, keep_d
         "activation_frames_checked": result.activation_frames,
         "cycles": result.cycles,
         "compile_seconds": round(simulator.compile_seconds, 3),
+        "simulator_cached": simulator.cached,
         "simulation_seconds": round(result.seconds, 3),
         "simulation_cpu_seconds": round(result.cpu_seconds, 3),
         "cycles_per_second": round(result.cycles_per_second),
@@ -69,4 +75,6 @@ def command(gait, robot_path, full_rate_mode, activations, clock_hz, rle, keep_d
     rate = result.cycles_per_second / 1e6
     click.echo(f"simulation: {result.cycles:,} cycles in {result.seconds:.2f} s = {rate:.1f} M "
                f"cycles/s, {result.realtime_ratio:.2f}x real time; CPU {result.cpu_seconds:.2f} s = "
-               f"{result.cycles_per_cpu_second / 1e6:.1f} M cycles/s (compile {simulator.compile_seconds:.1f} s)")
+               f"{result.cycles_per_cpu_second / 1e6:.1f} M cycles/s ("
+               + ("simulator from the cache" if simulator.cached else f"compile {simulator.compile_seconds:.1f} s")
+               + ")")

@@ -56,7 +56,8 @@ OTHER_TETRAPOD = swing_gait([{4, 1}, {2, 5}, {0, 3}], repeat=2)
 WAVE = swing_gait([{4}, {2}, {0}, {5}, {3}, {1}], repeat=1)
 BACKWARD_WAVE = swing_gait([{0}, {2}, {4}, {1}, {3}, {5}], repeat=1)
 BILATERAL = swing_gait([{4, 5}, {2, 3}, {0, 1}])
-#: Full speed on the default robot (its asymmetry test compares per-side means), found by the CGA: tripod in nature, not of the tripod class.
+#: Full speed on the default robot (its asymmetry test compares per-side means), found by the CGA; not of the
+#: tripod class.
 OTHER_TRIPLES = swing_gait([{1, 3, 4}, {0, 2, 5}], repeat=2)
 IRREGULAR = swing_gait([{0}, {1, 2}, {0, 5}, {3, 4}, {0}, {1, 3}], repeat=1)
 
