@@ -2,6 +2,7 @@
 robot and gait builders are in :mod:`tests.robots` and :mod:`tests.gait_compiler.sequences`."""
 
 import importlib.abc
+import os
 import signal
 import sys
 
@@ -26,6 +27,16 @@ sys.meta_path.insert(0, _SourceFolderGuard())
 # it ignored, and so does every child. A handler of our own is reset to the default in a child at exec.
 if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
     signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _simulator_cache(tmp_path_factory):
+    """Compiled CXXRTL simulators (gaitkit.hdl.simcache) cached for this run only, shared by its workers:
+    the tests neither read nor fill the user's cache."""
+    root = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        root = root.parent          # the run's folder, above each worker's own
+    os.environ.setdefault("GAITKIT_CACHE_DIR", str(root / "gaitkit-cache"))
 
 
 @pytest.fixture(scope="session")

@@ -1,0 +1,69 @@
+# amaranth: UnusedElaboratable=no
+"""The cache of compiled CXXRTL simulators: a hit gives the very simulator, a change of any input misses,
+and entries appear whole or not at all."""
+
+import os
+
+import numpy as np
+from gaitkit.hdl import simcache
+from gaitkit.hdl.cxxrtl import compile_simulator
+
+from .standin import StandIn
+
+CYCLES = 3 * 240_000
+
+
+def _same(a, b):
+    return a.held == b.held and all(np.array_equal(x, y) for x, y in zip(a.rises + a.widths, b.rises + b.widths,
+                                                                         strict=True))
+
+
+def test_a_second_compile_is_a_hit_that_simulates_the_same(tmp_path, monkeypatch):
+    monkeypatch.setenv("GAITKIT_CACHE_DIR", str(tmp_path / "cache"))
+    first = compile_simulator(StandIn(12_000_000), tmp_path / "one")
+    second = compile_simulator(StandIn(12_000_000), tmp_path / "two")
+    assert (first.cached, second.cached) == (False, True)
+    assert second.verilog_sha256 == first.verilog_sha256
+    assert sorted(p.name for p in (tmp_path / "two").iterdir()) == ["design.cc", "harness.cc", "simulate", "top.v"]
+    assert _same(first.run(CYCLES), second.run(CYCLES))
+    entries = list((tmp_path / "cache" / "cxxrtl").iterdir())
+    assert len(entries) == 1 and sorted(p.name for p in entries[0].iterdir()) == sorted(simcache.FILES)
+    # Another design is another entry; no cache at all compiles and stores nothing.
+    other = compile_simulator(StandIn(12_000_000, glitch=(7, 5)), tmp_path / "three")
+    assert not other.cached and len(list((tmp_path / "cache" / "cxxrtl").iterdir())) == 2
+    assert not compile_simulator(StandIn(12_000_000), tmp_path / "four", cache=False).cached
+
+
+def test_every_input_is_in_the_key():
+    compiler = "/usr/bin/true"        # answers --version with nothing, quickly
+    base = ("module top; endmodule", "top", 12, "harness", compiler, ["-O3"], "/include")
+    keys = {simcache.key(*base)}
+    for position, changed in ((0, "module top; wire x; endmodule"), (1, "other"), (2, 11), (3, "harness 2"),
+                              (4, "/bin/true"), (5, ["-O2"]), (6, "/include2")):
+        parts = list(base)
+        parts[position] = changed
+        keys.add(simcache.key(*parts))
+    assert len(keys) == 8
+    # Parts are separated: moving text from one part to the next is another key.
+    assert simcache.key("ab", "c", *base[2:]) != simcache.key("a", "bc", *base[2:])
+
+
+def test_entries_are_whole_and_the_first_one_stays(tmp_path):
+    work = tmp_path / "work"
+    work.mkdir()
+    for name in simcache.FILES:
+        (work / name).write_text(name)
+    assert not simcache.lookup("k", tmp_path / "elsewhere", root=tmp_path / "cache")
+    simcache.publish("k", work, root=tmp_path / "cache")
+    (work / "simulate").write_text("a later build")
+    simcache.publish("k", work, root=tmp_path / "cache")         # already there: kept as it was
+    assert [p.name for p in (tmp_path / "cache" / "cxxrtl").iterdir()] == ["k"]   # no staging folder left
+    (work / "simulate").unlink()
+    assert simcache.lookup("k", work, root=tmp_path / "cache")
+    assert (work / "simulate").read_text() == "simulate"
+    # A half entry (a file missing) is no entry.
+    os.remove(tmp_path / "cache" / "cxxrtl" / "k" / "design.cc")
+    assert not simcache.lookup("k", work, root=tmp_path / "cache")
+    # An unwritable cache is no error: the simulator was built, only not stored.
+    (tmp_path / "file").write_text("")
+    simcache.publish("k2", work, root=tmp_path / "file")
