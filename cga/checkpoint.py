@@ -3,24 +3,62 @@
 A checkpoint holds the config, the robot's identity, and for each population its seed, its Generator's
 bit-generator state, the current chromosomes and fitness, its champion, stall count and restarts, and the
 statistics and snapshots so far.
+
+Since version 3 a checkpoint carries ``digest``, the SHA-256 of the rest of its content (canonical JSON), and
+:func:`loads` trusts nothing it has not checked: the digest, every field's type and range, the statistics and
+snapshots against the generation, and the fitness and distance of every champion and snapshot, evaluated
+again on the robot. The digest catches a damaged or hand-edited file; the evaluation catches a forged fitness
+even where the digest was recomputed. Versions 1 and 2 (no digest) are still read, with the other checks.
 """
 
 import dataclasses
+import hashlib
 import json
 
 import numpy as np
+from gaitkit.sim import model
 from gaitkit.sim.activation import ACTIVATION_MASK
 
 from .chromosome import COORDINATOR_MASK, INHIBITOR_MASK, parse_chromosome
 from .config import Config
+from .expansion import expand
+from .fitness import evaluate
 from .population import Genomes
 from .run import Population, Run, Snapshot, Stats
 from .state import State
 
-__all__ = ["FORMAT", "VERSION", "dumps", "loads", "robot_identity"]
+__all__ = ["FORMAT", "VERSION", "CheckpointError", "digest", "dumps", "loads", "robot_identity"]
 
 FORMAT = "gaitkit-evolve-checkpoint"
-VERSION = 2
+VERSION = 3
+
+
+class CheckpointError(ValueError):
+    """A checkpoint that cannot be trusted: ``field`` names the part (or None), ``problem`` says why."""
+
+    def __init__(self, field, problem):
+        super().__init__(f"{field}: {problem}" if field else problem)
+        self.field = field
+        self.problem = problem
+
+
+def digest(document):
+    """``sha256:HEX`` of ``document`` without its ``digest`` key, as canonical JSON."""
+    body = {key: value for key, value in document.items() if key != "digest"}
+    text = json.dumps(body, sort_keys=True, separators=(",", ":"), ensure_ascii=True, allow_nan=False)
+    return "sha256:" + hashlib.sha256(text.encode("ascii")).hexdigest()
+
+
+def _reject_constant(name):
+    raise CheckpointError(None, f"not a finite number: {name}")
+
+
+def _integer(value, field, low=None, high=None):
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise CheckpointError(field, f"must be an integer, got {value!r}")
+    if (low is not None and value < low) or (high is not None and value > high):
+        raise CheckpointError(field, f"must lie in {low}..{high}, got {value}")
+    return value
 
 
 def robot_identity(robot):
@@ -80,16 +118,22 @@ def dumps(run, extra=None):
             "snapshots": [_snapshot_json(s) for s in p.snapshots.values()],
         } for p in run.populations],
     }
+    document["digest"] = digest(document)
     return json.dumps(document) + "\n"
 
 
 def loads(text, robot, source="<checkpoint>"):
     """A :class:`Run` (and the parsed document) from checkpoint text, on ``robot`` (whose digest the caller
-    checks). Raises ``ValueError``, ``KeyError`` or ``TypeError`` on a malformed checkpoint."""
-    document = json.loads(text)
+    checks). Raises :class:`CheckpointError` for content that fails a check, and ``ValueError``, ``KeyError``,
+    ``TypeError`` (or another of :data:`MALFORMED`) for a malformed checkpoint."""
+    document = json.loads(text, parse_constant=_reject_constant)
+    if not isinstance(document, dict):
+        raise CheckpointError(None, "expected a JSON object")
     version = document.get("version")
-    if document.get("format") != FORMAT or version not in (1, VERSION):
-        raise ValueError(f"not a version-1 or version-{VERSION} {FORMAT} file")
+    if document.get("format") != FORMAT or version not in (1, 2, VERSION):
+        raise CheckpointError(None, f"not a version-1 to version-{VERSION} {FORMAT} file")
+    if version >= 3 and document.get("digest") != digest(document):
+        raise CheckpointError("digest", "does not match the content: the checkpoint was edited or damaged")
     data = document["state"]
     if version == 1:
         # Before restarts: the run goes on without them, as it began, and its champions are the populations'
@@ -97,6 +141,7 @@ def loads(text, robot, source="<checkpoint>"):
         config = Config.from_json({**document["config"], "restart_after": 0})
     else:
         config = Config.from_json(document["config"])
+    generation = _integer(document["generation"], "generation", 0, config.generations)
     genomes = _genomes(data, config.layout, "state")
     fitness = np.array(data["fitness"], dtype=np.int64)
     count = len(document["populations"])
@@ -104,12 +149,12 @@ def loads(text, robot, source="<checkpoint>"):
         raise ValueError(f"fitness of shape {fitness.shape} does not match the populations")
     if version == 1:
         stalled = [_stalled([row[1] for row in p["stats"]]) for p in document["populations"]]
-        state = dataclasses.replace(State.crowned(int(document["generation"]), genomes, fitness),
+        state = dataclasses.replace(State.crowned(generation, genomes, fitness),
                                     stalled=np.array(stalled, dtype=np.int64))
     else:
         counters = (np.array(data[name], dtype=np.int64) for name in ("champion_fitness", "stalled", "restarts"))
-        state = State(int(document["generation"]), genomes, fitness,
-                                _genomes(data["champions"], config.layout, "state.champions"), *counters)
+        state = State(generation, genomes, fitness,
+                      _genomes(data["champions"], config.layout, "state.champions"), *counters)
         for name in ("champion_fitness", "stalled", "restarts"):
             if getattr(state, name).shape != (count,) or len(state.champions) != count:
                 raise ValueError(f"{name} does not match the {count} populations")
@@ -121,4 +166,35 @@ def loads(text, robot, source="<checkpoint>"):
                                                     int(s["fitness"]), int(s["distance"]))
                      for s in p["snapshots"]}
         populations.append(Population(int(p["seed"]), p["rng"], stats, snapshots))
+    _check_records(robot, config, state, populations)
     return Run(robot, config, state, populations), document
+
+
+MALFORMED = (ValueError, KeyError, TypeError, AttributeError, IndexError, OverflowError)
+
+
+def _check_records(robot, config, state, populations):
+    """The statistics and snapshots agree with the generation, and the champions' and snapshots' fitness and
+    distance with the robot (evaluated again: a recorded number is a claim, not a fact)."""
+    generation = state.generation
+    snapshot_generations = [g for g in config.snapshots if g <= generation]
+    champion_fitness = evaluate(robot, state.champions)
+    champion_distance = evaluate(robot, state.champions, model.DISTANCE_ACTIVATIONS)
+    for k, population in enumerate(populations):
+        name = f"populations[{k}]"
+        if [s.generation for s in population.stats] != list(range(generation + 1)):
+            raise CheckpointError(f"{name}.stats", f"must have one row for each generation 0..{generation}")
+        last = population.stats[-1]
+        if not (last.best_fitness == state.champion_fitness[k] == champion_fitness[k]
+                and last.best_distance == champion_distance[k]):
+            raise CheckpointError(f"state.champion_fitness[{k}]",
+                                  f"recorded {int(state.champion_fitness[k])} (distance {last.best_distance}), "
+                                  f"the champion's is {int(champion_fitness[k])} (distance "
+                                  f"{int(champion_distance[k])})")
+        if sorted(population.snapshots) != snapshot_generations:
+            raise CheckpointError(f"{name}.snapshots", f"expected generations {snapshot_generations}")
+        for g, snapshot in population.snapshots.items():
+            sequence = expand(snapshot.chromosome)
+            evaluated = (model.fitness(robot, sequence), model.distance(robot, sequence))
+            if (snapshot.fitness, snapshot.distance) != evaluated:
+                raise CheckpointError(f"{name}.snapshots[{g}]", "fitness or distance is not the chromosome's")

@@ -68,16 +68,21 @@ def _load_checkpoint(directory, robot_path):
     path = Path(directory) / CHECKPOINT
     try:
         text = path.read_text(encoding="utf-8")
-        recorded = json.loads(text)["robot"]
+        recorded = json.loads(text, parse_constant=lambda name: None)
+        recorded = recorded.get("robot") if isinstance(recorded, dict) else None
     except OSError as exc:
         raise InputError(path, None, f"cannot read checkpoint: {exc.strerror or exc}") from None
-    except (ValueError, KeyError, TypeError) as exc:
+    except ValueError as exc:
         raise InputError(path, None, f"not a gaitkit evolve checkpoint: {exc}") from None
+    if not isinstance(recorded, dict) or not all(isinstance(recorded.get(k), str) for k in ("source", "sha256")):
+        raise InputError(path, "robot", "must be an object with string fields source and sha256")
     robot = robot_for_resume(recorded, robot_path, path)
     try:
         run, _ = checkpoint.loads(text, robot, str(path))
-    except (ValueError, KeyError, TypeError) as exc:
-        raise InputError(path, None, f"not a gaitkit evolve checkpoint: {exc}") from None
+    except checkpoint.CheckpointError as exc:
+        raise InputError(path, exc.field, f"{exc.problem}; refusing to resume") from None
+    except checkpoint.MALFORMED as exc:
+        raise InputError(path, None, f"not a gaitkit evolve checkpoint: {type(exc).__name__}: {exc}") from None
     return run
 
 

@@ -1,0 +1,86 @@
+"""Faults and concurrent runs (issue 16): forged or malformed checkpoints, unwritable or busy output
+directories, reruns over earlier runs, and Ctrl-C at any moment."""
+
+import json
+from pathlib import Path
+
+import pytest
+from gaitkit.cga import checkpoint
+
+from tests.cli import gaitkit
+
+SMALL = ("--generations", "30", "--population", "16")
+
+
+def files(directory):
+    return {p.relative_to(directory).as_posix(): p.read_bytes() for p in sorted(Path(directory).rglob("*"))
+            if p.is_file()}
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory):
+    out = tmp_path_factory.mktemp("finished") / "run"
+    result = gaitkit("evolve", *SMALL, "--seed", 2, "--out", out)
+    assert result.returncode == 0, result.stderr
+    return files(out)
+
+
+def _copy(finished, out):
+    for name, data in finished.items():
+        (out / name).parent.mkdir(parents=True, exist_ok=True)
+        (out / name).write_bytes(data)
+    return json.loads(finished["checkpoint.json"])
+
+
+def _refused(out, words):
+    before = files(out)
+    result = gaitkit("evolve", "--resume", out)
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.count("\n") == 1 and "Traceback" not in result.stderr
+    assert words in result.stderr and str(out / "checkpoint.json") in result.stderr
+    assert files(out) == before                   # nothing written
+
+
+def _edited(document, change, redigest):
+    change(document)
+    if redigest:
+        document["digest"] = checkpoint.digest(document)
+    return json.dumps(document)
+
+
+@pytest.mark.parametrize(("change", "words"), [
+    (lambda d: d.update(robot=["servobot"]), "robot: must be an object"),
+    (lambda d: d["robot"].pop("source"), "robot: must be an object"),
+    (lambda d: d.update(generation="INF"), "not a finite number: Infinity"),
+    (lambda d: d.update(state=[]), "not a gaitkit evolve checkpoint"),
+    (lambda d: d["populations"][0].update(stats=7), "not a gaitkit evolve checkpoint"),
+])
+def test_malformed_checkpoint_is_one_line_exit_2(tmp_path, finished, change, words):
+    document = _copy(finished, tmp_path)
+    text = _edited(document, change, redigest=True).replace('"INF"', "Infinity")
+    (tmp_path / "checkpoint.json").write_text(text)
+    _refused(tmp_path, words)
+
+
+@pytest.mark.parametrize(("change", "words"), [
+    (lambda d: d["state"]["champion_fitness"].__setitem__(0, d["state"]["champion_fitness"][0] + 500000),
+     "champion_fitness[0]: recorded"),
+    (lambda d: d.update(generation=-50), "generation: must lie in 0..30, got -50"),
+    (lambda d: d.update(generation=20), "stats: must have one row for each generation 0..20"),
+    (lambda d: d["populations"][0]["snapshots"][0].update(fitness=490700), "snapshots[30]: fitness"),
+])
+@pytest.mark.parametrize("redigest", [False, True])
+def test_edited_checkpoint_is_refused(tmp_path, finished, change, words, redigest):
+    document = _copy(finished, tmp_path)
+    (tmp_path / "checkpoint.json").write_text(_edited(document, change, redigest))
+    _refused(tmp_path, words if redigest else "digest: does not match the content")
+
+
+def test_version_2_checkpoint_without_digest_still_resumes(tmp_path, finished):
+    document = _copy(finished, tmp_path)
+    del document["digest"]
+    document["version"] = 2
+    (tmp_path / "checkpoint.json").write_text(json.dumps(document) + "\n")
+    result = gaitkit("evolve", "--resume", tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert files(tmp_path) == finished
