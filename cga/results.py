@@ -7,8 +7,13 @@
      "seed": s, "config": {...}, "robot": {"name", "source", "sha256"}, "gaitkit_version": "..."}
 """
 
+import fcntl
+import os
+import tempfile
+from contextlib import contextmanager
 from pathlib import Path
 
+from gaitkit.sim.errors import InputError
 from gaitkit.sim.files import remove_stale_temporaries, write_atomic
 from gaitkit.sim.model import subunits_to_cm
 
@@ -17,7 +22,7 @@ from .chromosome import dumps_json
 from .expansion import expand
 
 __all__ = [
-    "CHECKPOINT", "FORMAT", "STATS_HEADER", "VERSION", "remove_strays", "result_document", "stats_csv",
+    "CHECKPOINT", "FORMAT", "STATS_HEADER", "VERSION", "claimed", "remove_strays", "result_document", "stats_csv",
     "write_population",
 ]
 
@@ -55,6 +60,33 @@ def stats_csv(stats):
 
 
 _dumps = dumps_json
+
+
+@contextmanager
+def claimed(directory, create=True):
+    """Hold ``directory`` for one run's writes: create it (with ``create``), check a file can be written in
+    it, and hold an exclusive ``flock`` on the directory itself for the block. A second run on the same
+    directory gets :class:`InputError`; the kernel drops the lock when its holder ends however it ends, so a
+    killed run's lock is never stale, and no lock file is left among the results. Checked before any
+    computing, so an unwritable directory is refused at once rather than at the first write."""
+    directory = Path(directory)
+    try:
+        if create:
+            directory.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=directory):    # unnamed where the OS allows: nothing to leave behind
+            pass
+        fd = os.open(directory, os.O_RDONLY | os.O_DIRECTORY)
+    except OSError as exc:
+        raise InputError(directory, None, f"cannot write there: {exc.strerror or exc}") from None
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise InputError(directory, None, "another gaitkit run is writing there: wait for it to end, "
+                                              "or choose another directory") from None
+        yield directory
+    finally:
+        os.close(fd)
 
 
 def remove_strays(directory):

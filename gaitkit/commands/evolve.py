@@ -1,5 +1,6 @@
 """``gaitkit evolve``: evolve a gait for a robot with the Cyclic Genetic Algorithm."""
 
+from contextlib import ExitStack
 from pathlib import Path
 
 import click
@@ -127,7 +128,7 @@ def command(robot_path, seed, generations, population, snapshots, restart_after,
     """Evolve a gait with the Cyclic Genetic Algorithm and write DIR/best.json, DIR/snapshots/ and
     DIR/stats.csv. The same seed and options give byte-identical files."""
     from gaitkit.cga import checkpoint
-    from gaitkit.cga.results import CHECKPOINT, remove_strays, write_population
+    from gaitkit.cga.results import CHECKPOINT, claimed, remove_strays, write_population
     from gaitkit.cga.run import Run
     from gaitkit.sim.errors import InputError
     from gaitkit.sim.files import write_atomic
@@ -137,43 +138,48 @@ def command(robot_path, seed, generations, population, snapshots, restart_after,
 
     if checkpoint_every < 1:
         raise InputError(None, "--checkpoint-every", f"must be at least 1, got {checkpoint_every}")
-    if resume is not None:
-        if out is not None and Path(out) != Path(resume):
-            raise InputError(None, "--out", "give either --out DIR or --resume DIR")
-        for name, value in (("--seed", seed), ("--generations", generations), ("--population", population),
-                            ("--snapshots", snapshots), ("--restart-after", restart_after)):
-            if value is not None:
-                raise InputError(None, name, "cannot change on --resume (the checkpoint holds the run's settings)")
-        directory = Path(resume)
-        run = _load_checkpoint(directory, robot_path)
-    else:
-        if out is None:
-            raise InputError(None, "--out", "missing: give --out DIR (or --resume DIR)")
-        directory = Path(out)
-        config = config_from_options(population, generations, snapshots, restart_after)
-        robot = load_robot_option(robot_path)
-        if not overwrite and any((directory / name).exists() for name in (CHECKPOINT, "best.json")):
-            raise InputError(directory, None, "holds an earlier run: continue it with --resume, or --overwrite it")
-        run = Run.start(robot, config, [0 if seed is None else seed])
+    with ExitStack() as stack:
+        if resume is not None:
+            if out is not None and Path(out) != Path(resume):
+                raise InputError(None, "--out", "give either --out DIR or --resume DIR")
+            for name, value in (("--seed", seed), ("--generations", generations), ("--population", population),
+                                ("--snapshots", snapshots), ("--restart-after", restart_after)):
+                if value is not None:
+                    raise InputError(None, name, "cannot change on --resume (the checkpoint holds the run's settings)")
+            directory = Path(resume)
+            if directory.is_dir():
+                stack.enter_context(claimed(directory, create=False))
+            run = _load_checkpoint(directory, robot_path)
+        else:
+            if out is None:
+                raise InputError(None, "--out", "missing: give --out DIR (or --resume DIR)")
+            directory = Path(out)
+            config = config_from_options(population, generations, snapshots, restart_after)
+            robot = load_robot_option(robot_path)
+            # Held to the end: a second run on DIR is refused, and DIR is known writable before any computing.
+            stack.enter_context(claimed(directory))
+            if not overwrite and any((directory / name).exists() for name in (CHECKPOINT, "best.json")):
+                raise InputError(directory, None, "holds an earlier run: continue it with --resume, or --overwrite it")
+            run = Run.start(robot, config, [0 if seed is None else seed])
 
-    remove_strays(directory)
-    extra = {"gaitkit_version": __version__}
-    checkpoint_path = directory / CHECKPOINT
+        remove_strays(directory)
+        extra = {"gaitkit_version": __version__}
+        checkpoint_path = directory / CHECKPOINT
 
-    def save(current):
-        write_atomic(checkpoint_path, checkpoint.dumps(current, extra))
+        def save(current):
+            write_atomic(checkpoint_path, checkpoint.dumps(current, extra))
 
-    progress = Progress("evolve", run.config.generations, start=run.generation)
-    try:
-        run.run(progress=lambda r: progress(r.generation, r.populations[0].stats[-1].best_fitness),
-                every=checkpoint_every, on_checkpoint=save)
-    except KeyboardInterrupt:
-        save(run)
-        click.echo(f"gaitkit: checkpoint at generation {run.generation} written; continue with "
-                   f"gaitkit evolve --resume {directory}", err=True)
-        raise
-    write_population(directory, run, __version__, checkpoint.dumps(run, extra))
-    for line in summary(run):
-        click.echo(line)
-    click.echo(f"wrote {directory / 'best.json'}, {directory / 'stats.csv'} and "
-               f"{len(run.populations[0].snapshots)} snapshots")
+        progress = Progress("evolve", run.config.generations, start=run.generation)
+        try:
+            run.run(progress=lambda r: progress(r.generation, r.populations[0].stats[-1].best_fitness),
+                    every=checkpoint_every, on_checkpoint=save)
+        except KeyboardInterrupt:
+            save(run)
+            click.echo(f"gaitkit: checkpoint at generation {run.generation} written; continue with "
+                       f"gaitkit evolve --resume {directory}", err=True)
+            raise
+        write_population(directory, run, __version__, checkpoint.dumps(run, extra))
+        for line in summary(run):
+            click.echo(line)
+        click.echo(f"wrote {directory / 'best.json'}, {directory / 'stats.csv'} and "
+                   f"{len(run.populations[0].snapshots)} snapshots")

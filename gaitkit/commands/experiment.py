@@ -1,5 +1,6 @@
 """``gaitkit experiment paper``: the paper's five-population experiment on the model."""
 
+from contextlib import ExitStack
 from pathlib import Path
 
 import click
@@ -31,17 +32,9 @@ def command(name, robot_path, seed, populations, population, generations, snapsh
     snapshot generation, the best gaits' mean distance in 300 activations (Figure 4, model side), and
     both tripod verdicts of each final gait (tripod in nature, gait class). Writes DIR/population-1 ...
     (each like an evolve DIR) and DIR/experiment.json."""
-    from gaitkit.cga import checkpoint
-    from gaitkit.cga.chromosome import dumps_json
-    from gaitkit.cga.experiment import experiment_document, run_paper_experiment
-    from gaitkit.cga.results import remove_strays, write_population
+    from gaitkit.cga.results import claimed
     from gaitkit.sim.errors import InputError
-    from gaitkit.sim.files import remove_stale_temporaries, write_atomic
-    from gaitkit.sim.model import subunits_to_cm
 
-    from .. import __version__
-    from ..progress import Progress
-    from ..render import verdicts
     from .evolve import config_from_options
 
     if populations < 1:
@@ -49,8 +42,29 @@ def command(name, robot_path, seed, populations, population, generations, snapsh
     config = config_from_options(population, generations, snapshots, restart_after)
     robot = load_robot_option(robot_path)
     directory = Path(out)
-    if (directory / "experiment.json").exists():
-        raise InputError(directory, None, "holds an earlier experiment; choose another --out")
+    with ExitStack() as stack:
+        # Held to the end: a second run on DIR (or on one of its populations) is refused, and every folder is
+        # known writable before any computing.
+        stack.enter_context(claimed(directory))
+        folders = [directory / f"population-{k + 1}" for k in range(populations)]
+        for folder in folders:
+            stack.enter_context(claimed(folder))
+        if (directory / "experiment.json").exists():
+            raise InputError(directory, None, "holds an earlier experiment; choose another --out")
+        _experiment(name, robot, config, seed, populations, directory, physics)
+
+
+def _experiment(name, robot, config, seed, populations, directory, physics):
+    from gaitkit.cga import checkpoint
+    from gaitkit.cga.chromosome import dumps_json
+    from gaitkit.cga.experiment import experiment_document, run_paper_experiment
+    from gaitkit.cga.results import remove_strays, write_population
+    from gaitkit.sim.files import remove_stale_temporaries, write_atomic
+    from gaitkit.sim.model import subunits_to_cm
+
+    from .. import __version__
+    from ..progress import Progress
+    from ..render import verdicts
 
     # A killed earlier attempt may have left temporaries in the folders this one rewrites.
     remove_stale_temporaries(directory)

@@ -84,3 +84,41 @@ def test_version_2_checkpoint_without_digest_still_resumes(tmp_path, finished):
     result = gaitkit("evolve", "--resume", tmp_path)
     assert result.returncode == 0, result.stderr
     assert files(tmp_path) == finished
+
+
+@pytest.mark.parametrize("command", [("evolve",), ("experiment", "paper", "--populations", "2")])
+def test_unwritable_out_is_refused_before_any_computing(tmp_path, command):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    result = gaitkit(*command, *SMALL, "--out", blocker / "out")
+    assert result.returncode == 2 and result.stderr.count("\n") == 1, result.stderr
+    assert f"{blocker / 'out'}: cannot write there: Not a directory" in result.stderr
+    assert "generation" not in result.stderr                 # refused before the first generation
+
+
+def test_a_second_run_on_a_busy_out_is_refused_and_a_killed_runs_lock_is_taken_over(tmp_path):
+    import subprocess
+    import sys
+    import time
+
+    from tests.cli import ROOT
+
+    out = tmp_path / "run"
+    args = ("evolve", "--generations", 200, "--population", 16, "--checkpoint-every", 1, "--out", out)
+    first = subprocess.Popen([sys.executable, "-m", "gaitkit", *map(str, args)], cwd=ROOT,
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 60
+    while not (out / "checkpoint.json").exists() and first.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.005)
+    second = gaitkit(*args[:-2], "--out", out, "--seed", 1)
+    resumed = gaitkit("evolve", "--resume", out)
+    first.kill()
+    assert first.wait(timeout=60) == -9, "the first run ended before it could be killed"
+    for result in (second, resumed):
+        assert result.returncode == 2 and result.stderr.count("\n") == 1, result.stderr
+        assert f"{out}: another gaitkit run is writing there" in result.stderr
+    # The kernel dropped the killed run's lock: its run resumes to the end.
+    result = gaitkit("evolve", "--resume", out)
+    assert result.returncode == 0, result.stderr
+    assert json.loads((out / "best.json").read_text())["generation"] == 200
+
