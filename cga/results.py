@@ -9,6 +9,7 @@
 
 import fcntl
 import os
+import re
 import tempfile
 from contextlib import contextmanager
 from pathlib import Path
@@ -22,8 +23,8 @@ from .chromosome import dumps_json
 from .expansion import expand
 
 __all__ = [
-    "CHECKPOINT", "FORMAT", "STATS_HEADER", "VERSION", "claimed", "remove_strays", "result_document", "stats_csv",
-    "write_population",
+    "CHECKPOINT", "FORMAT", "STATS_HEADER", "VERSION", "claimed", "holds_run", "remove_run", "remove_strays",
+    "result_document", "stats_csv", "write_population",
 ]
 
 FORMAT = "gaitkit-evolve-result"
@@ -60,6 +61,7 @@ def stats_csv(stats):
 
 
 _dumps = dumps_json
+_SNAPSHOT = re.compile(r"gen-[0-9]+\.json")
 
 
 @contextmanager
@@ -87,6 +89,27 @@ def claimed(directory, create=True):
         yield directory
     finally:
         os.close(fd)
+
+
+def holds_run(directory):
+    """Whether ``directory`` holds (part of) an evolve run: a checkpoint, a best.json or snapshots."""
+    directory = Path(directory)
+    snapshots = directory / "snapshots"
+    return (any((directory / name).exists() for name in (CHECKPOINT, "best.json", "stats.csv"))
+            or (snapshots.is_dir() and any(_SNAPSHOT.fullmatch(p.name) for p in snapshots.iterdir())))
+
+
+def remove_run(directory):
+    """Remove an earlier run's files from ``directory`` (for ``--overwrite``), so none of them can pass for
+    the new run's: its checkpoint, best.json, stats.csv and every snapshot. Other files are left alone."""
+    directory = Path(directory)
+    snapshots = directory / "snapshots"
+    if snapshots.is_dir():
+        for path in snapshots.iterdir():
+            if _SNAPSHOT.fullmatch(path.name):
+                path.unlink(missing_ok=True)
+    for name in (CHECKPOINT, "best.json", "stats.csv"):
+        (directory / name).unlink(missing_ok=True)
 
 
 def remove_strays(directory):

@@ -128,7 +128,7 @@ def command(robot_path, seed, generations, population, snapshots, restart_after,
     """Evolve a gait with the Cyclic Genetic Algorithm and write DIR/best.json, DIR/snapshots/ and
     DIR/stats.csv. The same seed and options give byte-identical files."""
     from gaitkit.cga import checkpoint
-    from gaitkit.cga.results import CHECKPOINT, claimed, remove_strays, write_population
+    from gaitkit.cga.results import CHECKPOINT, claimed, holds_run, remove_run, remove_strays, write_population
     from gaitkit.cga.run import Run
     from gaitkit.sim.errors import InputError
     from gaitkit.sim.files import write_atomic
@@ -158,8 +158,11 @@ def command(robot_path, seed, generations, population, snapshots, restart_after,
             robot = load_robot_option(robot_path)
             # Held to the end: a second run on DIR is refused, and DIR is known writable before any computing.
             stack.enter_context(claimed(directory))
-            if not overwrite and any((directory / name).exists() for name in (CHECKPOINT, "best.json")):
-                raise InputError(directory, None, "holds an earlier run: continue it with --resume, or --overwrite it")
+            if holds_run(directory):
+                if not overwrite:
+                    raise InputError(directory, None,
+                                     "holds an earlier run: continue it with --resume, or --overwrite it")
+                remove_run(directory)     # none of the earlier run's files may pass for this one's
             run = Run.start(robot, config, [0 if seed is None else seed])
 
         remove_strays(directory)

@@ -96,6 +96,14 @@ def test_unwritable_out_is_refused_before_any_computing(tmp_path, command):
     assert "generation" not in result.stderr                 # refused before the first generation
 
 
+def test_overwrite_leaves_nothing_of_the_earlier_run(tmp_path):
+    out, fresh = tmp_path / "out", tmp_path / "fresh"
+    assert gaitkit("evolve", *SMALL, "--seed", 9, "--snapshots", "10,20,30", "--out", out).returncode == 0
+    assert gaitkit("evolve", *SMALL, "--out", out, "--overwrite").returncode == 0
+    assert gaitkit("evolve", *SMALL, "--out", fresh).returncode == 0
+    assert files(out) == files(fresh)                        # no gen-000010.json or gen-000020.json of seed 9
+
+
 def test_a_second_run_on_a_busy_out_is_refused_and_a_killed_runs_lock_is_taken_over(tmp_path):
     import subprocess
     import sys
