@@ -27,12 +27,14 @@ __all__ = ["command"]
 @click.option("--out", "out", type=click.Path(file_okay=False), required=True, help="Output directory DIR.")
 @click.option("--physics", is_flag=True,
               help="Also run every snapshot gait in physics (MuJoCo): Figures 4 and 5, Pearson r in experiment.json.")
-def command(name, robot_path, seed, populations, population, generations, snapshots, restart_after, out, physics):
+@click.option("--overwrite", is_flag=True, help="Replace an earlier experiment or evolve run in --out DIR.")
+def command(name, robot_path, seed, populations, population, generations, snapshots, restart_after, out, physics,
+            overwrite):
     """Run the paper's experiment (5 populations x 64 individuals x 2000 generations) and print, per
     snapshot generation, the best gaits' mean distance in 300 activations (Figure 4, model side), and
     both tripod verdicts of each final gait (tripod in nature, gait class). Writes DIR/population-1 ...
     (each like an evolve DIR) and DIR/experiment.json."""
-    from gaitkit.cga.results import claimed
+    from gaitkit.cga.results import claimed, holds_run, remove_run
     from gaitkit.sim.errors import InputError
 
     from .evolve import config_from_options
@@ -49,8 +51,15 @@ def command(name, robot_path, seed, populations, population, generations, snapsh
         folders = [directory / f"population-{k + 1}" for k in range(populations)]
         for folder in folders:
             stack.enter_context(claimed(folder))
-        if (directory / "experiment.json").exists():
-            raise InputError(directory, None, "holds an earlier experiment; choose another --out")
+        earlier = sorted({*folders, *(p for p in directory.glob("population-*") if p.is_dir())})
+        held = [p.name for p in earlier if holds_run(p)]
+        if (directory / "experiment.json").exists() or held:
+            if not overwrite:
+                what = "an earlier experiment" if (directory / "experiment.json").exists() else f"a run in {held[0]}"
+                raise InputError(directory, None, f"holds {what}: choose another --out, or --overwrite it")
+            (directory / "experiment.json").unlink(missing_ok=True)
+            for folder in earlier:
+                remove_run(folder)
         _experiment(name, robot, config, seed, populations, directory, physics)
 
 

@@ -130,3 +130,18 @@ def test_a_second_run_on_a_busy_out_is_refused_and_a_killed_runs_lock_is_taken_o
     assert result.returncode == 0, result.stderr
     assert json.loads((out / "best.json").read_text())["generation"] == 200
 
+
+def test_experiment_refuses_an_evolve_run_in_its_population_folder(tmp_path):
+    out, alone = tmp_path / "exp", tmp_path / "alone"
+    assert gaitkit("evolve", *SMALL, "--seed", 9, "--snapshots", "10,30", "--out", out / "population-1").returncode == 0
+    before = files(out)
+    experiment = ("experiment", "paper", *SMALL, "--populations", 1, "--out", out)
+    result = gaitkit(*experiment)
+    assert result.returncode == 2 and result.stderr.count("\n") == 1, result.stderr
+    assert "holds a run in population-1" in result.stderr and "--overwrite" in result.stderr
+    assert files(out) == before
+    assert gaitkit(*experiment, "--overwrite").returncode == 0
+    assert gaitkit("evolve", *SMALL, "--out", alone).returncode == 0
+    assert files(out / "population-1") == files(alone)       # nothing of the seed-9 run left in it
+    again = gaitkit(*experiment)
+    assert again.returncode == 2 and "holds an earlier experiment" in again.stderr
