@@ -145,3 +145,32 @@ def test_experiment_refuses_an_evolve_run_in_its_population_folder(tmp_path):
     assert files(out / "population-1") == files(alone)       # nothing of the seed-9 run left in it
     again = gaitkit(*experiment)
     assert again.returncode == 2 and "holds an earlier experiment" in again.stderr
+
+
+def test_ctrl_c_while_the_command_line_starts_is_one_line_exit_130():
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from gaitkit import __main__ as entry
+    from gaitkit.cli import EXIT_INTERRUPTED
+    from tests.cli import GAITS, ROOT
+
+    assert entry._INTERRUPTED == EXIT_INTERRUPTED
+    # -X importtime reports each import as it ends: the first of click's says the interpreter has started and
+    # runs gaitkit's entry point, which is importing the CLI (the interpreter's own start-up, and runpy's
+    # loading of gaitkit/__main__.py, come before any gaitkit code and are not gaitkit's to guard).
+    for delay in (0, 0, 0.001, 0.002, 0.004, 0.008, 0.015, 0.03):
+        process = subprocess.Popen([sys.executable, "-X", "importtime", "-m", "gaitkit", "simulate",
+                                    str(GAITS / "tripod.json")], cwd=ROOT, stdout=subprocess.PIPE,
+                                   stderr=subprocess.PIPE, text=True)
+        while (line := process.stderr.readline()) and "click" not in line:
+            pass
+        time.sleep(delay)
+        process.send_signal(signal.SIGINT)
+        _, rest = process.communicate(timeout=60)
+        # (click ends the terminal's "^C" line with an empty one when it stops a command.)
+        lines = [text for text in rest.splitlines() if text and not text.startswith("import time:")]
+        assert (process.returncode, lines) == (130, ["gaitkit: interrupted"]), (delay, rest[-2000:])
+
