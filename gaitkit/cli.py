@@ -8,7 +8,7 @@ import click
 
 from . import __version__
 
-__all__ = ["EXIT_BAD_INPUT", "EXIT_MISMATCH", "EXIT_TOOL_FAILED", "main"]
+__all__ = ["EXIT_BAD_INPUT", "EXIT_INTERRUPTED", "EXIT_MISMATCH", "EXIT_TOOL_FAILED", "main"]
 
 EXIT_MISMATCH = 1
 EXIT_BAD_INPUT = 2
@@ -55,7 +55,17 @@ class LazyGroup(click.Group):
             formatter.write_dl(rows)
 
 
-@click.group(cls=LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
+#: The exit statuses, as ``--help`` lists them (\b keeps click from rewrapping the lines).
+EPILOG = f"""\b
+Exit status:
+  0    success
+  {EXIT_MISMATCH}    mismatch: two implementations that must agree did not (e.g. the HDL and the model)
+  {EXIT_BAD_INPUT}    bad input: one line names the file or option, the field and the problem
+  {EXIT_TOOL_FAILED}    tool failure: an external tool (Yosys, nextpnr, a C++ compiler) is missing or failed
+  {EXIT_INTERRUPTED}  interrupted (Ctrl-C); evolve keeps a checkpoint: gaitkit evolve --resume DIR"""
+
+
+@click.group(cls=LazyGroup, context_settings={"help_option_names": ["-h", "--help"]}, epilog=EPILOG)
 @click.version_option(__version__, prog_name="gaitkit")
 def cli():
     """Evolve hexapod gaits with a Cyclic Genetic Algorithm, compile them to a ROM image, and verify

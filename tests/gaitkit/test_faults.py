@@ -174,3 +174,11 @@ def test_ctrl_c_while_the_command_line_starts_is_one_line_exit_130():
         lines = [text for text in rest.splitlines() if text and not text.startswith("import time:")]
         assert (process.returncode, lines) == (130, ["gaitkit: interrupted"]), (delay, rest[-2000:])
 
+
+def test_help_lists_the_exit_statuses():
+    from gaitkit import cli
+
+    text = gaitkit("--help").stdout
+    for code, words in ((0, "success"), (cli.EXIT_MISMATCH, "mismatch"), (cli.EXIT_BAD_INPUT, "bad input"),
+                        (cli.EXIT_TOOL_FAILED, "tool failure"), (cli.EXIT_INTERRUPTED, "interrupted")):
+        assert any(line.split()[:1] == [str(code)] and words in line for line in text.splitlines()), code
