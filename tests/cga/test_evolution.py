@@ -144,6 +144,7 @@ def test_checkpoint_rejects_values_out_of_range(change, words):
     robot = default_robot()
     document = json.loads(checkpoint.dumps(Run.start(robot, SMALL, [2])))
     change(document["state"])
+    document["digest"] = checkpoint.digest(document)     # past the digest, to the range checks
     with pytest.raises(ValueError, match=words.replace(".", r"\.")):
         checkpoint.loads(json.dumps(document), robot)
 
