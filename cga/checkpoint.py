@@ -174,10 +174,17 @@ MALFORMED = (ValueError, KeyError, TypeError, AttributeError, IndexError, Overfl
 
 
 def _check_records(robot, config, state, populations):
-    """The statistics and snapshots agree with the generation, and the champions' and snapshots' fitness and
-    distance with the robot (evaluated again: a recorded number is a claim, not a fact)."""
+    """The statistics and snapshots agree with the generation, and the population's, the champions' and the
+    snapshots' fitness and distance with the robot (evaluated again: a recorded number is a claim, not a
+    fact)."""
     generation = state.generation
     snapshot_generations = [g for g in config.snapshots if g <= generation]
+    # The population's fitness too: selection and the next champion are made from it.
+    evaluated = evaluate(robot, state.genomes).reshape(state.fitness.shape)
+    if not (evaluated == state.fitness).all():
+        k, i = (int(n) for n in np.argwhere(evaluated != state.fitness)[0])
+        raise CheckpointError(f"state.fitness[{k}][{i}]", f"recorded {int(state.fitness[k, i])}, the individual's "
+                                                          f"is {int(evaluated[k, i])}")
     champion_fitness = evaluate(robot, state.champions)
     champion_distance = evaluate(robot, state.champions, model.DISTANCE_ACTIVATIONS)
     for k, population in enumerate(populations):

@@ -65,6 +65,7 @@ def test_malformed_checkpoint_is_one_line_exit_2(tmp_path, finished, change, wor
 @pytest.mark.parametrize(("change", "words"), [
     (lambda d: d["state"]["champion_fitness"].__setitem__(0, d["state"]["champion_fitness"][0] + 500000),
      "champion_fitness[0]: recorded"),
+    (lambda d: d["state"]["fitness"][0].__setitem__(5, 900000), "state.fitness[0][5]: recorded 900000"),
     (lambda d: d.update(generation=-50), "generation: must lie in 0..30, got -50"),
     (lambda d: d.update(generation=20), "stats: must have one row for each generation 0..20"),
     (lambda d: d["populations"][0]["snapshots"][0].update(fitness=490700), "snapshots[30]: fitness"),
