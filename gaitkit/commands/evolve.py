@@ -1,6 +1,6 @@
 """``gaitkit evolve``: evolve a gait for a robot with the Cyclic Genetic Algorithm."""
 
-from contextlib import ExitStack
+from contextlib import ExitStack, contextmanager
 from pathlib import Path
 
 import click
@@ -168,9 +168,24 @@ def command(robot_path, seed, generations, population, snapshots, restart_after,
         remove_strays(directory)
         extra = {"gaitkit_version": __version__}
         checkpoint_path = directory / CHECKPOINT
+        kept = [run.generation if resume is not None else None]    # the generation of the checkpoint on disk
+
+        @contextmanager
+        def writing():
+            # A full disk (or a directory made unwritable mid-run) is one line, exit 2, saying what is kept:
+            # every file is written atomically, so the last checkpoint is intact.
+            try:
+                yield
+            except OSError as exc:
+                keeps = ("no checkpoint was written yet: run again with --overwrite" if kept[0] is None else
+                         f"the checkpoint of generation {kept[0]} is kept: continue with "
+                         f"gaitkit evolve --resume {directory}")
+                raise InputError(directory, None, f"cannot write: {exc.strerror or exc}; {keeps}") from None
 
         def save(current):
-            write_atomic(checkpoint_path, checkpoint.dumps(current, extra))
+            with writing():
+                write_atomic(checkpoint_path, checkpoint.dumps(current, extra))
+            kept[0] = current.generation
 
         progress = Progress("evolve", run.config.generations, start=run.generation)
         try:
@@ -181,7 +196,8 @@ def command(robot_path, seed, generations, population, snapshots, restart_after,
             click.echo(f"gaitkit: checkpoint at generation {run.generation} written; continue with "
                        f"gaitkit evolve --resume {directory}", err=True)
             raise
-        write_population(directory, run, __version__, checkpoint.dumps(run, extra))
+        with writing():
+            write_population(directory, run, __version__, checkpoint.dumps(run, extra))
         for line in summary(run):
             click.echo(line)
         click.echo(f"wrote {directory / 'best.json'}, {directory / 'stats.csv'} and "

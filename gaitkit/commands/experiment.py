@@ -1,6 +1,6 @@
 """``gaitkit experiment paper``: the paper's five-population experiment on the model."""
 
-from contextlib import ExitStack
+from contextlib import ExitStack, contextmanager
 from pathlib import Path
 
 import click
@@ -63,6 +63,19 @@ def command(name, robot_path, seed, populations, population, generations, snapsh
         _experiment(name, robot, config, seed, populations, directory, physics)
 
 
+@contextmanager
+def _writing(directory):
+    """A full disk while writing the results: one line, exit 2 (every file is written atomically, so none is
+    half-written; the experiment keeps no checkpoint)."""
+    from gaitkit.sim.errors import InputError
+
+    try:
+        yield
+    except OSError as exc:
+        raise InputError(directory, None, f"cannot write: {exc.strerror or exc}; the experiment is incomplete: "
+                                          "run it again with --overwrite") from None
+
+
 def _experiment(name, robot, config, seed, populations, directory, physics):
     from gaitkit.cga import checkpoint
     from gaitkit.cga.chromosome import dumps_json
@@ -84,15 +97,18 @@ def _experiment(name, robot, config, seed, populations, directory, physics):
                                   progress=lambda r: progress(r.generation,
                                                               max(p.stats[-1].best_fitness for p in r.populations)))
     extra = {"gaitkit_version": __version__}
-    for k in range(populations):
-        single = result.run.population_run(k)
-        write_population(directory / f"population-{k + 1}", single, __version__, checkpoint.dumps(single, extra))
     document = experiment_document(result, __version__)
+    with _writing(directory):
+        for k in range(populations):
+            single = result.run.population_run(k)
+            write_population(directory / f"population-{k + 1}", single, __version__,
+                             checkpoint.dumps(single, extra))
     if physics:
         from .physics_compare import echo_report, physics_side
 
         document["physics"], figures = physics_side(robot, directory)
-    write_atomic(directory / "experiment.json", dumps_json(document))
+    with _writing(directory):
+        write_atomic(directory / "experiment.json", dumps_json(document))
 
     click.echo(f"robot: {robot.name} ({robot.source}); {populations} populations x {config.population} "
                f"x {config.generations} generations, seeds {seed}..{seed + populations - 1}")

@@ -183,3 +183,53 @@ def test_help_lists_the_exit_statuses():
     for code, words in ((0, "success"), (cli.EXIT_MISMATCH, "mismatch"), (cli.EXIT_BAD_INPUT, "bad input"),
                         (cli.EXIT_TOOL_FAILED, "tool failure"), (cli.EXIT_INTERRUPTED, "interrupted")):
         assert any(line.split()[:1] == [str(code)] and words in line for line in text.splitlines()), code
+
+
+@pytest.mark.parametrize("fail_at", [0, 1, 3])
+def test_a_full_disk_is_one_line_and_the_last_checkpoint_resumes(tmp_path, monkeypatch, finished, fail_at):
+    import errno
+
+    from gaitkit.cga import results
+    from gaitkit.sim import files as files_module
+
+    real, calls = files_module.write_atomic, []
+
+    def filling(path, data):
+        calls.append(path)
+        if len(calls) > fail_at:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        real(path, data)
+
+    monkeypatch.setattr(files_module, "write_atomic", filling)
+    monkeypatch.setattr(results, "write_atomic", filling)
+    out = tmp_path / "run"
+    result = gaitkit("evolve", *SMALL, "--seed", 2, "--checkpoint-every", 10, "--out", out)
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    line = result.stderr.strip().splitlines()[-1]
+    assert line.startswith(f"gaitkit: error: {out}: cannot write: No space left on device; ")
+    monkeypatch.undo()
+    if fail_at == 0:
+        assert "no checkpoint was written yet" in line
+        assert gaitkit("evolve", *SMALL, "--seed", 2, "--out", out, "--overwrite").returncode == 0
+    else:
+        generation = 10 * min(fail_at, 3)
+        assert f"the checkpoint of generation {generation} is kept" in line and "--resume" in line
+        assert gaitkit("evolve", "--resume", out).returncode == 0
+    assert files(out) == finished
+
+
+def test_experiment_on_a_full_disk_is_one_line_exit_2(tmp_path, monkeypatch):
+    import errno
+
+    from gaitkit.cga import results
+
+    def full(path, data):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(results, "write_atomic", full)
+    out = tmp_path / "exp"
+    result = gaitkit("experiment", "paper", *SMALL, "--populations", 2, "--out", out)
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert result.stderr.strip().splitlines()[-1] == (f"gaitkit: error: {out}: cannot write: No space left on "
+                                                      "device; the experiment is incomplete: run it again with "
+                                                      "--overwrite")
