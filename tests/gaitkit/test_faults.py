@@ -113,7 +113,7 @@ def test_a_second_run_on_a_busy_out_is_refused_and_a_killed_runs_lock_is_taken_o
     from tests.cli import ROOT
 
     out = tmp_path / "run"
-    args = ("evolve", "--generations", 200, "--population", 16, "--checkpoint-every", 1, "--out", out)
+    args = ("evolve", "--generations", 1000, "--population", 16, "--checkpoint-every", 1, "--out", out)
     first = subprocess.Popen([sys.executable, "-m", "gaitkit", *map(str, args)], cwd=ROOT,
                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 60
@@ -129,7 +129,7 @@ def test_a_second_run_on_a_busy_out_is_refused_and_a_killed_runs_lock_is_taken_o
     # The kernel dropped the killed run's lock: its run resumes to the end.
     result = gaitkit("evolve", "--resume", out)
     assert result.returncode == 0, result.stderr
-    assert json.loads((out / "best.json").read_text())["generation"] == 200
+    assert json.loads((out / "best.json").read_text())["generation"] == 1000
 
 
 def test_experiment_refuses_an_evolve_run_in_its_population_folder(tmp_path):
