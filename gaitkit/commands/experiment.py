@@ -49,14 +49,15 @@ def command(name, robot_path, seed, populations, population, generations, snapsh
         # known writable before any computing.
         stack.enter_context(claimed(directory))
         folders = [directory / f"population-{k + 1}" for k in range(populations)]
-        for folder in folders:
-            stack.enter_context(claimed(folder))
         earlier = sorted({*folders, *(p for p in directory.glob("population-*") if p.is_dir())})
         held = [p.name for p in earlier if holds_run(p)]
-        if (directory / "experiment.json").exists() or held:
-            if not overwrite:
-                what = "an earlier experiment" if (directory / "experiment.json").exists() else f"a run in {held[0]}"
-                raise InputError(directory, None, f"holds {what}: choose another --out, or --overwrite it")
+        replacing = (directory / "experiment.json").exists() or held
+        if replacing and not overwrite:
+            what = "an earlier experiment" if (directory / "experiment.json").exists() else f"a run in {held[0]}"
+            raise InputError(directory, None, f"holds {what}: choose another --out, or --overwrite it")
+        for folder in folders:
+            stack.enter_context(claimed(folder))
+        if replacing:
             (directory / "experiment.json").unlink(missing_ok=True)
             for folder in earlier:
                 remove_run(folder)

@@ -136,11 +136,11 @@ def test_experiment_refuses_an_evolve_run_in_its_population_folder(tmp_path):
     out, alone = tmp_path / "exp", tmp_path / "alone"
     assert gaitkit("evolve", *SMALL, "--seed", 9, "--snapshots", "10,30", "--out", out / "population-1").returncode == 0
     before = files(out)
-    experiment = ("experiment", "paper", *SMALL, "--populations", 1, "--out", out)
+    experiment = ("experiment", "paper", *SMALL, "--populations", 2, "--out", out)
     result = gaitkit(*experiment)
     assert result.returncode == 2 and result.stderr.count("\n") == 1, result.stderr
     assert "holds a run in population-1" in result.stderr and "--overwrite" in result.stderr
-    assert files(out) == before
+    assert files(out) == before and sorted(p.name for p in out.iterdir()) == ["population-1"]
     assert gaitkit(*experiment, "--overwrite").returncode == 0
     assert gaitkit("evolve", *SMALL, "--out", alone).returncode == 0
     assert files(out / "population-1") == files(alone)       # nothing of the seed-9 run left in it
