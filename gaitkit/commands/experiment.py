@@ -1,5 +1,6 @@
 """``gaitkit experiment paper``: the paper's five-population experiment on the model."""
 
+from contextlib import ExitStack, contextmanager
 from pathlib import Path
 
 import click
@@ -26,22 +27,16 @@ __all__ = ["command"]
 @click.option("--out", "out", type=click.Path(file_okay=False), required=True, help="Output directory DIR.")
 @click.option("--physics", is_flag=True,
               help="Also run every snapshot gait in physics (MuJoCo): Figures 4 and 5, Pearson r in experiment.json.")
-def command(name, robot_path, seed, populations, population, generations, snapshots, restart_after, out, physics):
+@click.option("--overwrite", is_flag=True, help="Replace an earlier experiment or evolve run in --out DIR.")
+def command(name, robot_path, seed, populations, population, generations, snapshots, restart_after, out, physics,
+            overwrite):
     """Run the paper's experiment (5 populations x 64 individuals x 2000 generations) and print, per
     snapshot generation, the best gaits' mean distance in 300 activations (Figure 4, model side), and
     both tripod verdicts of each final gait (tripod in nature, gait class). Writes DIR/population-1 ...
     (each like an evolve DIR) and DIR/experiment.json."""
-    from gaitkit.cga import checkpoint
-    from gaitkit.cga.chromosome import dumps_json
-    from gaitkit.cga.experiment import experiment_document, run_paper_experiment
-    from gaitkit.cga.results import remove_strays, write_population
+    from gaitkit.cga.results import claimed, holds_run, remove_run
     from gaitkit.sim.errors import InputError
-    from gaitkit.sim.files import remove_stale_temporaries, write_atomic
-    from gaitkit.sim.model import subunits_to_cm
 
-    from .. import __version__
-    from ..progress import Progress
-    from ..render import verdicts
     from .evolve import config_from_options
 
     if populations < 1:
@@ -49,8 +44,50 @@ def command(name, robot_path, seed, populations, population, generations, snapsh
     config = config_from_options(population, generations, snapshots, restart_after)
     robot = load_robot_option(robot_path)
     directory = Path(out)
-    if (directory / "experiment.json").exists():
-        raise InputError(directory, None, "holds an earlier experiment; choose another --out")
+    with ExitStack() as stack:
+        # Held to the end: a second run on DIR (or on one of its populations) is refused, and every folder is
+        # known writable before any computing.
+        stack.enter_context(claimed(directory))
+        folders = [directory / f"population-{k + 1}" for k in range(populations)]
+        earlier = sorted({*folders, *(p for p in directory.glob("population-*") if p.is_dir())})
+        held = [p.name for p in earlier if holds_run(p)]
+        replacing = (directory / "experiment.json").exists() or held
+        if replacing and not overwrite:
+            what = "an earlier experiment" if (directory / "experiment.json").exists() else f"a run in {held[0]}"
+            raise InputError(directory, None, f"holds {what}: choose another --out, or --overwrite it")
+        for folder in folders:
+            stack.enter_context(claimed(folder))
+        if replacing:
+            (directory / "experiment.json").unlink(missing_ok=True)
+            for folder in earlier:
+                remove_run(folder)
+        _experiment(name, robot, config, seed, populations, directory, physics)
+
+
+@contextmanager
+def _writing(directory):
+    """A full disk while writing the results: one line, exit 2 (every file is written atomically, so none is
+    half-written; the experiment keeps no checkpoint)."""
+    from gaitkit.sim.errors import InputError
+
+    try:
+        yield
+    except OSError as exc:
+        raise InputError(directory, None, f"cannot write: {exc.strerror or exc}; the experiment is incomplete: "
+                                          "run it again with --overwrite") from None
+
+
+def _experiment(name, robot, config, seed, populations, directory, physics):
+    from gaitkit.cga import checkpoint
+    from gaitkit.cga.chromosome import dumps_json
+    from gaitkit.cga.experiment import experiment_document, run_paper_experiment
+    from gaitkit.cga.results import remove_strays, write_population
+    from gaitkit.sim.files import remove_stale_temporaries, write_atomic
+    from gaitkit.sim.model import subunits_to_cm
+
+    from .. import __version__
+    from ..progress import Progress
+    from ..render import verdicts
 
     # A killed earlier attempt may have left temporaries in the folders this one rewrites.
     remove_stale_temporaries(directory)
@@ -61,15 +98,18 @@ def command(name, robot_path, seed, populations, population, generations, snapsh
                                   progress=lambda r: progress(r.generation,
                                                               max(p.stats[-1].best_fitness for p in r.populations)))
     extra = {"gaitkit_version": __version__}
-    for k in range(populations):
-        single = result.run.population_run(k)
-        write_population(directory / f"population-{k + 1}", single, __version__, checkpoint.dumps(single, extra))
     document = experiment_document(result, __version__)
+    with _writing(directory):
+        for k in range(populations):
+            single = result.run.population_run(k)
+            write_population(directory / f"population-{k + 1}", single, __version__,
+                             checkpoint.dumps(single, extra))
     if physics:
         from .physics_compare import echo_report, physics_side
 
         document["physics"], figures = physics_side(robot, directory)
-    write_atomic(directory / "experiment.json", dumps_json(document))
+    with _writing(directory):
+        write_atomic(directory / "experiment.json", dumps_json(document))
 
     click.echo(f"robot: {robot.name} ({robot.source}); {populations} populations x {config.population} "
                f"x {config.generations} generations, seeds {seed}..{seed + populations - 1}")
