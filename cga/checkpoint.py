@@ -12,12 +12,12 @@ even where the digest was recomputed. Versions 1 and 2 (no digest) are still rea
 """
 
 import dataclasses
-import hashlib
 import json
 
 import numpy as np
 from gaitkit.sim import model
 from gaitkit.sim.activation import ACTIVATION_MASK
+from gaitkit.sim.files import content_digest
 
 from .chromosome import COORDINATOR_MASK, INHIBITOR_MASK, parse_chromosome
 from .config import Config
@@ -42,11 +42,8 @@ class CheckpointError(ValueError):
         self.problem = problem
 
 
-def digest(document):
-    """``sha256:HEX`` of ``document`` without its ``digest`` key, as canonical JSON."""
-    body = {key: value for key, value in document.items() if key != "digest"}
-    text = json.dumps(body, sort_keys=True, separators=(",", ":"), ensure_ascii=True, allow_nan=False)
-    return "sha256:" + hashlib.sha256(text.encode("ascii")).hexdigest()
+#: ``sha256:HEX`` of a checkpoint document without its ``digest`` key (one rule for every gaitkit file).
+digest = content_digest
 
 
 def _reject_constant(name):

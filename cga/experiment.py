@@ -79,7 +79,8 @@ def run_paper_experiment(robot, config=None, seed=0, populations=PAPER_POPULATIO
 
 
 def experiment_document(result, version):
-    """``experiment.json``: the Figure 4 means and the per-population verdicts."""
+    """``experiment.json``: the Figure 4 means and the per-population verdicts (version 2: the writer adds
+    ``digest`` last, :func:`cga.results.sealed`, once everything else is in)."""
     from .checkpoint import robot_identity
 
     # "tripod" is the in-nature verdict: the key name is older than the gait class beside it.
@@ -87,7 +88,7 @@ def experiment_document(result, version):
     classes = result.classes()
     return {
         "format": FORMAT,
-        "version": 1,
+        "version": 2,
         "snapshots": list(result.snapshot_generations),
         "mean_distance_cm": {str(g): d for g, d in result.mean_distance_cm().items()},
         "populations": [{"seed": p.seed, "final_distance_cm": subunits_to_cm(result.run.best(k).distance),

@@ -2,12 +2,17 @@
 
 ``best.json`` and every snapshot are one evolve-result document::
 
-    {"format": "gaitkit-evolve-result", "version": 1, "chromosome": {...}, "expanded": [tail..., -1, cycle...],
+    {"format": "gaitkit-evolve-result", "version": 2, "chromosome": {...}, "expanded": [tail..., -1, cycle...],
      "fitness": subunits in 100 activations, "distance_cm": cm in 300 activations, "generation": g,
-     "seed": s, "config": {...}, "robot": {"name", "source", "sha256"}, "gaitkit_version": "..."}
+     "seed": s, "config": {...}, "robot": {"name", "source", "sha256"}, "gaitkit_version": "...",
+     "stats_sha256": "sha256:..." (best.json only: of stats.csv's bytes), "digest": "sha256:..."}
+
+``digest`` (since version 2) is :func:`sim.files.content_digest` of the rest: readers refuse a result whose
+content does not match it, so a hand-edited fitness is not shown as the CGA's. Version 1 (no digest) is read.
 """
 
 import fcntl
+import hashlib
 import os
 import re
 import tempfile
@@ -15,7 +20,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from gaitkit.sim.errors import InputError
-from gaitkit.sim.files import remove_stale_temporaries, write_atomic
+from gaitkit.sim.files import content_digest, remove_stale_temporaries, write_atomic
 from gaitkit.sim.model import subunits_to_cm
 
 from . import checkpoint
@@ -28,15 +33,21 @@ __all__ = [
 ]
 
 FORMAT = "gaitkit-evolve-result"
-VERSION = 1
+VERSION = 2
 CHECKPOINT = "checkpoint.json"
 STATS_HEADER = "generation,best_fitness,mean_fitness,min_fitness,best_distance_cm,restarts"
 
 
-def result_document(snapshot, seed, config, robot, version):
-    """The evolve-result dict of one best individual."""
+def sealed(document):
+    """``document`` with its ``digest`` added last (see the module)."""
+    return {**document, "digest": content_digest(document)}
+
+
+def result_document(snapshot, seed, config, robot, version, stats_text=None):
+    """The evolve-result dict of one best individual, sealed; ``stats_text``: the run's stats.csv, whose digest
+    it then records."""
     chromosome = snapshot.chromosome
-    return {
+    document = {
         "format": FORMAT,
         "version": VERSION,
         "chromosome": chromosome.to_json(),
@@ -49,6 +60,9 @@ def result_document(snapshot, seed, config, robot, version):
         "robot": checkpoint.robot_identity(robot),
         "gaitkit_version": version,
     }
+    if stats_text is not None:
+        document["stats_sha256"] = "sha256:" + hashlib.sha256(stats_text.encode("utf-8")).hexdigest()
+    return sealed(document)
 
 
 def stats_csv(stats):
@@ -126,7 +140,8 @@ def write_population(directory, run, version, checkpoint_text):
     for generation, snapshot in sorted(population.snapshots.items()):
         document = result_document(snapshot, population.seed, run.config, run.robot, version)
         write_atomic(directory / "snapshots" / f"gen-{generation:06d}.json", _dumps(document))
-    write_atomic(directory / "stats.csv", stats_csv(population.stats))
-    best = result_document(run.best(0), population.seed, run.config, run.robot, version)
+    stats = stats_csv(population.stats)
+    write_atomic(directory / "stats.csv", stats)
+    best = result_document(run.best(0), population.seed, run.config, run.robot, version, stats)
     write_atomic(directory / "best.json", _dumps(best))
     write_atomic(directory / CHECKPOINT, checkpoint_text)

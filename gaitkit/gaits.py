@@ -15,6 +15,10 @@ def load_gait(path):
     if isinstance(data, list):
         return ActivationSequence.from_marked(data, str(path))
     if isinstance(data, dict) and "expanded" in data:
+        if data.get("format") == "gaitkit-evolve-result":
+            from .runs import check_sealed
+
+            check_sealed(data, path, (1, 2))
         return ActivationSequence.from_marked(data["expanded"], str(path), "expanded")
     from gaitkit.cga.chromosome import is_chromosome_data, parse_chromosome
     from gaitkit.cga.expansion import expand

@@ -6,6 +6,7 @@ and one evolve directory per population, ``population-1/`` ... ``docs/analysis.m
 """
 
 import csv
+import hashlib
 import math
 import re
 from dataclasses import dataclass
@@ -13,11 +14,15 @@ from pathlib import Path
 
 from gaitkit.sim.analysis import CLASSES
 from gaitkit.sim.errors import InputError
+from gaitkit.sim.files import content_digest
 from gaitkit.sim.sequence import ActivationSequence
 
 from .gaits import read_json
 
-__all__ = ["EVOLVE_FORMAT", "EXPERIMENT_FORMAT", "STATS_HEADER", "EvolveRun", "Experiment", "Result", "load_output"]
+__all__ = [
+    "EVOLVE_FORMAT", "EXPERIMENT_FORMAT", "STATS_HEADER", "EvolveRun", "Experiment", "Result", "check_sealed",
+    "load_output",
+]
 
 EVOLVE_FORMAT = "gaitkit-evolve-result"
 EXPERIMENT_FORMAT = "gaitkit-experiment"
@@ -26,6 +31,25 @@ EXPERIMENT_FORMAT = "gaitkit-experiment"
 STATS_HEADER = ("generation", "best_fitness", "mean_fitness", "min_fitness", "best_distance_cm", "restarts")
 _STATS_HEADERS = (STATS_HEADER, STATS_HEADER[:-1])
 _SNAPSHOT_NAME = re.compile(r"gen-(\d+)\.json")
+
+
+def check_sealed(data, file, versions):
+    """Refuse a result document whose version is not in ``versions`` (the first one without a digest, the
+    others sealed with one) or whose content does not match its ``digest`` (cga.results)."""
+    version = data.get("version")
+    if isinstance(version, bool) or version not in versions:
+        expected = " or ".join(str(v) for v in versions)
+        raise InputError(file, "version", f"unsupported version, expected {expected}, got {version!r}")
+    if version == versions[0]:
+        return
+    if not isinstance(data.get("digest"), str):
+        raise InputError(file, "digest", f"missing: a version {version} result is sealed with one")
+    try:
+        recomputed = content_digest(data)
+    except ValueError:              # NaN or Infinity: never written by gaitkit
+        raise InputError(file, "digest", "does not match the content: it holds NaN or Infinity") from None
+    if data["digest"] != recomputed:
+        raise InputError(file, "digest", "does not match the content: the file was edited or damaged")
 
 
 @dataclass(frozen=True)
@@ -40,6 +64,7 @@ class Result:
     seed: int
     robot: dict         #: {"name", "source", "sha256"} of the robot it was evolved on
     physics_distance_cm: float = None  #: the physics stand-in's distance, when recorded (optional key)
+    stats_sha256: str = None    #: best.json's record of stats.csv (since version 2)
 
 
 @dataclass(frozen=True)
@@ -94,6 +119,14 @@ def load_evolve(path):
                 if result.generation != int(match.group(1)):
                     raise InputError(file, "generation", f"does not match the file name, got {result.generation}")
                 snapshots[result.generation] = result
+    if best.stats_sha256 is not None:
+        try:
+            written = "sha256:" + hashlib.sha256((path / "stats.csv").read_bytes()).hexdigest()
+        except OSError as exc:
+            raise InputError(path / "stats.csv", None, f"cannot read: {exc.strerror or exc}") from None
+        if written != best.stats_sha256:
+            raise InputError(path / "stats.csv", None, f"does not match the digest {path / 'best.json'} records "
+                                                       "for it: the file was edited or damaged")
     return EvolveRun(path, best, snapshots, _load_stats(path / "stats.csv"))
 
 
@@ -103,14 +136,17 @@ def _load_result(file):
         raise InputError(file, None, "expected a JSON object")
     if data.get("format") != EVOLVE_FORMAT:
         raise InputError(file, "format", f"expected {EVOLVE_FORMAT!r}, got {data.get('format')!r}")
-    if data.get("version") != 1:
-        raise InputError(file, "version", f"unsupported version, expected 1, got {data.get('version')!r}")
+    check_sealed(data, file, (1, 2))
     if "expanded" not in data:
         raise InputError(file, "expanded", "missing field")
     sequence = ActivationSequence.from_marked(data["expanded"], str(file), "expanded")
     physics = _number(data, "physics_distance_cm", file) if "physics_distance_cm" in data else None
+    stats_sha256 = data.get("stats_sha256")
+    if stats_sha256 is not None and not isinstance(stats_sha256, str):
+        raise InputError(file, "stats_sha256", f"must be a string, got {stats_sha256!r}")
     return Result(file, sequence, _integer(data, "fitness", file), _number(data, "distance_cm", file),
-                  _integer(data, "generation", file), _integer(data, "seed", file), _robot(data, file), physics)
+                  _integer(data, "generation", file), _integer(data, "seed", file), _robot(data, file), physics,
+                  stats_sha256)
 
 
 def _load_stats(file):
@@ -148,6 +184,7 @@ def _load_experiment(path):
         raise InputError(file, None, "expected a JSON object")
     if data.get("format") != EXPERIMENT_FORMAT:
         raise InputError(file, "format", f"expected {EXPERIMENT_FORMAT!r}, got {data.get('format')!r}")
+    check_sealed(data, file, (1, 2))
     snapshots = data.get("snapshots")
     if not isinstance(snapshots, list) or not snapshots or not all(_is_int(g) and g >= 0 for g in snapshots):
         raise InputError(file, "snapshots", "must be a non-empty list of generation numbers")

@@ -7,6 +7,7 @@ so a later run can tell its own strays from a live writer's and from everybody e
 (:func:`remove_stale_temporaries`).
 """
 
+import hashlib
 import json
 import os
 import re
@@ -16,7 +17,7 @@ from pathlib import Path
 
 from .errors import InputError
 
-__all__ = ["read_json", "remove_stale_temporaries", "write_atomic"]
+__all__ = ["content_digest", "read_json", "remove_stale_temporaries", "write_atomic"]
 
 _TEMPORARY = re.compile(r"^\.(?P<target>.+)\.gaitkit-(?P<host>[A-Za-z0-9-]*)-(?P<pid>[0-9]+)-[A-Za-z0-9_]+\.tmp$")
 
@@ -35,6 +36,14 @@ def read_json(path):
         raise InputError(path, None, f"cannot read: {exc.strerror or exc}") from None
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise InputError(path, None, f"not valid JSON: {exc}") from None
+
+
+def content_digest(document):
+    """``sha256:HEX`` of a JSON object without its ``digest`` key, as canonical JSON (sorted keys, no spaces,
+    ASCII): what a file's ``digest`` field holds, so an edited or damaged file is told from a written one."""
+    body = {key: value for key, value in document.items() if key != "digest"}
+    text = json.dumps(body, sort_keys=True, separators=(",", ":"), ensure_ascii=True, allow_nan=False)
+    return "sha256:" + hashlib.sha256(text.encode("ascii")).hexdigest()
 
 
 def write_atomic(path, data):

@@ -81,7 +81,7 @@ def _experiment(name, robot, config, seed, populations, directory, physics):
     from gaitkit.cga import checkpoint
     from gaitkit.cga.chromosome import dumps_json
     from gaitkit.cga.experiment import experiment_document, run_paper_experiment
-    from gaitkit.cga.results import remove_strays, write_population
+    from gaitkit.cga.results import remove_strays, sealed, write_population
     from gaitkit.sim.files import remove_stale_temporaries, write_atomic
     from gaitkit.sim.model import subunits_to_cm
 
@@ -109,7 +109,7 @@ def _experiment(name, robot, config, seed, populations, directory, physics):
 
         document["physics"], figures = physics_side(robot, directory)
     with _writing(directory):
-        write_atomic(directory / "experiment.json", dumps_json(document))
+        write_atomic(directory / "experiment.json", dumps_json(sealed(document)))
 
     click.echo(f"robot: {robot.name} ({robot.source}); {populations} populations x {config.population} "
                f"x {config.generations} generations, seeds {seed}..{seed + populations - 1}")

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 from gaitkit.sim import files as files_module
+from gaitkit.sim.files import content_digest
 from gaitkit.sim.model import distance, fitness
 from gaitkit.sim.robot import default_robot
 from gaitkit.sim.sequence import ActivationSequence
@@ -33,7 +34,8 @@ def test_evolve_writes_results_that_the_model_confirms(tmp_path):
     assert result.returncode == 0, result.stderr
     assert "generation 30/30" in result.stderr
     best = json.loads((out / "best.json").read_text())
-    assert best["format"] == "gaitkit-evolve-result" and best["version"] == 1
+    assert best["format"] == "gaitkit-evolve-result" and best["version"] == 2
+    assert best["digest"] == content_digest(best) and best["stats_sha256"].startswith("sha256:")
     assert best["generation"] == 30 and best["seed"] == 4 and best["config"]["population"] == 16
     assert best["robot"]["sha256"] == default_robot().digest and best["gaitkit_version"]
     sequence = ActivationSequence.from_marked(best["expanded"])
@@ -41,7 +43,11 @@ def test_evolve_writes_results_that_the_model_confirms(tmp_path):
     assert best["distance_cm"] == distance(default_robot(), sequence) / 6000
     assert sorted(files(out)) == ["best.json", "checkpoint.json", "snapshots/gen-000010.json",
                                   "snapshots/gen-000030.json", "stats.csv"]
-    assert json.loads((out / "snapshots" / "gen-000030.json").read_text()) == best
+    snapshot = json.loads((out / "snapshots" / "gen-000030.json").read_text())
+    unsealed = ("digest", "stats_sha256")           # only best.json records stats.csv's digest
+    assert {k: v for k, v in snapshot.items() if k not in unsealed} == {k: v for k, v in best.items()
+                                                                        if k not in unsealed}
+    assert snapshot["digest"] == content_digest(snapshot)
     with open(out / "stats.csv") as handle:
         rows = list(csv.DictReader(handle))
     assert list(rows[0]) == ["generation", "best_fitness", "mean_fitness", "min_fitness", "best_distance_cm",

@@ -233,3 +233,40 @@ def test_experiment_on_a_full_disk_is_one_line_exit_2(tmp_path, monkeypatch):
     assert result.stderr.strip().splitlines()[-1] == (f"gaitkit: error: {out}: cannot write: No space left on "
                                                       "device; the experiment is incomplete: run it again with "
                                                       "--overwrite")
+
+
+@pytest.mark.parametrize(("name", "edit", "words"), [
+    ("best.json", lambda d: d.update(fitness=d["fitness"] + 500000), "best.json: digest: does not match"),
+    ("best.json", lambda d: d.pop("digest"), "best.json: digest: missing"),
+    ("best.json", lambda d: d.update(version=True), "best.json: version: unsupported version"),
+    ("snapshots/gen-000030.json", lambda d: d.update(distance_cm=999.0), "gen-000030.json: digest: does not match"),
+    ("stats.csv", None, "stats.csv: does not match the digest"),
+])
+def test_edited_results_are_refused_by_their_readers(tmp_path, finished, name, edit, words):
+    out = tmp_path / "run"
+    _copy(finished, out)
+    if edit is None:
+        (out / name).write_text((out / name).read_text().replace(",0\n", ",1\n", 1))
+    else:
+        document = json.loads((out / name).read_text())
+        edit(document)
+        (out / name).write_text(json.dumps(document))
+    commands = [("report", out, "--out", tmp_path / "report")]
+    if name != "stats.csv":
+        commands.append(("simulate", out / name))       # a result is a GAIT for every command
+    for command in commands:
+        result = gaitkit(*command)
+        assert result.returncode == 2, result.stderr
+        assert result.stderr.count("\n") == 1 and words in result.stderr and "Traceback" not in result.stderr
+    assert not (tmp_path / "report").exists()
+
+
+def test_an_edited_experiment_is_refused(tmp_path):
+    out = tmp_path / "exp"
+    assert gaitkit("experiment", "paper", "--populations", 2, *SMALL, "--out", out).returncode == 0
+    assert gaitkit("report", out, "--out", tmp_path / "first").returncode == 0
+    document = json.loads((out / "experiment.json").read_text())
+    document["populations"][0]["tripod"] = not document["populations"][0]["tripod"]
+    (out / "experiment.json").write_text(json.dumps(document))
+    result = gaitkit("report", out, "--out", tmp_path / "second")
+    assert result.returncode == 2 and "experiment.json: digest: does not match" in result.stderr
