@@ -17,7 +17,7 @@ import numpy as np
 from . import compiled, evolution
 from .streams import Streams
 
-__all__ = ["CHUNK", "Population", "Run", "Snapshot", "Stats"]
+__all__ = ["CHUNK", "Population", "Run", "Snapshot", "Stats", "warm_up"]
 
 #: Generations run in one compiled call at most (about a tenth of a second: Ctrl-C and progress wait for it).
 CHUNK = 25
@@ -187,3 +187,15 @@ class Run:
             if on_checkpoint is not None and every and self.generation % every == 0:
                 on_checkpoint(self)
         return self
+
+
+def warm_up():
+    """Run every compiled kernel a run uses once, on a tiny run of the bundled robot, so that numba compiles
+    them now (the first time after an install, a minute or two: its on-disk cache then holds them) or loads
+    them from its cache (a fraction of a second), not during a run that is being timed."""
+    from gaitkit.sim.robot import default_robot
+
+    from .config import Config
+
+    run = Run.start(default_robot(), Config(population=4, generations=3, snapshots=(3,), restart_after=1), [0])
+    run.run()

@@ -1,11 +1,16 @@
-"""A one-line progress report on stderr: generation, best fitness, rate and time left."""
+"""A one-line progress report on stderr: generation, best fitness, rate and time left; and the notice that the
+CGA's kernels are being compiled."""
 
 import sys
+import threading
 import time
 
 import click
 
-__all__ = ["Progress"]
+__all__ = ["Progress", "kernels_ready"]
+
+#: A warm-up slower than this is numba compiling, not loading from its cache (0.3 s here).
+COMPILING_AFTER = 1.0
 
 
 class Progress:
@@ -38,3 +43,28 @@ class Progress:
         line = (f"{self.label}: generation {generation}/{self.total}  best fitness {best_fitness}  "
                 f"{rate:.0f} gen/s  {left:.0f} s left")
         click.echo(f"\r{line}\033[K" if self.tty else line, file=self.stream, nl=not self.tty or final)
+
+
+def kernels_ready(stream=None, after=COMPILING_AFTER):
+    """Make sure the CGA's compiled kernels are loaded before a run is timed (:func:`cga.run.warm_up`). The
+    first run after an install compiles them, about 45 s on a 2-core machine, with nothing else to show:
+    if the warm-up is still going after ``after`` seconds, say once what is happening, and when it ends."""
+    from gaitkit.cga.run import warm_up
+
+    stream = stream or sys.stderr
+    started = time.monotonic()
+    shown = []
+
+    def notice():
+        shown.append(True)
+        click.echo("gaitkit: compiling the CGA kernels, once per install (about 45 s on 2 cores) ...", file=stream)
+
+    timer = threading.Timer(after, notice)
+    timer.start()
+    try:
+        warm_up()
+    finally:
+        timer.cancel()
+        timer.join()
+    if shown:
+        click.echo(f"gaitkit: compiled in {time.monotonic() - started:.0f} s; numba's cache keeps them", file=stream)

@@ -134,7 +134,7 @@ def command(robot_path, seed, generations, population, snapshots, restart_after,
     from gaitkit.sim.files import write_atomic
 
     from .. import __version__
-    from ..progress import Progress
+    from ..progress import Progress, kernels_ready
 
     if checkpoint_every < 1:
         raise InputError(None, "--checkpoint-every", f"must be at least 1, got {checkpoint_every}")
@@ -149,6 +149,7 @@ def command(robot_path, seed, generations, population, snapshots, restart_after,
             directory = Path(resume)
             if directory.is_dir():
                 stack.enter_context(claimed(directory, create=False))
+            kernels_ready()
             run = _load_checkpoint(directory, robot_path)
         else:
             if out is None:
@@ -163,6 +164,7 @@ def command(robot_path, seed, generations, population, snapshots, restart_after,
                     raise InputError(directory, None,
                                      "holds an earlier run: continue it with --resume, or --overwrite it")
                 remove_run(directory)     # none of the earlier run's files may pass for this one's
+            kernels_ready()
             run = Run.start(robot, config, [0 if seed is None else seed])
 
         remove_strays(directory)

@@ -86,13 +86,14 @@ def _experiment(name, robot, config, seed, populations, directory, physics):
     from gaitkit.sim.model import subunits_to_cm
 
     from .. import __version__
-    from ..progress import Progress
+    from ..progress import Progress, kernels_ready
     from ..render import verdicts
 
     # A killed earlier attempt may have left temporaries in the folders this one rewrites.
     remove_stale_temporaries(directory)
     for k in range(populations):
         remove_strays(directory / f"population-{k + 1}")
+    kernels_ready()
     progress = Progress(f"experiment {name}", config.generations)
     result = run_paper_experiment(robot, config, seed, populations,
                                   progress=lambda r: progress(r.generation,

@@ -1,0 +1,39 @@
+"""The progress line's companion: the notice that the CGA kernels are being compiled (gaitkit.progress)."""
+
+import io
+import time
+
+from gaitkit.cga import run
+
+from gaitkit import progress
+
+
+def test_a_slow_warm_up_is_announced_and_its_end_said(monkeypatch):
+    monkeypatch.setattr(run, "warm_up", lambda: time.sleep(0.3))
+    stream = io.StringIO()
+    progress.kernels_ready(stream, after=0.05)
+    lines = stream.getvalue().splitlines()
+    assert lines[0] == "gaitkit: compiling the CGA kernels, once per install (about 45 s on 2 cores) ..."
+    assert lines[1].startswith("gaitkit: compiled in ") and len(lines) == 2
+
+
+def test_kernels_loaded_from_the_cache_say_nothing(monkeypatch):
+    calls = []
+    monkeypatch.setattr(run, "warm_up", lambda: calls.append(1))
+    stream = io.StringIO()
+    progress.kernels_ready(stream, after=5)
+    assert calls == [1] and stream.getvalue() == ""
+
+
+def test_the_warm_up_runs_the_compiled_path_in_a_fresh_process():
+    # In a process of its own: afterwards the run's kernels hold a compiled signature (from the disk cache or
+    # compiled there), so the run timed after it compiles nothing.
+    import subprocess
+    import sys
+
+    code = ("from gaitkit.cga import compiled, fitness, run\n"
+            "run.warm_up()\n"
+            "kernels = (compiled._generations, fitness.play_batch, compiled.repair_rows)   # those Python calls\n"
+            "print(all(len(k.signatures) > 0 for k in kernels))")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert result.stdout.strip() == "True", result.stderr
