@@ -11,12 +11,17 @@ import json
 import os
 import re
 import socket
+import stat
 import tempfile
 from pathlib import Path
 
 from .errors import InputError
 
-__all__ = ["read_json", "remove_stale_temporaries", "write_atomic"]
+__all__ = ["MAX_INPUT_BYTES", "parse_json", "read_bytes", "read_json", "remove_stale_temporaries", "write_atomic"]
+
+#: The largest input file read (64 MiB): every gaitkit input is far smaller, and a larger one is refused
+#: before it is read rather than exhausting memory.
+MAX_INPUT_BYTES = 64 << 20
 
 _TEMPORARY = re.compile(r"^\.(?P<target>.+)\.gaitkit-(?P<host>[A-Za-z0-9-]*)-(?P<pid>[0-9]+)-[A-Za-z0-9_]+\.tmp$")
 
@@ -26,24 +31,73 @@ def _host():
     return re.sub(r"[^A-Za-z0-9]", "", socket.gethostname())[:32]
 
 
-def read_json(path):
-    """Parse a JSON file; :class:`InputError` names the file on any failure."""
+def read_bytes(path, what="file"):
+    """The bytes of the regular file ``path``; :class:`InputError` for anything else. A FIFO, device or
+    directory is refused before it is opened (reading a FIFO would block until a writer comes), and so is
+    a file larger than :data:`MAX_INPUT_BYTES`."""
     path = Path(path)
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
+        info = os.stat(path)
+        if not stat.S_ISREG(info.st_mode):
+            kind = "a directory" if stat.S_ISDIR(info.st_mode) else "not a regular file"
+            raise InputError(path, None, f"cannot read {what}: {kind}, got mode {stat.filemode(info.st_mode)}")
+        if info.st_size > MAX_INPUT_BYTES:
+            raise InputError(path, None, f"cannot read {what}: larger than {MAX_INPUT_BYTES} bytes, "
+                                         f"got {info.st_size}")
+        # O_NONBLOCK: should the path have become a FIFO since the stat, opening it does not wait for a writer.
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        with os.fdopen(fd, "rb") as handle:
+            if not stat.S_ISREG(os.fstat(handle.fileno()).st_mode):
+                raise InputError(path, None, f"cannot read {what}: not a regular file")
+            return handle.read(MAX_INPUT_BYTES + 1)
     except OSError as exc:
-        raise InputError(path, None, f"cannot read: {exc.strerror or exc}") from None
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise InputError(path, None, f"not valid JSON: {exc}") from None
+        raise InputError(path, None, f"cannot read {what}: {exc.strerror or exc}") from None
+
+
+def parse_json(data, source):
+    """Parse JSON ``data`` (bytes or str) read from ``source``; :class:`InputError` names it on any failure,
+    including nesting too deep for the parser and integers of more digits than Python converts (4300)."""
+    try:
+        text = data.decode("utf-8") if isinstance(data, bytes) else data
+        return json.loads(text)
+    except UnicodeDecodeError:
+        raise InputError(source, None, "not valid JSON: not UTF-8 text") from None
+    except json.JSONDecodeError as exc:
+        raise InputError(source, None, f"not valid JSON: {exc}") from None
+    except RecursionError:
+        raise InputError(source, None, "not valid JSON: nested too deeply") from None
+    except ValueError as exc:   # an integer of more than sys.get_int_max_str_digits() digits
+        raise InputError(source, None, f"not valid JSON: {str(exc).split(';')[0]}") from None
+
+
+def read_json(path):
+    """Parse a JSON file; :class:`InputError` names the file on any failure."""
+    return parse_json(read_bytes(path), str(Path(path)))
+
+
+def _write_error(path, exc):
+    """The one-line :class:`InputError` for a failed write: the user named an output path that cannot be
+    written (no such folder, a regular file as folder, no permission, a full disk). Exit code 2."""
+    return InputError(path, None, f"cannot write: {exc.strerror or exc}")
 
 
 def write_atomic(path, data):
-    """Write ``data`` (str or bytes) to ``path`` through a temporary file in the same folder and a rename."""
+    """Write ``data`` (str or bytes) to ``path`` through a temporary file in the same folder and a rename.
+
+    Any OSError (the folder cannot be made or written, the disk is full) is an :class:`InputError` naming
+    ``path`` and the reason: one line and exit code 2 from the CLI; nothing is left behind."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     payload = data.encode("utf-8") if isinstance(data, str) else data
-    fd, temporary = tempfile.mkstemp(prefix=f".{path.name}.gaitkit-{_host()}-{os.getpid()}-", suffix=".tmp",
-                                     dir=path.parent)
+    if not isinstance(payload, bytes | bytearray | memoryview):
+        raise TypeError(f"data must be str or bytes, got {type(data).__name__}")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        if path.is_dir():
+            raise IsADirectoryError(21, "Is a directory")
+        fd, temporary = tempfile.mkstemp(prefix=f".{path.name}.gaitkit-{_host()}-{os.getpid()}-", suffix=".tmp",
+                                         dir=path.parent)
+    except OSError as exc:
+        raise _write_error(path, exc) from None
     try:
         # mkstemp creates the file 0600; an output file gets the usual permissions under the umask.
         umask = os.umask(0)
@@ -54,8 +108,10 @@ def write_atomic(path, data):
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(temporary, path)
-    except BaseException:
+    except BaseException as exc:
         Path(temporary).unlink(missing_ok=True)
+        if isinstance(exc, OSError):
+            raise _write_error(path, exc) from None
         raise
 
 
