@@ -20,6 +20,7 @@ from pathlib import Path
 
 from .activation import LEFT_LEGS, LEG_COUNT
 from .errors import InputError
+from .files import read_bytes
 
 __all__ = ["DEFAULT_ROBOT_NAME", "FORMAT_VERSION", "Leg", "Physics", "Robot", "default_robot", "load_robot",
            "parse_robot"]
@@ -29,6 +30,21 @@ DEFAULT_ROBOT_NAME = "servobot.toml"
 
 #: Servo pulse widths outside this range are refused outright, whatever the calibration says.
 PULSE_LIMITS_US = (200, 3000)
+#: Every length or position lies within +-10 m (0.1 mm units): far beyond any hexapod, and small enough that
+#: the model's sums and products of them stay well inside 64-bit integers.
+LENGTH_LIMIT = 100_000
+#: The largest ``activations_*`` count (a full throw taking 1000 s).
+ACTIVATIONS_LIMIT = 10_000
+#: Integer fields' ranges (inclusive), checked as each is read, as docs/robot-format.md lists them. Rates,
+#: activation counts and pulse widths are checked with the leg they resolve for (see :meth:`_Checker.leg`).
+INT_RANGES = {
+    "com": (-LENGTH_LIMIT, LENGTH_LIMIT), "foot": (-LENGTH_LIMIT, LENGTH_LIMIT),
+    "contact_tolerance": (0, LENGTH_LIMIT), "balance_margin": (0, LENGTH_LIMIT),
+    "balance_penalty": (0, LENGTH_LIMIT), "asymmetry_weight": (0, 1000),
+    "max_up": (-LENGTH_LIMIT, LENGTH_LIMIT), "max_down": (-LENGTH_LIMIT, LENGTH_LIMIT),
+    "start_up": (-LENGTH_LIMIT, LENGTH_LIMIT), "max_back": (-LENGTH_LIMIT, LENGTH_LIMIT),
+    "start_back": (-LENGTH_LIMIT, LENGTH_LIMIT),
+}
 
 _RATE_DIRECTIONS = ("up", "down", "back", "forward")
 _LEG_INT_FIELDS = ("max_up", "max_down", "max_back", "start_up", "start_back",
@@ -95,13 +111,14 @@ class Physics:
     motor_speed_factor: float = 2.0
 
 
-#: [physics] keys: (minimum, exclusive?) bounds; every value must also be finite.
+#: [physics] keys: (minimum, minimum exclusive?, maximum) bounds; every value must also be finite.
 _PHYSICS_BOUNDS = {
-    "timestep_ms": (0.0, True), "settle_ms": (0.0, False), "body_mass_g": (0.0, True), "leg_mass_g": (0.0, True),
-    "body_height_mm": (0.0, True), "leg_reach_mm": (0.0, True), "foot_radius_mm": (0.0, True),
-    "friction": (0.0, True), "lift_stiffness": (0.0, True), "lift_force": (0.0, True), "lift_damping": (0.0, False),
-    "swing_stiffness": (0.0, True), "swing_torque": (0.0, True), "swing_damping": (0.0, False),
-    "lift_armature": (0.0, False), "swing_armature": (0.0, False), "motor_speed_factor": (0.0, False),
+    "timestep_ms": (0.0, True, 10.0), "settle_ms": (0.0, False, 60_000.0), "body_mass_g": (0.0, True, 1e5),
+    "leg_mass_g": (0.0, True, 1e5), "body_height_mm": (0.0, True, 1e4), "leg_reach_mm": (0.0, True, 1e4),
+    "foot_radius_mm": (0.0, True, 1e4), "friction": (0.0, True, 100.0), "lift_stiffness": (0.0, True, 1e7),
+    "lift_force": (0.0, True, 1e5), "lift_damping": (0.0, False, 1e5), "swing_stiffness": (0.0, True, 1e5),
+    "swing_torque": (0.0, True, 1e4), "swing_damping": (0.0, False, 1e4), "lift_armature": (0.0, False, 1e3),
+    "swing_armature": (0.0, False, 1e3), "motor_speed_factor": (0.0, False, 100.0),
 }
 #: One activation lasts this long (the paper's 100 ms); the physics timestep must divide it.
 ACTIVATION_MS = 100
@@ -139,11 +156,7 @@ def default_robot():
 def load_robot(path):
     """Load and validate a robot TOML file; :class:`InputError` names the file and field."""
     path = Path(path)
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise InputError(path, None, f"cannot read robot file: {exc.strerror or exc}") from None
-    return _parse_bytes(raw, str(path))
+    return _parse_bytes(read_bytes(path, "robot file"), str(path))
 
 
 def _parse_bytes(raw, source):
@@ -153,6 +166,10 @@ def _parse_bytes(raw, source):
         raise InputError(source, None, "not UTF-8 text") from None
     except tomllib.TOMLDecodeError as exc:
         raise InputError(source, None, f"not valid TOML: {exc}") from None
+    except RecursionError:
+        raise InputError(source, None, "not valid TOML: nested too deeply") from None
+    except ValueError as exc:   # an integer of more than sys.get_int_max_str_digits() digits
+        raise InputError(source, None, f"not valid TOML: {str(exc).split(';')[0]}") from None
     robot = parse_robot(data, source)
     return dataclasses.replace(robot, digest=hashlib.sha256(raw).hexdigest())
 
@@ -163,7 +180,7 @@ def parse_robot(data, source="<robot>"):
     check.keys(data, _TOP_KEYS, "")
     fmt = check.integer(data, "format", "", required=True)
     if fmt != FORMAT_VERSION:
-        raise InputError(source, "format", f"unsupported format version, expected {FORMAT_VERSION}, got {fmt}")
+        raise InputError(source, "format", f"unsupported format version, expected {FORMAT_VERSION}, got {_shown(fmt)}")
     name = data.get("name", Path(str(source)).stem)
     if not isinstance(name, str) or not name:
         raise InputError(source, "name", f"must be a non-empty string, got {name!r}")
@@ -173,10 +190,10 @@ def parse_robot(data, source="<robot>"):
     body = check.table(data, "body", "")
     check.keys(body, _BODY_KEYS, "body.")
     com_x, com_y = check.point(body, "com", "body.")
-    tolerance = check.integer(body, "contact_tolerance", "body.", minimum=0)
-    margin = check.integer(body, "balance_margin", "body.", minimum=0)
-    penalty = check.integer(body, "balance_penalty", "body.", minimum=0)
-    weight = check.integer(body, "asymmetry_weight", "body.", minimum=0)
+    tolerance = check.integer(body, "contact_tolerance", "body.")
+    margin = check.integer(body, "balance_margin", "body.")
+    penalty = check.integer(body, "balance_penalty", "body.")
+    weight = check.integer(body, "asymmetry_weight", "body.")
 
     defaults = check.table(data, "defaults", "", required=False)
     check.keys(defaults, _DEFAULTS_KEYS, "defaults.")
@@ -196,6 +213,16 @@ def parse_robot(data, source="<robot>"):
     return Robot(name=name, com_x=com_x, com_y=com_y, contact_tolerance=tolerance, balance_margin=margin,
                  balance_penalty=penalty, asymmetry_weight=weight, legs=legs, source=str(source),
                  digest=hashlib.sha256(repr(sorted(data.items())).encode()).hexdigest(), physics=physics)
+
+
+def _shown(value):
+    """``repr(value)`` for a message, shortened: an integer of thousands of digits (which ``str`` may refuse to
+    convert) or a long array is cut to its first characters."""
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10 ** 30:
+        return f"{'-' if value < 0 else ''}an integer of about {int(abs(value).bit_length() * 0.30103) + 1} digits"
+    text = repr(value) if not isinstance(value, list) else "[" + ", ".join(_shown(v) for v in value[:8]) + (
+        ", ...]" if len(value) > 8 else "]")
+    return text if len(text) <= 80 else text[:77] + "..."
 
 
 class _Checker:
@@ -221,17 +248,23 @@ class _Checker:
             self.fail(f"{prefix}{key}", "must be a table")
         return data[key]
 
-    def integer(self, table, key, prefix, required=True, minimum=None, default=None):
+    def integer(self, table, key, prefix, required=True, default=None):
+        """An integer field, within its range of :data:`INT_RANGES` when it has one."""
         if key not in table:
             if required and default is None:
                 self.fail(f"{prefix}{key}", "missing field")
             return default
         value = table[key]
         if isinstance(value, bool) or not isinstance(value, int):
-            self.fail(f"{prefix}{key}", f"must be an integer, got {type(value).__name__} {value!r}")
-        if minimum is not None and value < minimum:
-            self.fail(f"{prefix}{key}", f"must be >= {minimum}, got {value}")
+            self.fail(f"{prefix}{key}", f"must be an integer, got {type(value).__name__} {_shown(value)}")
+        self.in_range(f"{prefix}{key}", key, value)
         return value
+
+    def in_range(self, field, key, value):
+        if key in INT_RANGES:
+            low, high = INT_RANGES[key]
+            if not low <= value <= high:
+                self.fail(field, f"must lie in [{low}, {high}], got {_shown(value)}")
 
     def point(self, table, key, prefix):
         if key not in table:
@@ -239,7 +272,9 @@ class _Checker:
         value = table[key]
         if (not isinstance(value, list) or len(value) != 2
                 or any(isinstance(v, bool) or not isinstance(v, int) for v in value)):
-            self.fail(f"{prefix}{key}", f"must be [x, y] integers, got {value!r}")
+            self.fail(f"{prefix}{key}", f"must be [x, y] integers, got {_shown(value)}")
+        for index, coordinate in enumerate(value):
+            self.in_range(f"{prefix}{key}[{index}]", key, coordinate)
         return value[0], value[1]
 
     def physics(self, table):
@@ -248,12 +283,14 @@ class _Checker:
         for key, value in table.items():
             field = f"physics.{key}"
             if isinstance(value, bool) or not isinstance(value, int | float):
-                self.fail(field, f"must be a number, got {type(value).__name__} {value!r}")
-            if not math.isfinite(value):
+                self.fail(field, f"must be a number, got {type(value).__name__} {_shown(value)}")
+            if isinstance(value, float) and not math.isfinite(value):
                 self.fail(field, f"must be finite, got {value}")
-            minimum, exclusive = _PHYSICS_BOUNDS[key]
+            minimum, exclusive, maximum = _PHYSICS_BOUNDS[key]
             if value < minimum or (exclusive and value == minimum):
-                self.fail(field, f"must be {'>' if exclusive else '>='} {minimum:g}, got {value}")
+                self.fail(field, f"must be {'>' if exclusive else '>='} {minimum:g}, got {_shown(value)}")
+            if value > maximum:
+                self.fail(field, f"must be <= {maximum:g}, got {_shown(value)}")
             values[key] = float(value)
         physics = Physics(**values)
         steps = ACTIVATION_MS / physics.timestep_ms
@@ -284,11 +321,11 @@ class _Checker:
             side = "left (y > 0)" if index in LEFT_LEGS else "right (y < 0)"
             self.fail(f"{prefix}foot", f"leg {index} is a {side} leg, got y = {foot_y}")
 
-        def field(key, minimum=None):
+        def field(key):
             if key in table:
-                return self.integer(table, key, prefix, minimum=minimum)
+                return self.integer(table, key, prefix)
             if key in defaults:
-                return self.integer(defaults, key, "defaults.", minimum=minimum)
+                return self.integer(defaults, key, "defaults.")
             return self.fail(f"{prefix}{key}", "missing field (not in the leg nor in [defaults])")
 
         values = {key: field(key) for key in _LEG_INT_FIELDS}
@@ -303,7 +340,7 @@ class _Checker:
         for key in ("pulse_up", "pulse_down", "pulse_back", "pulse_forward"):
             low, high = PULSE_LIMITS_US
             if not low <= values[key] <= high:
-                self.fail(f"{prefix}{key}", f"must lie in [{low}, {high}] us, got {values[key]}")
+                self.fail(f"{prefix}{key}", f"must lie in [{low}, {high}] us, got {_shown(values[key])}")
         if values["pulse_up"] == values["pulse_down"]:
             self.fail(f"{prefix}pulse_up", "must differ from pulse_down (the servo would not move)")
         if values["pulse_back"] == values["pulse_forward"]:
@@ -322,13 +359,17 @@ class _Checker:
                 key = f"rate_{direction}"
                 rate = self.integer(source_table, key, source_prefix)
                 if rate <= 0:
-                    self.fail(f"{source_prefix}{key}", f"must be > 0, got {rate}")
+                    self.fail(f"{source_prefix}{key}", f"must be > 0, got {_shown(rate)}")
+                if rate > LENGTH_LIMIT:
+                    self.fail(f"{source_prefix}{key}", f"must be <= {LENGTH_LIMIT}, got {_shown(rate)}")
                 return rate
             if f"activations_{direction}" in source_table:
                 key = f"activations_{direction}"
                 count = self.integer(source_table, key, source_prefix)
                 if count <= 0:
-                    self.fail(f"{source_prefix}{key}", f"must be > 0, got {count}")
+                    self.fail(f"{source_prefix}{key}", f"must be > 0, got {_shown(count)}")
+                if count > ACTIVATIONS_LIMIT:
+                    self.fail(f"{source_prefix}{key}", f"must be <= {ACTIVATIONS_LIMIT}, got {_shown(count)}")
                 # The paper's rate: maximum throw over the minimum activations to reach it. Rounded up so
                 # that the throw is still reached in that many activations, as it was when measured.
                 return math.ceil(throw / count)

@@ -142,3 +142,64 @@ def test_motor_speed_factor_off_or_above_one():
     data["physics"] = {"motor_speed_factor": 0.5}
     with pytest.raises(InputError, match="motor_speed_factor: must be 0 .off. or > 1"):
         parse_robot(data, "bad.toml")
+
+
+# Issue 16: values the model's 64-bit arithmetic cannot hold, and files the parser cannot, are one line.
+HUGE = 99999999999999999999999
+OUT_OF_RANGE = [
+    ("huge com", lambda d: d["body"].__setitem__("com", [HUGE, 0]), "body.com[0]"),
+    ("huge penalty", lambda d: d["body"].__setitem__("balance_penalty", HUGE), "body.balance_penalty"),
+    ("huge weight", lambda d: d["body"].__setitem__("asymmetry_weight", HUGE), "body.asymmetry_weight"),
+    ("negative weight", lambda d: d["body"].__setitem__("asymmetry_weight", -1), "body.asymmetry_weight"),
+    ("huge foot", lambda d: d["legs"][0].__setitem__("foot", [0, -HUGE]), "legs[0].foot[1]"),
+    ("huge max_back", lambda d: d["defaults"].__setitem__("max_back", HUGE), "defaults.max_back"),
+    ("huge rate", lambda d: d["legs"][2].__setitem__("rate_up", HUGE), "legs[2].rate_up"),
+    ("huge activations", lambda d: d["defaults"].__setitem__("activations_back", HUGE),
+     "defaults.activations_back"),
+    ("huge pulse", lambda d: d["defaults"].__setitem__("pulse_up", HUGE), "legs[0].pulse_up"),
+    ("huge physics int", lambda d: d.__setitem__("physics", {"friction": 10 ** 400}), "physics.friction"),
+    ("huge physics float", lambda d: d.__setitem__("physics", {"lift_force": 1e300}), "physics.lift_force"),
+    ("huge format", lambda d: d.__setitem__("format", 10 ** 5000), "format"),
+]
+
+
+@pytest.mark.parametrize(("change", "field"), [c[1:] for c in OUT_OF_RANGE], ids=[c[0] for c in OUT_OF_RANGE])
+def test_out_of_range_values_are_refused_with_the_value(change, field):
+    with pytest.raises(InputError) as info:
+        parse_robot(mutate(change), "bad.toml")
+    assert info.value.field == field
+    assert "got " in info.value.problem and len(info.value.line()) < 200
+
+
+def test_largest_allowed_values_evaluate_without_overflow():
+    from gaitkit.sim.model import distance, fitness
+    from gaitkit.sim.sequence import ActivationSequence
+
+    data = default_robot_dict()
+    data["body"].update(com=[100_000, -100_000], balance_penalty=100_000, asymmetry_weight=1000,
+                        balance_margin=100_000, contact_tolerance=100_000)
+    robot = parse_robot(data)
+    sequence = ActivationSequence.from_marked([-1, 0x969, 0x696])
+    assert isinstance(distance(robot, sequence), int) and isinstance(fitness(robot, sequence), int)
+
+
+@pytest.mark.parametrize(("text", "words"), [
+    ("x = " + "[" * 200_000, "nested too deeply"),
+    ("x = " + "{a = " * 5000, "nested too deeply"),
+    ("format = " + "1" * 5000, "4300"),
+], ids=["nested arrays", "nested tables", "5000 digits"])
+def test_unparseable_toml_is_one_line(tmp_path, text, words):
+    path = write(tmp_path, text)
+    with pytest.raises(InputError) as info:
+        load_robot(path)
+    assert words in info.value.line() and "\n" not in info.value.line()
+    assert info.value.source == str(path)
+
+
+def test_fifo_robot_is_refused_without_blocking(tmp_path):
+    import os
+
+    path = tmp_path / "robot.toml"
+    os.mkfifo(path)
+    with pytest.raises(InputError, match="not a regular file"):
+        load_robot(path)
