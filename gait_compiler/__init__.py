@@ -8,7 +8,7 @@ See ``docs/rom-format.md``.
 """
 
 from .formats import FORMATS, decode_image, detect_format, encode_image, format_for_path, read_image, write_image
-from .image import DEFAULT_DEPTH, RomImage, annotations, compile_sequence, image_from_words, plain_size
+from .image import DEFAULT_DEPTH, MAX_DEPTH, RomImage, annotations, compile_sequence, image_from_words, plain_size
 from .layout import CONTROL_NIBBLE, END, HEADER_PLAIN, HEADER_RLE, LOOP, MAX_RUN, WORD_WIDTH
 from .player import decode, play
 
@@ -20,6 +20,7 @@ __all__ = [
     "HEADER_PLAIN",
     "HEADER_RLE",
     "LOOP",
+    "MAX_DEPTH",
     "MAX_RUN",
     "WORD_WIDTH",
     "RomImage",

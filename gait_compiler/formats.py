@@ -3,7 +3,7 @@
 from pathlib import Path
 
 from gaitkit.sim.errors import InputError
-from gaitkit.sim.files import write_atomic
+from gaitkit.sim.files import read_bytes, write_atomic
 
 from . import binary, ihex, manifest, readmemh
 
@@ -72,9 +72,6 @@ def write_image(path, image, fmt=None, *, version=None):
 
 def read_image(path, fmt=None):
     """``(image, format)`` read from ``path``; the format is detected unless given."""
-    try:
-        data = Path(path).read_bytes()
-    except OSError as exc:
-        raise InputError(path, None, f"cannot read: {exc.strerror or exc}") from None
+    data = read_bytes(path, "image")
     fmt = _check_name(fmt, path) if fmt is not None else detect_format(path, data)
     return decode_image(data, fmt, source=str(path)), fmt

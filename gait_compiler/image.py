@@ -10,10 +10,14 @@ from gaitkit.sim.sequence import ActivationSequence
 
 from .layout import END, FORMAT_VERSION, LOOP, WORD_WIDTH, activation_word, header_word, runs, scan
 
-__all__ = ["DEFAULT_DEPTH", "RomImage", "annotations", "compile_sequence", "image_from_words", "plain_size"]
+__all__ = ["DEFAULT_DEPTH", "MAX_DEPTH", "RomImage", "annotations", "compile_sequence", "image_from_words",
+           "plain_size"]
 
 #: One iCE40 4-kbit block RAM as 256 x 16.
 DEFAULT_DEPTH = 256
+#: The deepest ROM an image may describe: 65536 words, all a 16-bit address reaches (and four times an
+#: iCE40 UP5K's whole 30 block RAMs; its 128 KiB SPRAM holds 64 K words). Deeper is refused on reading.
+MAX_DEPTH = 1 << 16
 
 
 @dataclass(frozen=True)
@@ -83,6 +87,8 @@ def compile_sequence(sequence, *, depth=DEFAULT_DEPTH, rle=False, source_digest=
         raise TypeError(f"sequence must be a sim.sequence.ActivationSequence, got {sequence!r}")
     if not isinstance(depth, int) or isinstance(depth, bool) or depth < 1:
         raise ValueError(f"depth must be a positive integer, got {depth!r}")
+    if depth > MAX_DEPTH:
+        raise InputError("--depth", None, f"must be at most {MAX_DEPTH} words, got {depth}")
     words = _words(sequence, bool(rle))
     if len(words) > depth:
         over = len(words) - depth
@@ -99,6 +105,8 @@ def image_from_words(words, *, source="<image>", source_digest=""):
     """A :class:`RomImage` from words read back from a file (the depth is the word count);
     :class:`InputError` if they are not a valid image."""
     words = tuple(words)
+    if len(words) > MAX_DEPTH:
+        raise InputError(source, "depth", f"an image holds at most {MAX_DEPTH} words, got {len(words)}")
     layout = scan(words, source)
     return RomImage(words, len(words), layout.rle, layout.used, layout.loop_start, layout.cycle_end, source_digest)
 

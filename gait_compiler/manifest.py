@@ -7,8 +7,9 @@ import importlib.metadata
 import json
 
 from gaitkit.sim.errors import InputError
+from gaitkit.sim.files import parse_json
 
-from .image import annotations, image_from_words
+from .image import MAX_DEPTH, annotations, image_from_words
 from .layout import FORMAT_VERSION, WORD_WIDTH
 
 __all__ = ["FORMAT_NAME", "dump", "load", "manifest"]
@@ -67,8 +68,16 @@ def _field(data, name, kind, source):
         raise InputError(source, name, "missing")
     value = data[name]
     if not isinstance(value, kind) or (kind is int and isinstance(value, bool)):
-        raise InputError(source, name, f"expected {kind.__name__}, got {value!r}")
+        raise InputError(source, name, f"expected {kind.__name__}, got {_shown(value)}")
     return value
+
+
+def _shown(value):
+    """``repr(value)`` cut to 60 characters, for a message (a manifest may hold anything)."""
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10 ** 30:
+        return f"an integer of {value.bit_length()} bits"
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def _word(entry, index, source):
@@ -78,26 +87,29 @@ def _word(entry, index, source):
     try:
         word = int(entry["word"], 16)
     except ValueError:
-        raise InputError(source, f"{field}.word", f"not a hex word: {entry['word']!r}") from None
+        raise InputError(source, f"{field}.word", f"not a hex word: {_shown(entry['word'])}") from None
     if not 0 <= word <= 0xFFFF:
-        raise InputError(source, f"{field}.word", f"not a 16-bit word: {entry['word']!r}")
-    if entry.get("address", index) != index:
-        raise InputError(source, f"{field}.address", f"expected {index}, got {entry['address']!r}")
+        raise InputError(source, f"{field}.word", f"not a 16-bit word: {_shown(entry['word'])}")
+    address = entry.get("address", index)
+    if isinstance(address, bool) or address != index:
+        raise InputError(source, f"{field}.address", f"expected {index}, got {_shown(address)}")
     return word
 
 
 def load(data, *, source="<image>"):
     """A :class:`RomImage` from a manifest; every geometry field must agree with the listed words."""
-    try:
-        data = json.loads(data.decode("utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise InputError(source, None, f"not valid JSON: {exc}") from None
+    data = parse_json(data, source)
     if not isinstance(data, dict) or data.get("format") != FORMAT_NAME:
         raise InputError(source, "format", f"not a gaitkit ROM manifest (expected \"format\": \"{FORMAT_NAME}\")")
     if _field(data, "word_width", int, source) != WORD_WIDTH:
         raise InputError(source, "word_width", f"expected {WORD_WIDTH}, got {data['word_width']}")
     depth = _field(data, "depth_available", int, source)
-    listed = [_word(entry, i, source) for i, entry in enumerate(_field(data, "words", list, source))]
+    if not 1 <= depth <= MAX_DEPTH:
+        raise InputError(source, "depth_available", f"must lie in [1, {MAX_DEPTH}] words, got {_shown(depth)}")
+    entries = _field(data, "words", list, source)
+    if len(entries) > depth:
+        raise InputError(source, "words", f"{len(entries)} words listed but the depth is {depth}")
+    listed = [_word(entry, i, source) for i, entry in enumerate(entries)]
     if len(listed) > depth:
         raise InputError(source, "words", f"{len(listed)} words listed but the depth is {depth}")
     image = image_from_words(listed + [0] * (depth - len(listed)), source=source,
@@ -106,7 +118,7 @@ def load(data, *, source="<image>"):
              "rle": image.rle}
     for name, value in found.items():
         if _field(data, name, type(value), source) != value:
-            raise InputError(source, name, f"says {data[name]!r} but the words give {value!r}")
+            raise InputError(source, name, f"says {_shown(data[name])} but the words give {value!r}")
     if len(listed) != image.used:
         raise InputError(source, "words", f"lists {len(listed)} words but the image uses {image.used}")
     return image

@@ -14,6 +14,7 @@ from gaitkit.gait_compiler import (
     read_image,
     write_image,
 )
+from gaitkit.gait_compiler.image import MAX_DEPTH
 from gaitkit.gait_compiler.manifest import manifest
 from gaitkit.sim.errors import InputError
 from gaitkit.sim.sequence import ActivationSequence
@@ -159,3 +160,50 @@ def test_numpy_words_are_accepted():
 def test_read_missing_file(tmp_path):
     with pytest.raises(InputError, match="cannot read"):
         read_image(tmp_path / "none.hex")
+
+
+# Issue 16: no image is deeper than a ROM can be; deeper files are refused before any padding is allocated.
+def _manifest_bytes(**changes):
+    data = manifest(compile_sequence(SEQUENCE), version="test")
+    data.update(changes)
+    return json.dumps(data).encode()
+
+
+@pytest.mark.parametrize("depth", [10 ** 7, 10 ** 12, 0, -1, MAX_DEPTH + 1])
+def test_manifest_depth_is_bounded_by_a_rom(depth):
+    import time
+
+    start = time.process_time()
+    with pytest.raises(InputError, match=rf"depth_available: must lie in \[1, {MAX_DEPTH}\] words, got"):
+        decode_image(_manifest_bytes(depth_available=depth), "json", source="m.json")
+    assert time.process_time() - start < 0.5   # was 9 s and 250 MB at 10^7, MemoryError at 10^12
+
+
+def test_deepest_images_still_read():
+    image = compile_sequence(SEQUENCE, depth=MAX_DEPTH)
+    for fmt in FORMATS:
+        assert decode_image(encode_image(image, fmt), fmt).depth == MAX_DEPTH
+    with pytest.raises(InputError, match="at most 65536 words, got 65537"):
+        decode_image(encode_image(image, "bin") + b"\0\0", "bin")
+    with pytest.raises(InputError, match="--depth: must be at most 65536 words, got 65537"):
+        compile_sequence(SEQUENCE, depth=MAX_DEPTH + 1)
+
+
+@pytest.mark.parametrize(("data", "problem"), [
+    (b"[" * 200_000, "nested too deeply"),
+    (b'{"format": "gaitkit-rom-image", "word_width": ' + b"1" * 5000 + b"}", "4300"),
+    (_manifest_bytes(format_version=True, word_width=True), "word_width: expected int, got True"),
+], ids=["nested", "5000 digits", "bool width"])
+def test_unparseable_manifests_are_one_line(data, problem):
+    with pytest.raises(InputError, match=problem) as info:
+        decode_image(data, "json", source="m.json")
+    assert "\n" not in info.value.line()
+
+
+def test_fifo_image_is_refused_without_blocking(tmp_path):
+    import os
+
+    path = tmp_path / "rom.hex"
+    os.mkfifo(path)
+    with pytest.raises(InputError, match="not a regular file"):
+        read_image(path)
