@@ -15,7 +15,7 @@ import json
 from dataclasses import dataclass
 
 from gaitkit.sim.activation import ACTIVATION_MASK
-from gaitkit.sim.errors import InputError
+from gaitkit.sim.errors import InputError, shown
 from gaitkit.sim.files import read_json
 
 __all__ = [
@@ -132,16 +132,16 @@ def is_chromosome_data(data):
 
 def _integer(value, source, field, maximum, what):
     if isinstance(value, bool):
-        raise InputError(source, field, f"expected an integer or \"0x...\" string, got {value!r}")
+        raise InputError(source, field, f"expected an integer or \"0x...\" string, got {shown(value)}")
     if isinstance(value, str):
         try:
             value = int(value, 0)
         except ValueError:
-            raise InputError(source, field, f"not an integer: {value!r}") from None
+            raise InputError(source, field, f"not an integer: {shown(value)}") from None
     if not isinstance(value, int):
-        raise InputError(source, field, f"expected an integer or \"0x...\" string, got {value!r}")
+        raise InputError(source, field, f"expected an integer or \"0x...\" string, got {shown(value)}")
     if not 0 <= value <= maximum:
-        raise InputError(source, field, f"{what} must lie in 0..{maximum} (0x{maximum:X}), got {value}")
+        raise InputError(source, field, f"{what} must lie in 0..{maximum} (0x{maximum:X}), got {shown(value)}")
     return value
 
 
@@ -153,7 +153,7 @@ def _genes(data, key, source):
     for index, gene in enumerate(genes):
         field = f"{key}[{index}]"
         if not isinstance(gene, list) or len(gene) != 2:
-            raise InputError(source, field, f"a gene must be [activation, repetitions], got {gene!r}")
+            raise InputError(source, field, f"a gene must be [activation, repetitions], got {shown(gene)}")
         activation = _integer(gene[0], source, f"{field}[0]", ACTIVATION_MASK, "an activation")
         repetitions = _integer(gene[1], source, f"{field}[1]", MAX_FILE_REPETITIONS, "repetitions")
         parsed.append((activation, repetitions))
@@ -169,8 +169,8 @@ def parse_chromosome(data, source="<chromosome>", layout=None):
         raise InputError(source, None, "a chromosome must be a JSON object")
     if "format" in data and data["format"] != FORMAT:
         raise InputError(source, "format", f"expected {FORMAT!r}, got {data['format']!r}")
-    if "version" in data and data["version"] != VERSION:
-        raise InputError(source, "version", f"unsupported version, expected {VERSION}, got {data['version']!r}")
+    if "version" in data and (type(data["version"]) is not int or data["version"] != VERSION):
+        raise InputError(source, "version", f"unsupported version, expected {VERSION}, got {shown(data['version'])}")
     unknown = sorted(set(data) - {"format", "version", *_KEYS})
     if unknown:
         raise InputError(source, unknown[0], "unknown key")

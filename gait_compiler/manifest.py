@@ -6,7 +6,7 @@ It is a complete image too: the used words are listed, the rest of the depth is 
 import importlib.metadata
 import json
 
-from gaitkit.sim.errors import InputError
+from gaitkit.sim.errors import InputError, shown
 from gaitkit.sim.files import parse_json
 
 from .image import MAX_DEPTH, annotations, image_from_words
@@ -68,16 +68,8 @@ def _field(data, name, kind, source):
         raise InputError(source, name, "missing")
     value = data[name]
     if not isinstance(value, kind) or (kind is int and isinstance(value, bool)):
-        raise InputError(source, name, f"expected {kind.__name__}, got {_shown(value)}")
+        raise InputError(source, name, f"expected {kind.__name__}, got {shown(value)}")
     return value
-
-
-def _shown(value):
-    """``repr(value)`` cut to 60 characters, for a message (a manifest may hold anything)."""
-    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10 ** 30:
-        return f"an integer of {value.bit_length()} bits"
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def _word(entry, index, source):
@@ -87,12 +79,12 @@ def _word(entry, index, source):
     try:
         word = int(entry["word"], 16)
     except ValueError:
-        raise InputError(source, f"{field}.word", f"not a hex word: {_shown(entry['word'])}") from None
+        raise InputError(source, f"{field}.word", f"not a hex word: {shown(entry['word'])}") from None
     if not 0 <= word <= 0xFFFF:
-        raise InputError(source, f"{field}.word", f"not a 16-bit word: {_shown(entry['word'])}")
+        raise InputError(source, f"{field}.word", f"not a 16-bit word: {shown(entry['word'])}")
     address = entry.get("address", index)
     if isinstance(address, bool) or address != index:
-        raise InputError(source, f"{field}.address", f"expected {index}, got {_shown(address)}")
+        raise InputError(source, f"{field}.address", f"expected {index}, got {shown(address)}")
     return word
 
 
@@ -105,7 +97,7 @@ def load(data, *, source="<image>"):
         raise InputError(source, "word_width", f"expected {WORD_WIDTH}, got {data['word_width']}")
     depth = _field(data, "depth_available", int, source)
     if not 1 <= depth <= MAX_DEPTH:
-        raise InputError(source, "depth_available", f"must lie in [1, {MAX_DEPTH}] words, got {_shown(depth)}")
+        raise InputError(source, "depth_available", f"must lie in [1, {MAX_DEPTH}] words, got {shown(depth)}")
     entries = _field(data, "words", list, source)
     if len(entries) > depth:
         raise InputError(source, "words", f"{len(entries)} words listed but the depth is {depth}")
@@ -118,7 +110,7 @@ def load(data, *, source="<image>"):
              "rle": image.rle}
     for name, value in found.items():
         if _field(data, name, type(value), source) != value:
-            raise InputError(source, name, f"says {_shown(data[name])} but the words give {value!r}")
+            raise InputError(source, name, f"says {shown(data[name])} but the words give {value!r}")
     if len(listed) != image.used:
         raise InputError(source, "words", f"lists {len(listed)} words but the image uses {image.used}")
     return image

@@ -6,6 +6,8 @@ leg up, 0 down; a horizontal bit of 1 moves it back, 0 forward. Legs 0, 2, 4 are
 front to back, legs 1, 3, 5 the left legs front to back.
 """
 
+from .errors import shown
+
 __all__ = [
     "ACTIVATION_BITS",
     "ACTIVATION_MASK",
@@ -61,14 +63,14 @@ def mirror(activation):
 def parse_activation(value):
     """An activation from an int or a ``"0x..."``/decimal string; ``ValueError`` if not 12 bits."""
     if isinstance(value, bool):
-        raise ValueError(f"expected an integer or \"0x...\" string, got {value!r}")
+        raise ValueError(f"expected an integer or \"0x...\" string, got {shown(value)}")
     if isinstance(value, str):
         try:
             value = int(value, 0)
         except ValueError:
-            raise ValueError(f"not an integer: {value!r}") from None
+            raise ValueError(f"not an integer: {shown(value)}") from None
     if not isinstance(value, int):
-        raise ValueError(f"expected an integer or \"0x...\" string, got {value!r}")
+        raise ValueError(f"expected an integer or \"0x...\" string, got {shown(value)}")
     if not 0 <= value <= ACTIVATION_MASK:
-        raise ValueError(f"activation outside 12 bits (0..0xFFF): {value!r}")
+        raise ValueError(f"activation outside 12 bits (0..0xFFF): {shown(value)}")
     return value

@@ -1,6 +1,20 @@
 """The exception classes every gaitkit package shares, so the CLI maps each to an exit code once."""
 
-__all__ = ["InputError", "MismatchError", "ToolchainError"]
+__all__ = ["InputError", "MismatchError", "ToolchainError", "shown"]
+
+
+def shown(value, limit=60):
+    """``repr(value)`` for the end of a message, at most ``limit`` characters: an integer too long to print
+    (``str`` refuses more than 4300 digits) is described by its size, a long string or list is cut."""
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10 ** 30:
+        return f"{'-' if value < 0 else ''}an integer of about {int(abs(value).bit_length() * 0.30103) + 1} digits"
+    if isinstance(value, list):
+        text = "[" + ", ".join(shown(v, limit) for v in value[:8]) + (", ...]" if len(value) > 8 else "]")
+    elif isinstance(value, dict):
+        text = "{...}" if value else "{}"
+    else:
+        text = repr(value)
+    return text if len(text) <= limit else text[:limit - 3] + "..."
 
 
 class InputError(ValueError):

@@ -19,7 +19,7 @@ from importlib import resources
 from pathlib import Path
 
 from .activation import LEFT_LEGS, LEG_COUNT
-from .errors import InputError
+from .errors import InputError, shown
 from .files import read_bytes
 
 __all__ = ["DEFAULT_ROBOT_NAME", "FORMAT_VERSION", "Leg", "Physics", "Robot", "default_robot", "load_robot",
@@ -180,7 +180,7 @@ def parse_robot(data, source="<robot>"):
     check.keys(data, _TOP_KEYS, "")
     fmt = check.integer(data, "format", "", required=True)
     if fmt != FORMAT_VERSION:
-        raise InputError(source, "format", f"unsupported format version, expected {FORMAT_VERSION}, got {_shown(fmt)}")
+        raise InputError(source, "format", f"unsupported format version, expected {FORMAT_VERSION}, got {shown(fmt)}")
     name = data.get("name", Path(str(source)).stem)
     if not isinstance(name, str) or not name:
         raise InputError(source, "name", f"must be a non-empty string, got {name!r}")
@@ -215,16 +215,6 @@ def parse_robot(data, source="<robot>"):
                  digest=hashlib.sha256(repr(sorted(data.items())).encode()).hexdigest(), physics=physics)
 
 
-def _shown(value):
-    """``repr(value)`` for a message, shortened: an integer of thousands of digits (which ``str`` may refuse to
-    convert) or a long array is cut to its first characters."""
-    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10 ** 30:
-        return f"{'-' if value < 0 else ''}an integer of about {int(abs(value).bit_length() * 0.30103) + 1} digits"
-    text = repr(value) if not isinstance(value, list) else "[" + ", ".join(_shown(v) for v in value[:8]) + (
-        ", ...]" if len(value) > 8 else "]")
-    return text if len(text) <= 80 else text[:77] + "..."
-
-
 class _Checker:
     """Field-by-field validation that names the file and the field in every error."""
 
@@ -256,7 +246,7 @@ class _Checker:
             return default
         value = table[key]
         if isinstance(value, bool) or not isinstance(value, int):
-            self.fail(f"{prefix}{key}", f"must be an integer, got {type(value).__name__} {_shown(value)}")
+            self.fail(f"{prefix}{key}", f"must be an integer, got {type(value).__name__} {shown(value)}")
         self.in_range(f"{prefix}{key}", key, value)
         return value
 
@@ -264,7 +254,7 @@ class _Checker:
         if key in INT_RANGES:
             low, high = INT_RANGES[key]
             if not low <= value <= high:
-                self.fail(field, f"must lie in [{low}, {high}], got {_shown(value)}")
+                self.fail(field, f"must lie in [{low}, {high}], got {shown(value)}")
 
     def point(self, table, key, prefix):
         if key not in table:
@@ -272,7 +262,7 @@ class _Checker:
         value = table[key]
         if (not isinstance(value, list) or len(value) != 2
                 or any(isinstance(v, bool) or not isinstance(v, int) for v in value)):
-            self.fail(f"{prefix}{key}", f"must be [x, y] integers, got {_shown(value)}")
+            self.fail(f"{prefix}{key}", f"must be [x, y] integers, got {shown(value)}")
         for index, coordinate in enumerate(value):
             self.in_range(f"{prefix}{key}[{index}]", key, coordinate)
         return value[0], value[1]
@@ -283,14 +273,14 @@ class _Checker:
         for key, value in table.items():
             field = f"physics.{key}"
             if isinstance(value, bool) or not isinstance(value, int | float):
-                self.fail(field, f"must be a number, got {type(value).__name__} {_shown(value)}")
+                self.fail(field, f"must be a number, got {type(value).__name__} {shown(value)}")
             if isinstance(value, float) and not math.isfinite(value):
                 self.fail(field, f"must be finite, got {value}")
             minimum, exclusive, maximum = _PHYSICS_BOUNDS[key]
             if value < minimum or (exclusive and value == minimum):
-                self.fail(field, f"must be {'>' if exclusive else '>='} {minimum:g}, got {_shown(value)}")
+                self.fail(field, f"must be {'>' if exclusive else '>='} {minimum:g}, got {shown(value)}")
             if value > maximum:
-                self.fail(field, f"must be <= {maximum:g}, got {_shown(value)}")
+                self.fail(field, f"must be <= {maximum:g}, got {shown(value)}")
             values[key] = float(value)
         physics = Physics(**values)
         steps = ACTIVATION_MS / physics.timestep_ms
@@ -340,7 +330,7 @@ class _Checker:
         for key in ("pulse_up", "pulse_down", "pulse_back", "pulse_forward"):
             low, high = PULSE_LIMITS_US
             if not low <= values[key] <= high:
-                self.fail(f"{prefix}{key}", f"must lie in [{low}, {high}] us, got {_shown(values[key])}")
+                self.fail(f"{prefix}{key}", f"must lie in [{low}, {high}] us, got {shown(values[key])}")
         if values["pulse_up"] == values["pulse_down"]:
             self.fail(f"{prefix}pulse_up", "must differ from pulse_down (the servo would not move)")
         if values["pulse_back"] == values["pulse_forward"]:
@@ -359,17 +349,17 @@ class _Checker:
                 key = f"rate_{direction}"
                 rate = self.integer(source_table, key, source_prefix)
                 if rate <= 0:
-                    self.fail(f"{source_prefix}{key}", f"must be > 0, got {_shown(rate)}")
+                    self.fail(f"{source_prefix}{key}", f"must be > 0, got {shown(rate)}")
                 if rate > LENGTH_LIMIT:
-                    self.fail(f"{source_prefix}{key}", f"must be <= {LENGTH_LIMIT}, got {_shown(rate)}")
+                    self.fail(f"{source_prefix}{key}", f"must be <= {LENGTH_LIMIT}, got {shown(rate)}")
                 return rate
             if f"activations_{direction}" in source_table:
                 key = f"activations_{direction}"
                 count = self.integer(source_table, key, source_prefix)
                 if count <= 0:
-                    self.fail(f"{source_prefix}{key}", f"must be > 0, got {_shown(count)}")
+                    self.fail(f"{source_prefix}{key}", f"must be > 0, got {shown(count)}")
                 if count > ACTIVATIONS_LIMIT:
-                    self.fail(f"{source_prefix}{key}", f"must be <= {ACTIVATIONS_LIMIT}, got {_shown(count)}")
+                    self.fail(f"{source_prefix}{key}", f"must be <= {ACTIVATIONS_LIMIT}, got {shown(count)}")
                 # The paper's rate: maximum throw over the minimum activations to reach it. Rounded up so
                 # that the throw is still reached in that many activations, as it was when measured.
                 return math.ceil(throw / count)

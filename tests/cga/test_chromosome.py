@@ -34,6 +34,9 @@ def test_file_round_trip(tmp_path):
     ({"inhibitors": "lots"}, "inhibitors", "not an integer"),
     ({"inhibitors": True}, "inhibitors", "integer"),
     ({"version": 2}, "version", "unsupported"),
+    ({"version": True}, "version", "got True"),          # bool is an int in Python; was read as version 1
+    ({"version": 1.0}, "version", "got 1.0"),
+    ({"coordinators": "0x" + "F" * 5000}, "coordinators", "an integer of about 6021 digits"),  # was ValueError
     ({"colour": "red"}, "colour", "unknown key"),
 ])
 def test_bad_fields_name_the_field(change, field, words):
