@@ -6,13 +6,15 @@ and one evolve directory per population, ``population-1/`` ... ``docs/analysis.m
 """
 
 import csv
+import io
 import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
 
 from gaitkit.sim.analysis import CLASSES
-from gaitkit.sim.errors import InputError
+from gaitkit.sim.errors import InputError, shown
+from gaitkit.sim.files import read_bytes
 from gaitkit.sim.sequence import ActivationSequence
 
 from .gaits import read_json
@@ -25,6 +27,8 @@ EXPERIMENT_FORMAT = "gaitkit-experiment"
 # tests/gaitkit/test_report.py checks they agree. Directories from before restarts lack the last column.
 STATS_HEADER = ("generation", "best_fitness", "mean_fitness", "min_fitness", "best_distance_cm", "restarts")
 _STATS_HEADERS = (STATS_HEADER, STATS_HEADER[:-1])
+#: Generation and restart counts beyond this are not a real run's (and would not fit the model's integers).
+_MAX_COUNT = 10 ** 9
 _SNAPSHOT_NAME = re.compile(r"gen-(\d+)\.json")
 
 
@@ -102,9 +106,9 @@ def _load_result(file):
     if not isinstance(data, dict):
         raise InputError(file, None, "expected a JSON object")
     if data.get("format") != EVOLVE_FORMAT:
-        raise InputError(file, "format", f"expected {EVOLVE_FORMAT!r}, got {data.get('format')!r}")
-    if data.get("version") != 1:
-        raise InputError(file, "version", f"unsupported version, expected 1, got {data.get('version')!r}")
+        raise InputError(file, "format", f"expected {EVOLVE_FORMAT!r}, got {shown(data.get('format'))}")
+    if type(data.get("version")) is not int or data["version"] != 1:   # not True, not 1.0
+        raise InputError(file, "version", f"unsupported version, expected 1, got {shown(data.get('version'))}")
     if "expanded" not in data:
         raise InputError(file, "expanded", "missing field")
     sequence = ActivationSequence.from_marked(data["expanded"], str(file), "expanded")
@@ -115,10 +119,9 @@ def _load_result(file):
 
 def _load_stats(file):
     try:
-        with file.open(newline="", encoding="utf-8") as handle:
-            rows = list(csv.reader(handle))
-    except OSError as exc:
-        raise InputError(file, None, f"cannot read: {exc.strerror or exc}") from None
+        rows = list(csv.reader(io.StringIO(read_bytes(file).decode("utf-8"), newline="")))
+    except (UnicodeDecodeError, csv.Error) as exc:
+        raise InputError(file, None, f"not CSV text: {shown(str(exc))}") from None
     if not rows or tuple(rows[0]) not in _STATS_HEADERS:
         raise InputError(file, "header", f"expected {','.join(STATS_HEADER)}, got {','.join(rows[0]) if rows else ''}")
     header = tuple(rows[0])
@@ -130,9 +133,11 @@ def _load_stats(file):
             try:
                 value = int(text) if name in ("generation", "restarts") else float(text)
             except ValueError:
-                raise InputError(file, f"line {number}: {name}", f"not a number: {text!r}") from None
+                raise InputError(file, f"line {number}: {name}", f"not a number: {shown(text)}") from None
+            if isinstance(value, int) and not 0 <= value <= _MAX_COUNT:
+                raise InputError(file, f"line {number}: {name}", f"must lie in 0..{_MAX_COUNT}, got {shown(value)}")
             if not math.isfinite(value):
-                raise InputError(file, f"line {number}: {name}", f"not a finite number: {text!r}")
+                raise InputError(file, f"line {number}: {name}", f"not a finite number: {shown(text)}")
             columns[name].append(value)
     if not columns["generation"]:
         raise InputError(file, None, "no generations recorded")
@@ -147,7 +152,7 @@ def _load_experiment(path):
     if not isinstance(data, dict):
         raise InputError(file, None, "expected a JSON object")
     if data.get("format") != EXPERIMENT_FORMAT:
-        raise InputError(file, "format", f"expected {EXPERIMENT_FORMAT!r}, got {data.get('format')!r}")
+        raise InputError(file, "format", f"expected {EXPERIMENT_FORMAT!r}, got {shown(data.get('format'))}")
     snapshots = data.get("snapshots")
     if not isinstance(snapshots, list) or not snapshots or not all(_is_int(g) and g >= 0 for g in snapshots):
         raise InputError(file, "snapshots", "must be a non-empty list of generation numbers")
@@ -163,9 +168,10 @@ def _load_experiment(path):
         _integer(entry, "seed", file, field)
         _number(entry, "final_distance_cm", file, field)
         if not isinstance(entry.get("tripod"), bool):
-            raise InputError(file, f"{field}.tripod", f"must be true or false, got {entry.get('tripod')!r}")
+            raise InputError(file, f"{field}.tripod", f"must be true or false, got {shown(entry.get('tripod'))}")
         if "class" in entry and entry["class"] not in CLASSES:
-            raise InputError(file, f"{field}.class", f"must be one of {', '.join(CLASSES)}, got {entry['class']!r}")
+            raise InputError(file, f"{field}.class",
+                             f"must be one of {', '.join(CLASSES)}, got {shown(entry['class'])}")
     runs = []
     for index in range(1, len(populations) + 1):
         folder = path / f"population-{index}"
@@ -187,7 +193,7 @@ def _per_snapshot(data, key, snapshots, file, required):
     for generation in snapshots:
         value = table.get(str(generation))
         if isinstance(value, bool) or not isinstance(value, int | float):
-            raise InputError(file, f"{key}.{generation}", f"must be a number, got {value!r}")
+            raise InputError(file, f"{key}.{generation}", f"must be a number, got {shown(value)}")
         values[generation] = float(value)
     return values
 
@@ -206,12 +212,12 @@ def _is_int(value):
 def _integer(data, key, file, prefix=None):
     value = data.get(key)
     if not _is_int(value):
-        raise InputError(file, f"{prefix}.{key}" if prefix else key, f"must be an integer, got {value!r}")
+        raise InputError(file, f"{prefix}.{key}" if prefix else key, f"must be an integer, got {shown(value)}")
     return value
 
 
 def _number(data, key, file, prefix=None):
     value = data.get(key)
     if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise InputError(file, f"{prefix}.{key}" if prefix else key, f"must be a number, got {value!r}")
+        raise InputError(file, f"{prefix}.{key}" if prefix else key, f"must be a number, got {shown(value)}")
     return float(value)
