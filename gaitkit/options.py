@@ -1,9 +1,42 @@
-"""Options and arguments shared by several commands."""
+"""Options and arguments shared by several commands, and the bounds of every numeric option.
+
+Every numeric option has both bounds (docs/conventions.md lists them): a negative, infinite, NaN or huge value
+is a usage error (one line, exit code 2) before anything runs, never an OverflowError deep inside.
+"""
+
+import math
 
 import click
 
-__all__ = ["activation_time_option", "activations_option", "clock_option", "gait_argument", "json_option",
+__all__ = ["MAX_ACTIVATIONS", "MAX_ACTIVATION_MS", "MAX_CLOCK_HZ", "MAX_COUNT", "MAX_SEED", "FiniteFloatRange",
+           "activation_time_option", "activations_option", "clock_option", "gait_argument", "json_option",
            "load_plan_option", "load_robot_option", "restart_option", "robot_option"]
+
+#: --activations: 10^5 activations are 2.8 hours of walking, far beyond any measurement.
+MAX_ACTIVATIONS = 100_000
+#: --activation-ms: one minute per activation.
+MAX_ACTIVATION_MS = 60_000
+#: --clock: 1 GHz, beyond any FPGA fabric clock (the pulse resolution is 12 cycles).
+MAX_CLOCK_HZ = 1e9
+#: decode --count and other counts of played activations.
+MAX_COUNT = 1_000_000
+#: Seeds (--seed of build): nextpnr takes a 32-bit seed.
+MAX_SEED = 2 ** 32 - 1
+#: --restart-after: generations.
+MAX_GENERATIONS = 10 ** 9
+
+
+class FiniteFloatRange(click.FloatRange):
+    """A float within [min, max] that is also finite: click's FloatRange lets NaN through (every comparison
+    with NaN is false)."""
+
+    name = "float range"
+
+    def convert(self, value, param, ctx):
+        number = click.FLOAT.convert(value, param, ctx)
+        if not math.isfinite(number):
+            self.fail(f"{value!r} is not a finite number.", param, ctx)
+        return super().convert(number, param, ctx)
 
 
 def robot_option(function):
@@ -16,7 +49,7 @@ def restart_option(function):
     """``--restart-after N``: generations without a new champion before a population starts again (0: never)."""
     from gaitkit.cga.config import Config  # here, not above: only the commands that take the option need it
 
-    return click.option("--restart-after", type=int, default=None,
+    return click.option("--restart-after", type=click.IntRange(min=0, max=MAX_GENERATIONS), default=None,
                         help="Start a population again from random individuals, keeping its best so far, after N "
                              "generations without a new best (0: never, the paper's algorithm; "
                              f"default {Config.restart_after}).")(function)
@@ -36,19 +69,22 @@ def gait_argument(function):
 
 def activations_option(default):
     """``--activations N`` with a given default."""
-    return click.option("--activations", type=click.IntRange(min=1), default=default, show_default=True,
+    return click.option("--activations", type=click.IntRange(min=1, max=MAX_ACTIVATIONS), default=default,
+                        show_default=True,
                         help="Number of activations to play (100 ms each).")
 
 
 def clock_option(default):
     """``--clock HZ``: the controller's clock frequency; the pulse resolution is 12 cycles."""
-    return click.option("--clock", "clock_hz", type=float, default=default, show_default=True,
+    return click.option("--clock", "clock_hz", type=FiniteFloatRange(min=1.0, max=MAX_CLOCK_HZ), default=default,
+                        show_default=True,
                         help="Clock frequency in Hz (pulse resolution = 12 cycles: 1 us at 12 MHz).")
 
 
 def activation_time_option(function):
     """``--activation-ms MS``: how long each activation is held (a multiple of the 20 ms frame)."""
-    return click.option("--activation-ms", "activation_ms", type=click.IntRange(min=1), default=100,
+    return click.option("--activation-ms", "activation_ms", type=click.IntRange(min=1, max=MAX_ACTIVATION_MS),
+                        default=100,
                         show_default=True, help="Time each activation is held, a multiple of 20 ms.")(function)
 
 

@@ -4,7 +4,7 @@ import json
 
 import click
 
-from ..options import gait_argument, load_robot_option, robot_option
+from ..options import MAX_SEED, gait_argument, load_robot_option, robot_option
 
 __all__ = ["BOARD_NAMES", "command"]
 
@@ -45,7 +45,7 @@ def build_report(gait_path, robot, sequence, image, board, result, version):
 @click.option("-o", "--output", "out_dir", type=click.Path(file_okay=False), required=True,
               help="Output folder: gaitkit.bin, report.json, and build/ with every intermediate file and log.")
 @click.option("--rle", is_flag=True, help="Use the run-length ROM layout.")
-@click.option("--seed", type=click.IntRange(min=0), default=1, show_default=True,
+@click.option("--seed", type=click.IntRange(min=0, max=MAX_SEED), default=1, show_default=True,
               help="nextpnr's placement seed (Fmax varies a little with it; the same seed, the same bitstream).")
 @click.option("--program", is_flag=True, help="Program the board afterwards (iceprog or openFPGALoader).")
 def command(gait, robot_path, board, out_dir, rle, seed, program):

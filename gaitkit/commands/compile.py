@@ -16,7 +16,7 @@ __all__ = ["command"]
               help="Image file to write (.hex, .bin, .ihex/.ihx or .json).")
 @click.option("--format", "fmt", default=None, metavar="hex|bin|ihex|json",
               help="Output format (default: from the output file's suffix).")
-@click.option("--depth", type=click.IntRange(min=1), default=256, show_default=True,
+@click.option("--depth", type=click.IntRange(min=1, max=1 << 16), default=256, show_default=True,
               help="ROM depth in 16-bit words (256 = one iCE40 4-kbit block RAM).")
 @click.option("--rle", is_flag=True, help="Run-length layout: an activation and a repeat count per word.")
 def command(gait, output, fmt, depth, rle):

@@ -4,12 +4,14 @@ import json
 
 import click
 
+from ..options import MAX_COUNT
+
 __all__ = ["command"]
 
 
 @click.command("decode")
 @click.argument("image_path", metavar="IMAGE", type=click.Path(dir_okay=False))
-@click.option("--count", type=click.IntRange(min=0), default=None,
+@click.option("--count", type=click.IntRange(min=0, max=MAX_COUNT), default=None,
               help="Activations to play (default: the tail and two passes of the cycle).")
 @click.option("--format", "fmt", default=None, metavar="hex|bin|ihex|json",
               help="Image format (default: from the suffix, else the content).")

@@ -5,7 +5,7 @@ import json
 
 import click
 
-from ..options import activations_option, gait_argument, load_robot_option, robot_option
+from ..options import MAX_CLOCK_HZ, activations_option, gait_argument, load_robot_option, robot_option
 
 __all__ = ["command"]
 
@@ -16,7 +16,8 @@ __all__ = ["command"]
               help="Simulate the Verilog at the real clock in CXXRTL (the only mode; `gaitkit hdl-sim` runs "
                    "Amaranth's simulator at a scaled clock).")
 @activations_option(300)
-@click.option("--clock", "clock_hz", type=click.IntRange(min=1_000_000), default=12_000_000, show_default=True,
+@click.option("--clock", "clock_hz", type=click.IntRange(min=1_000_000, max=int(MAX_CLOCK_HZ)),
+              default=12_000_000, show_default=True,
               help="Clock frequency in Hz (the boards' 12 MHz).")
 @click.option("--rle", is_flag=True, help="Use the run-length ROM layout.")
 @click.option("--keep", "keep_dir", type=click.Path(file_okay=False), default=None,
