@@ -78,6 +78,11 @@ def read_json(path):
 def _write_error(path, exc):
     """The one-line :class:`InputError` for a failed write: the user named an output path that cannot be
     written (no such folder, a regular file as folder, no permission, a full disk). Exit code 2."""
+    if isinstance(exc, FileExistsError | NotADirectoryError):
+        # mkdir's "File exists" for a folder that is a regular file says too little: name that file.
+        blocking = next((p for p in reversed(path.parents) if p.exists() and not p.is_dir()), None)
+        if blocking is not None:
+            return InputError(path, None, f"cannot write: not a directory: {blocking}")
     return InputError(path, None, f"cannot write: {exc.strerror or exc}")
 
 

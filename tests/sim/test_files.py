@@ -79,3 +79,59 @@ def test_stale_temporaries_are_removed_and_nothing_else(tmp_path):
         alive.kill()
         alive.wait()
         zombie.wait()
+
+
+# Issue 16: unwritable outputs and unreadable inputs are one-line InputErrors, and leave nothing behind.
+def test_write_under_a_regular_file_names_it(tmp_path):
+    from gaitkit.sim.errors import InputError
+
+    (tmp_path / "plain").write_text("x")
+    with pytest.raises(InputError, match=r"cannot write: not a directory: .*plain$"):
+        write_atomic(tmp_path / "plain" / "sub" / "out.hex", "data")
+    with pytest.raises(InputError, match="cannot write: No such file or directory"):
+        write_atomic("/proc/nonexistent-gaitkit/out.hex", "data")
+
+
+def test_full_disk_is_one_line_and_leaves_no_temporary(tmp_path, monkeypatch):
+    import errno
+
+    from gaitkit.sim.errors import InputError
+
+    def full(fd):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(os, "fsync", full)
+    with pytest.raises(InputError) as info:
+        write_atomic(tmp_path / "out.hex", "data")
+    assert info.value.line() == f"{tmp_path / 'out.hex'}: cannot write: No space left on device"
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(("text", "problem"), [
+    ("[" * 200_000, "nested too deeply"),
+    ('{"a": ' * 100_000, "nested too deeply"),
+    ("1" * 5000, "4300"),
+    ("\xff", "not valid JSON"),
+], ids=["nested arrays", "nested objects", "5000 digits", "not utf-8"])
+def test_unparseable_json_is_one_line(tmp_path, text, problem):
+    from gaitkit.sim.errors import InputError
+    from gaitkit.sim.files import read_json
+
+    path = tmp_path / "gait.json"
+    path.write_bytes(text.encode("latin-1"))
+    with pytest.raises(InputError, match=problem) as info:
+        read_json(path)
+    assert "\n" not in info.value.line() and info.value.source == str(path)
+
+
+def test_non_regular_inputs_are_refused_before_opening(tmp_path):
+    from gaitkit.sim.errors import InputError
+    from gaitkit.sim.files import read_bytes
+
+    os.mkfifo(tmp_path / "fifo")
+    with pytest.raises(InputError, match="not a regular file, got mode p"):
+        read_bytes(tmp_path / "fifo")
+    with pytest.raises(InputError, match="a directory"):
+        read_bytes(tmp_path)
+    with pytest.raises(InputError, match="not a regular file"):
+        read_bytes("/dev/zero")
