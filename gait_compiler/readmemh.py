@@ -1,6 +1,6 @@
 """``$readmemh`` text: one 4-digit hex word per line, every word up to the depth."""
 
-from gaitkit.sim.errors import InputError
+from gaitkit.sim.errors import InputError, shown
 
 from .image import image_from_words
 
@@ -23,12 +23,12 @@ def load(data, *, source="<image>"):
     for number, line in enumerate(text.splitlines(), 1):
         for token in line.split("//", 1)[0].split():
             if token.startswith("@"):
-                raise InputError(source, f"line {number}", f"address directive {token!r} is not supported")
+                raise InputError(source, f"line {number}", f"address directive {shown(token)} is not supported")
             try:
                 word = int(token, 16)
             except ValueError:
-                raise InputError(source, f"line {number}", f"not a hex word: {token!r}") from None
+                raise InputError(source, f"line {number}", f"not a hex word: {shown(token)}") from None
             if not 0 <= word <= 0xFFFF or token.startswith(("-", "+", "0x", "0X")):
-                raise InputError(source, f"line {number}", f"not a 16-bit hex word: {token!r}")
+                raise InputError(source, f"line {number}", f"not a 16-bit hex word: {shown(token)}")
             words.append(word)
     return image_from_words(words, source=source)
