@@ -5,6 +5,7 @@ reset-less cycle counter, so a pulse's rise and width are exact in clock cycles:
 :class:`hdl.pulses.Pulses` the CXXRTL harness measures, compared by the same :func:`hdl.pulses.compare`.
 """
 
+import contextlib
 import os
 import time
 from pathlib import Path
@@ -12,6 +13,7 @@ from pathlib import Path
 from amaranth.hdl import ClockDomain, Module, Signal
 from amaranth.lib import wiring
 from amaranth.sim import Simulator
+from gaitkit.sim.files import write_error
 from gaitkit.sim.servo import SERVO_COUNT
 
 from .pulses import Pulses
@@ -85,6 +87,16 @@ def simulate_controller(controller, frames, *, vcd=None, gtkw=None):
 
     With ``vcd`` (a path) the waveforms are written there, and a GTKWave save file to ``gtkw``.
     """
+    targets = [Path(p) for p in (vcd, gtkw) if p is not None]
+    temporaries = [t.with_name(f".{t.name}.tmp") for t in targets]
+    try:
+        # Before the simulation: an unwritable path is refused at once, not after minutes of simulating.
+        for target, temporary in zip(targets, temporaries, strict=True):
+            target.parent.mkdir(parents=True, exist_ok=True)
+            temporary.open("wb").close()
+    except OSError as exc:
+        _remove(temporaries)
+        raise write_error(targets[0], exc) from None
     harness = Harness(controller)
     measurer = FrameMeasurer(harness)
     result = []
@@ -102,10 +114,6 @@ def simulate_controller(controller, frames, *, vcd=None, gtkw=None):
     if controller.debug:
         traces += [controller.activation, controller.address]
     # Written beside their targets and renamed when complete, so no half-written file is ever seen.
-    targets = [Path(p) for p in (vcd, gtkw) if p is not None]
-    temporaries = [t.with_name(f".{t.name}.tmp") for t in targets]
-    for target in targets:
-        target.parent.mkdir(parents=True, exist_ok=True)
     try:
         with simulator.write_vcd(str(temporaries[0]), str(temporaries[1]) if gtkw else None, traces=traces):
             simulator.run()
@@ -115,7 +123,14 @@ def simulate_controller(controller, frames, *, vcd=None, gtkw=None):
             temporaries[1].write_text(text.replace(str(temporaries[0]), str(targets[0])))
         for temporary, target in zip(temporaries, targets, strict=True):
             os.replace(temporary, target)
+    except OSError as exc:
+        raise write_error(targets[0], exc) from None
     finally:
-        for temporary in temporaries:
-            temporary.unlink(missing_ok=True)
+        _remove(temporaries)
     return result[0]
+
+
+def _remove(paths):
+    for path in paths:
+        with contextlib.suppress(OSError):     # under a regular file, say: there is nothing to remove
+            path.unlink(missing_ok=True)

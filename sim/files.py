@@ -17,7 +17,8 @@ from pathlib import Path
 
 from .errors import InputError
 
-__all__ = ["MAX_INPUT_BYTES", "parse_json", "read_bytes", "read_json", "remove_stale_temporaries", "write_atomic"]
+__all__ = ["MAX_INPUT_BYTES", "check_writable", "parse_json", "read_bytes", "read_json", "remove_stale_temporaries",
+           "write_atomic", "write_error"]
 
 #: The largest input file read (64 MiB): every gaitkit input is far smaller, and a larger one is refused
 #: before it is read rather than exhausting memory.
@@ -75,7 +76,7 @@ def read_json(path):
     return parse_json(read_bytes(path), str(Path(path)))
 
 
-def _write_error(path, exc):
+def write_error(path, exc):
     """The one-line :class:`InputError` for a failed write: the user named an output path that cannot be
     written (no such folder, a regular file as folder, no permission, a full disk). Exit code 2."""
     if isinstance(exc, FileExistsError | NotADirectoryError):
@@ -102,7 +103,7 @@ def write_atomic(path, data):
         fd, temporary = tempfile.mkstemp(prefix=f".{path.name}.gaitkit-{_host()}-{os.getpid()}-", suffix=".tmp",
                                          dir=path.parent)
     except OSError as exc:
-        raise _write_error(path, exc) from None
+        raise write_error(path, exc) from None
     try:
         # mkstemp creates the file 0600; an output file gets the usual permissions under the umask.
         umask = os.umask(0)
@@ -116,8 +117,24 @@ def write_atomic(path, data):
     except BaseException as exc:
         Path(temporary).unlink(missing_ok=True)
         if isinstance(exc, OSError):
-            raise _write_error(path, exc) from None
+            raise write_error(path, exc) from None
         raise
+
+
+def check_writable(path):
+    """Make ``path``'s folder and check that a file can be created in it, for an output written only after a
+    long computation (or by a library that does not use :func:`write_atomic`); :func:`write_error` if not."""
+    path = Path(path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        if path.is_dir():
+            raise IsADirectoryError(21, "Is a directory")
+        fd, temporary = tempfile.mkstemp(prefix=f".{path.name}.gaitkit-{_host()}-{os.getpid()}-", suffix=".tmp",
+                                         dir=path.parent)
+        os.close(fd)
+        os.unlink(temporary)
+    except OSError as exc:
+        raise write_error(path, exc) from None
 
 
 def _alive(pid):

@@ -36,6 +36,7 @@ def command(gait, robot_path, activation_ms, activations, clock_hz, rle, vcd):
     from gaitkit.gait_compiler import compile_sequence
     from gaitkit.hdl import GaitController
     from gaitkit.hdl.verify import verify
+    from gaitkit.sim.files import check_writable
 
     from ..gaits import load_gait
 
@@ -43,6 +44,8 @@ def command(gait, robot_path, activation_ms, activations, clock_hz, rle, vcd):
     load_plan_option(robot, clock_hz, activation_ms)
     sequence = load_gait(gait)
     image = compile_sequence(sequence, rle=rle, source=gait)
+    if vcd is not None:
+        check_writable(vcd)     # before the controller: one unused would warn on stderr
     controller = GaitController(robot, image, clock_hz, activation_us=activation_ms * 1000)
     gtkw = None if vcd is None else Path(vcd).with_suffix(".gtkw")
     start = time.perf_counter()
