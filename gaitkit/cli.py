@@ -72,6 +72,9 @@ def _exit_code(exc):
         return EXIT_MISMATCH, str(exc)
     if isinstance(exc, ToolchainError):
         return EXIT_TOOL_FAILED, str(exc)
+    if isinstance(exc, OSError) and exc.filename is not None:
+        # A file the user named that no reader or writer turned into an InputError: still one line, bad input.
+        return EXIT_BAD_INPUT, f"{exc.filename}: {exc.strerror or exc}"
     return None
 
 

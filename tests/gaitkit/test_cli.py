@@ -79,3 +79,14 @@ def test_usage_errors_are_one_line_exit_2():
         result = gaitkit(*args)
         assert result.returncode == 2
         assert result.stderr.strip().count("\n") == 0 and ": error: " in result.stderr, result.stderr
+
+
+def test_an_unmapped_os_error_on_a_named_file_is_one_line_exit_2():
+    # The safety net behind the readers and writers (issue 16): a raw OSError naming a file is bad input.
+    import errno
+
+    from gaitkit.cli import EXIT_BAD_INPUT, _exit_code
+
+    exc = OSError(errno.ENOSPC, "No space left on device", "out/x.vcd")
+    assert _exit_code(exc) == (EXIT_BAD_INPUT, "out/x.vcd: No space left on device")
+    assert _exit_code(OSError("no file named")) is None
