@@ -455,11 +455,12 @@ def _output_cases():
         "show-png": lambda t: ["show", gait, "--png", f"{t}.png"],
         "show-svg": lambda t: ["show", gait, "--svg", f"{t}.svg"],
         "verilog": lambda t: ["verilog", gait, "-o", f"{t}.v"],
+        "hdl-sim-vcd": lambda t: ["hdl-sim", gait, "--activations", "1", "--vcd", f"{t}.vcd"],
     }
     for target_name, target in targets.items():
         for command_name, command in commands.items():
-            if command_name == "verilog" and target_name != "under-regular-file":
-                continue   # Verilog generation costs about a second: one case suffices
+            if command_name in ("verilog", "hdl-sim-vcd") and target_name not in ("under-regular-file", "proc"):
+                continue   # elaborating the controller costs about a second: two cases suffice
             def build(folder, target=target, command=command):
                 (folder / "plain").write_text("x")
                 return command(target(folder))
