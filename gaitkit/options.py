@@ -22,8 +22,6 @@ MAX_CLOCK_HZ = 1e9
 MAX_COUNT = 1_000_000
 #: Seeds (--seed of build): nextpnr takes a 32-bit seed.
 MAX_SEED = 2 ** 32 - 1
-#: --restart-after: generations.
-MAX_GENERATIONS = 10 ** 9
 
 
 class FiniteFloatRange(click.FloatRange):
@@ -49,7 +47,7 @@ def restart_option(function):
     """``--restart-after N``: generations without a new champion before a population starts again (0: never)."""
     from gaitkit.cga.config import Config  # here, not above: only the commands that take the option need it
 
-    return click.option("--restart-after", type=click.IntRange(min=0, max=MAX_GENERATIONS), default=None,
+    return click.option("--restart-after", type=int, default=None,
                         help="Start a population again from random individuals, keeping its best so far, after N "
                              "generations without a new best (0: never, the paper's algorithm; "
                              f"default {Config.restart_after}).")(function)
