@@ -29,7 +29,7 @@ def command(gait, robot_path, png_path, svg_path):
     """Print GAIT's diagram over one steady-state cycle (legs by the paper's numbers and R1-R3/L1-L3), its
     duty factors, phases, stride, stability margin, whether it is a tripod in nature (the paper's support
     test) and its gait class (by phases) with the evidence."""
-    from gaitkit.sim.files import write_atomic
+    from gaitkit.sim.files import check_writable, write_atomic
 
     from ..gaits import load_gait
     from ..render.terminal import diagram, metrics
@@ -38,6 +38,9 @@ def command(gait, robot_path, png_path, svg_path):
     robot = load_robot_option(robot_path)
     sequence = load_gait(gait)
     analysis = steady_analysis(robot, sequence, gait)
+    for path in (png_path, svg_path):
+        if path:
+            check_writable(path)    # before anything is printed: a failure is the only output
     click.echo(f"gait: {gait}   robot: {robot.name} ({robot.source})")
     for line in diagram(analysis) + metrics(analysis):
         click.echo(line)

@@ -489,9 +489,7 @@ def test_malformed_input_is_one_line_exit_2(case, tmp_path, evolve_dir):
     line = result.stderr
     assert result.returncode == 2, (result.returncode, result.stderr)
     assert line.endswith("\n") and line.count("\n") == 1, line
-    assert "Traceback" not in line
-    if not case.name.startswith("output-"):     # show prints its diagram before it writes the chart
-        assert result.stdout == ""
+    assert "Traceback" not in line and result.stdout == ""
     # Names the file (or the option), and the field where there is one.
     source = str(args[-1]) if case.source == "last" else case.source
     if source is True:
