@@ -14,6 +14,9 @@ from ..options import (
 
 __all__ = ["command"]
 
+#: The most cycles simulated: about an hour at the simulator's 20-30 thousand cycles a second.
+MAX_CYCLES = 10 ** 8
+
 
 @click.command("hdl-sim")
 @gait_argument
@@ -36,10 +39,16 @@ def command(gait, robot_path, activation_ms, activations, clock_hz, rle, vcd):
     from gaitkit.gait_compiler import compile_sequence
     from gaitkit.hdl import GaitController
     from gaitkit.hdl.verify import verify
+    from gaitkit.sim.errors import InputError
     from gaitkit.sim.files import check_writable
 
     from ..gaits import load_gait
 
+    cycles = activations * activation_ms * clock_hz / 1000
+    if cycles > MAX_CYCLES:
+        raise InputError("--clock", None, f"{activations} activations of {activation_ms} ms at this clock are "
+                                          f"{cycles:.3g} cycles, more than the {MAX_CYCLES:.0e} simulated in "
+                                          f"hours; scale the clock down, got {clock_hz:g}")
     robot = load_robot_option(robot_path)
     load_plan_option(robot, clock_hz, activation_ms)
     sequence = load_gait(gait)

@@ -430,6 +430,8 @@ OPTIONS = [
 
 
 def _option_cases():
+    yield Case("option-hdl-sim-clock-hours-of-simulation", lambda folder: [
+        "hdl-sim", "examples/gaits/tripod.json", "--clock", "1e9", "--activations", "100"], source="--clock")
     for command, option, rest in OPTIONS:
         for name, value in OPTION_VALUES.items():
             def build(folder, command=command, option=option, rest=rest, value=value):
