@@ -1,7 +1,6 @@
 """``gaitkit compile``: a gait lowered to the sequencer's ROM image in one file format."""
 
 import hashlib
-from pathlib import Path
 
 import click
 
@@ -27,6 +26,7 @@ def command(gait, output, fmt, depth, rle):
     from gaitkit.gait_compiler import compile_sequence, format_for_path, plain_size, write_image
     from gaitkit.gait_compiler.formats import FORMATS
     from gaitkit.sim.errors import InputError
+    from gaitkit.sim.files import read_bytes
 
     from .. import __version__
     from ..gaits import load_gait
@@ -36,7 +36,7 @@ def command(gait, output, fmt, depth, rle):
     elif fmt not in FORMATS:
         raise InputError(output, "format", f"unknown image format {fmt!r} (known: {', '.join(FORMATS)})")
     sequence = load_gait(gait)
-    digest = hashlib.sha256(Path(gait).read_bytes()).hexdigest()
+    digest = hashlib.sha256(read_bytes(gait)).hexdigest()
     image = compile_sequence(sequence, depth=depth, rle=rle, source_digest=digest, source=gait)
     write_image(output, image, fmt, version=__version__)
     plain = plain_size(sequence)
