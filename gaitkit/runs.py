@@ -7,14 +7,15 @@ and one evolve directory per population, ``population-1/`` ... ``docs/analysis.m
 
 import csv
 import hashlib
+import io
 import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
 
 from gaitkit.sim.analysis import CLASSES
-from gaitkit.sim.errors import InputError
-from gaitkit.sim.files import content_digest
+from gaitkit.sim.errors import InputError, shown
+from gaitkit.sim.files import content_digest, read_bytes
 from gaitkit.sim.sequence import ActivationSequence
 
 from .gaits import read_json
@@ -30,6 +31,8 @@ EXPERIMENT_FORMAT = "gaitkit-experiment"
 # tests/gaitkit/test_report.py checks they agree. Directories from before restarts lack the last column.
 STATS_HEADER = ("generation", "best_fitness", "mean_fitness", "min_fitness", "best_distance_cm", "restarts")
 _STATS_HEADERS = (STATS_HEADER, STATS_HEADER[:-1])
+#: Generation and restart counts beyond this are not a real run's (and would not fit the model's integers).
+_MAX_COUNT = 10 ** 9
 _SNAPSHOT_NAME = re.compile(r"gen-(\d+)\.json")
 
 
@@ -37,9 +40,9 @@ def check_sealed(data, file, versions):
     """Refuse a result document whose version is not in ``versions`` (the first one without a digest, the
     others sealed with one) or whose content does not match its ``digest`` (cga.results)."""
     version = data.get("version")
-    if isinstance(version, bool) or version not in versions:
+    if type(version) is not int or version not in versions:        # not True, not 1.0
         expected = " or ".join(str(v) for v in versions)
-        raise InputError(file, "version", f"unsupported version, expected {expected}, got {version!r}")
+        raise InputError(file, "version", f"unsupported version, expected {expected}, got {shown(version)}")
     if version == versions[0]:
         return
     if not isinstance(data.get("digest"), str):
@@ -120,10 +123,7 @@ def load_evolve(path):
                     raise InputError(file, "generation", f"does not match the file name, got {result.generation}")
                 snapshots[result.generation] = result
     if best.stats_sha256 is not None:
-        try:
-            written = "sha256:" + hashlib.sha256((path / "stats.csv").read_bytes()).hexdigest()
-        except OSError as exc:
-            raise InputError(path / "stats.csv", None, f"cannot read: {exc.strerror or exc}") from None
+        written = "sha256:" + hashlib.sha256(read_bytes(path / "stats.csv")).hexdigest()
         if written != best.stats_sha256:
             raise InputError(path / "stats.csv", None, f"does not match the digest {path / 'best.json'} records "
                                                        "for it: the file was edited or damaged")
@@ -135,7 +135,7 @@ def _load_result(file):
     if not isinstance(data, dict):
         raise InputError(file, None, "expected a JSON object")
     if data.get("format") != EVOLVE_FORMAT:
-        raise InputError(file, "format", f"expected {EVOLVE_FORMAT!r}, got {data.get('format')!r}")
+        raise InputError(file, "format", f"expected {EVOLVE_FORMAT!r}, got {shown(data.get('format'))}")
     check_sealed(data, file, (1, 2))
     if "expanded" not in data:
         raise InputError(file, "expanded", "missing field")
@@ -151,10 +151,9 @@ def _load_result(file):
 
 def _load_stats(file):
     try:
-        with file.open(newline="", encoding="utf-8") as handle:
-            rows = list(csv.reader(handle))
-    except OSError as exc:
-        raise InputError(file, None, f"cannot read: {exc.strerror or exc}") from None
+        rows = list(csv.reader(io.StringIO(read_bytes(file).decode("utf-8"), newline="")))
+    except (UnicodeDecodeError, csv.Error) as exc:
+        raise InputError(file, None, f"not CSV text: {shown(str(exc))}") from None
     if not rows or tuple(rows[0]) not in _STATS_HEADERS:
         raise InputError(file, "header", f"expected {','.join(STATS_HEADER)}, got {','.join(rows[0]) if rows else ''}")
     header = tuple(rows[0])
@@ -166,9 +165,11 @@ def _load_stats(file):
             try:
                 value = int(text) if name in ("generation", "restarts") else float(text)
             except ValueError:
-                raise InputError(file, f"line {number}: {name}", f"not a number: {text!r}") from None
+                raise InputError(file, f"line {number}: {name}", f"not a number: {shown(text)}") from None
+            if isinstance(value, int) and not 0 <= value <= _MAX_COUNT:
+                raise InputError(file, f"line {number}: {name}", f"must lie in 0..{_MAX_COUNT}, got {shown(value)}")
             if not math.isfinite(value):
-                raise InputError(file, f"line {number}: {name}", f"not a finite number: {text!r}")
+                raise InputError(file, f"line {number}: {name}", f"not a finite number: {shown(text)}")
             columns[name].append(value)
     if not columns["generation"]:
         raise InputError(file, None, "no generations recorded")
@@ -183,7 +184,7 @@ def _load_experiment(path):
     if not isinstance(data, dict):
         raise InputError(file, None, "expected a JSON object")
     if data.get("format") != EXPERIMENT_FORMAT:
-        raise InputError(file, "format", f"expected {EXPERIMENT_FORMAT!r}, got {data.get('format')!r}")
+        raise InputError(file, "format", f"expected {EXPERIMENT_FORMAT!r}, got {shown(data.get('format'))}")
     check_sealed(data, file, (1, 2))
     snapshots = data.get("snapshots")
     if not isinstance(snapshots, list) or not snapshots or not all(_is_int(g) and g >= 0 for g in snapshots):
@@ -200,9 +201,10 @@ def _load_experiment(path):
         _integer(entry, "seed", file, field)
         _number(entry, "final_distance_cm", file, field)
         if not isinstance(entry.get("tripod"), bool):
-            raise InputError(file, f"{field}.tripod", f"must be true or false, got {entry.get('tripod')!r}")
+            raise InputError(file, f"{field}.tripod", f"must be true or false, got {shown(entry.get('tripod'))}")
         if "class" in entry and entry["class"] not in CLASSES:
-            raise InputError(file, f"{field}.class", f"must be one of {', '.join(CLASSES)}, got {entry['class']!r}")
+            raise InputError(file, f"{field}.class",
+                             f"must be one of {', '.join(CLASSES)}, got {shown(entry['class'])}")
     runs = []
     for index in range(1, len(populations) + 1):
         folder = path / f"population-{index}"
@@ -224,7 +226,7 @@ def _per_snapshot(data, key, snapshots, file, required):
     for generation in snapshots:
         value = table.get(str(generation))
         if isinstance(value, bool) or not isinstance(value, int | float):
-            raise InputError(file, f"{key}.{generation}", f"must be a number, got {value!r}")
+            raise InputError(file, f"{key}.{generation}", f"must be a number, got {shown(value)}")
         values[generation] = float(value)
     return values
 
@@ -243,12 +245,12 @@ def _is_int(value):
 def _integer(data, key, file, prefix=None):
     value = data.get(key)
     if not _is_int(value):
-        raise InputError(file, f"{prefix}.{key}" if prefix else key, f"must be an integer, got {value!r}")
+        raise InputError(file, f"{prefix}.{key}" if prefix else key, f"must be an integer, got {shown(value)}")
     return value
 
 
 def _number(data, key, file, prefix=None):
     value = data.get(key)
     if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise InputError(file, f"{prefix}.{key}" if prefix else key, f"must be a number, got {value!r}")
+        raise InputError(file, f"{prefix}.{key}" if prefix else key, f"must be a number, got {shown(value)}")
     return float(value)

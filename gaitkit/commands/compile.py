@@ -1,7 +1,6 @@
 """``gaitkit compile``: a gait lowered to the sequencer's ROM image in one file format."""
 
 import hashlib
-from pathlib import Path
 
 import click
 
@@ -16,7 +15,7 @@ __all__ = ["command"]
               help="Image file to write (.hex, .bin, .ihex/.ihx or .json).")
 @click.option("--format", "fmt", default=None, metavar="hex|bin|ihex|json",
               help="Output format (default: from the output file's suffix).")
-@click.option("--depth", type=click.IntRange(min=1), default=256, show_default=True,
+@click.option("--depth", type=click.IntRange(min=1, max=1 << 16), default=256, show_default=True,
               help="ROM depth in 16-bit words (256 = one iCE40 4-kbit block RAM).")
 @click.option("--rle", is_flag=True, help="Run-length layout: an activation and a repeat count per word.")
 def command(gait, output, fmt, depth, rle):
@@ -27,6 +26,7 @@ def command(gait, output, fmt, depth, rle):
     from gaitkit.gait_compiler import compile_sequence, format_for_path, plain_size, write_image
     from gaitkit.gait_compiler.formats import FORMATS
     from gaitkit.sim.errors import InputError
+    from gaitkit.sim.files import read_bytes
 
     from .. import __version__
     from ..gaits import load_gait
@@ -36,7 +36,7 @@ def command(gait, output, fmt, depth, rle):
     elif fmt not in FORMATS:
         raise InputError(output, "format", f"unknown image format {fmt!r} (known: {', '.join(FORMATS)})")
     sequence = load_gait(gait)
-    digest = hashlib.sha256(Path(gait).read_bytes()).hexdigest()
+    digest = hashlib.sha256(read_bytes(gait)).hexdigest()
     image = compile_sequence(sequence, depth=depth, rle=rle, source_digest=digest, source=gait)
     write_image(output, image, fmt, version=__version__)
     plain = plain_size(sequence)
