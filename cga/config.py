@@ -9,13 +9,20 @@ from dataclasses import asdict, dataclass, fields
 
 from .chromosome import Layout
 
-__all__ = ["DEFAULT_SNAPSHOTS", "SCALINGS", "SELECTIONS", "Config", "ConfigError", "default_snapshots"]
+__all__ = [
+    "DEFAULT_SNAPSHOTS", "MAX_GENERATIONS", "MAX_POPULATION", "MAX_SEED", "SCALINGS", "SELECTIONS", "Config",
+    "ConfigError", "check_seed", "default_snapshots",
+]
 
 #: The paper's intermediate populations, and the final one.
 DEFAULT_SNAPSHOTS = (100, 200, 500, 1000, 2000)
 #: Selection methods and proportional scalings; :func:`cga.selection.select` knows a method by its place here.
 SELECTIONS = ("proportional", "universal", "tournament")
 SCALINGS = ("sigma", "window")
+#: Upper bounds that keep a run's arrays and counters far inside memory and int64: a population of 100,000
+#: individuals is 1,500 times the paper's, 10 million generations 5,000 times its run.
+MAX_POPULATION = 100_000
+MAX_GENERATIONS = 10_000_000
 
 
 class ConfigError(ValueError):
@@ -26,6 +33,19 @@ class ConfigError(ValueError):
         super().__init__(f"{field} {problem}" if message is None else message)
         self.field = field
         self.problem = problem
+
+
+#: Seeds are non-negative (numpy's SeedSequence refuses others) and fit in int64, as checkpoints record them.
+MAX_SEED = 2**63 - 1
+
+
+def check_seed(seed):
+    """``seed`` if it is a run's seed (an integer in 0..MAX_SEED), else :class:`ConfigError` about ``seed``."""
+    if isinstance(seed, bool) or not isinstance(seed, int):
+        raise TypeError(f"seed must be an integer, got {seed!r}")
+    if not 0 <= seed <= MAX_SEED:
+        raise ConfigError("seed", f"must lie in 0..{MAX_SEED}, got {seed}")
+    return seed
 
 
 def default_snapshots(generations):
@@ -70,8 +90,12 @@ class Config:
                 raise TypeError(f"{name} must be an integer, got {value!r}")
         if self.population < 2:
             raise ConfigError("population", f"must be at least 2, got {self.population}")
+        if self.population > MAX_POPULATION:
+            raise ConfigError("population", f"must be at most {MAX_POPULATION}, got {self.population}")
         if self.generations < 1:
             raise ConfigError("generations", f"must be at least 1, got {self.generations}")
+        if self.generations > MAX_GENERATIONS:
+            raise ConfigError("generations", f"must be at most {MAX_GENERATIONS}, got {self.generations}")
         if not 0 <= self.elite < self.population:
             raise ConfigError("elite", f"must lie in 0..population-1, got {self.elite}")
         if self.selection not in SELECTIONS:
@@ -80,7 +104,7 @@ class Config:
             raise ConfigError("scaling", f"must be one of {', '.join(SCALINGS)}, got {self.scaling!r}")
         if not self.sigma_factor > 0:
             raise ConfigError("sigma_factor", f"must be > 0, got {self.sigma_factor!r}")
-        if self.restart_after < 0:
+        if not 0 <= self.restart_after <= MAX_GENERATIONS:
             raise ConfigError("restart_after", f"must be 0 (never) or a generation count, got {self.restart_after}")
         if self.tournament_size < 1:
             raise ConfigError("tournament_size", f"must be at least 1, got {self.tournament_size}")

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import click
 
-from gaitkit.cga.config import DEFAULT_SNAPSHOTS, Config, ConfigError
+from gaitkit.cga.config import DEFAULT_SNAPSHOTS, Config, ConfigError, check_seed
 
 from ..options import load_robot_option, restart_option, robot_option
 
@@ -16,7 +16,17 @@ CHECKPOINT_EVERY = 100
 
 #: The Config fields the command line sets, by option: a ConfigError about a field is an error in its option.
 CONFIG_OPTIONS = {"population": "--population", "generations": "--generations", "snapshots": "--snapshots",
-                  "restart_after": "--restart-after"}
+                  "restart_after": "--restart-after", "seed": "--seed"}
+
+
+def seed_option(seed):
+    """``--seed`` checked by :func:`cga.config.check_seed`; its error names the option."""
+    from gaitkit.sim.errors import InputError
+
+    try:
+        return check_seed(seed)
+    except ConfigError as exc:
+        raise InputError(None, CONFIG_OPTIONS[exc.field], exc.problem) from None
 
 
 def parse_snapshots(text, option="--snapshots"):
@@ -138,6 +148,8 @@ def command(robot_path, seed, generations, population, snapshots, restart_after,
 
     if checkpoint_every < 1:
         raise InputError(None, "--checkpoint-every", f"must be at least 1, got {checkpoint_every}")
+    if seed is not None:
+        seed_option(seed)
     with ExitStack() as stack:
         if resume is not None:
             if out is not None and Path(out) != Path(resume):

@@ -9,7 +9,10 @@ from gaitkit.cga.config import DEFAULT_SNAPSHOTS, Config
 
 from ..options import load_robot_option, restart_option, robot_option
 
-__all__ = ["command"]
+__all__ = ["MAX_POPULATIONS", "command"]
+
+#: Populations of one experiment at most (the paper's 5; a sweep of more belongs in several experiments).
+MAX_POPULATIONS = 1000
 
 
 @click.command("experiment")
@@ -34,13 +37,17 @@ def command(name, robot_path, seed, populations, population, generations, snapsh
     snapshot generation, the best gaits' mean distance in 300 activations (Figure 4, model side), and
     both tripod verdicts of each final gait (tripod in nature, gait class). Writes DIR/population-1 ...
     (each like an evolve DIR) and DIR/experiment.json."""
+    from gaitkit.cga.config import MAX_SEED
     from gaitkit.cga.results import claimed, holds_run, remove_run
     from gaitkit.sim.errors import InputError
 
-    from .evolve import config_from_options
+    from .evolve import config_from_options, seed_option
 
-    if populations < 1:
-        raise InputError(None, "--populations", f"must be at least 1, got {populations}")
+    if not 1 <= populations <= MAX_POPULATIONS:
+        raise InputError(None, "--populations", f"must lie in 1..{MAX_POPULATIONS}, got {populations}")
+    seed_option(seed)
+    if seed + populations - 1 > MAX_SEED:    # population k's seed is SEED + k
+        raise InputError(None, "--seed", f"must leave SEED + {populations - 1} within 0..{MAX_SEED}, got {seed}")
     config = config_from_options(population, generations, snapshots, restart_after)
     robot = load_robot_option(robot_path)
     directory = Path(out)

@@ -153,6 +153,11 @@ def test_kills_inside_checkpoint_writes_leave_nothing_behind(tmp_path):
     (("--snapshots", "200,100"), "--snapshots: snapshot generations must increase"),
     (("--checkpoint-every", "0"), "--checkpoint-every: must be at least 1"),
     (("--restart-after", "-1"), "--restart-after: must be 0 (never) or a generation count, got -1"),
+    (("--restart-after", "10000001"), "--restart-after: must be 0 (never) or a generation count, got 10000001"),
+    (("--population", "100001"), "--population: must be at most 100000, got 100001"),
+    (("--generations", "10000001"), "--generations: must be at most 10000000, got 10000001"),
+    (("--seed", "-1"), "--seed: must lie in 0..9223372036854775807, got -1"),
+    (("--seed", str(2**63)), f"--seed: must lie in 0..9223372036854775807, got {2**63}"),
 ])
 def test_bad_options_one_line_exit_2_nothing_written(tmp_path, args, words):
     out = tmp_path / "out"
@@ -254,7 +259,10 @@ def test_resume_checks_robot_and_options(tmp_path):
 
 
 def test_experiment_bad_options_write_nothing(tmp_path):
-    for args, words in ((("--populations", "0"), "--populations: must be at least 1"),
+    for args, words in ((("--populations", "0"), "--populations: must lie in 1..1000, got 0"),
+                        (("--populations", "1001"), "--populations: must lie in 1..1000, got 1001"),
+                        (("--seed", "-3"), "--seed: must lie in 0..9223372036854775807, got -3"),
+                        (("--seed", str(2**63 - 2)), f"--seed: must leave SEED + 4 within 0..{2**63 - 1}"),
                         (("--population", "1"), "--population: must be at least 2"),
                         (("--generations", "10", "--snapshots", "20"), "--snapshots")):
         result = gaitkit("experiment", "paper", *args, "--out", tmp_path / "exp")
