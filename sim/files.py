@@ -96,6 +96,15 @@ def content_digest(document):
     return "sha256:" + hashlib.sha256(text.encode("ascii")).hexdigest()
 
 
+def _temporary_beside(path):
+    """Make ``path``'s folder and a new empty temporary file beside ``path``, named for this process as
+    :func:`remove_stale_temporaries` expects; ``(fd, name)``. OSError if that cannot be done."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if path.is_dir():
+        raise IsADirectoryError(21, "Is a directory")
+    return tempfile.mkstemp(prefix=f".{path.name}.gaitkit-{_host()}-{os.getpid()}-", suffix=".tmp", dir=path.parent)
+
+
 def write_atomic(path, data):
     """Write ``data`` (str or bytes) to ``path`` through a temporary file in the same folder and a rename.
 
@@ -106,11 +115,7 @@ def write_atomic(path, data):
     if not isinstance(payload, bytes | bytearray | memoryview):
         raise TypeError(f"data must be str or bytes, got {type(data).__name__}")
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        if path.is_dir():
-            raise IsADirectoryError(21, "Is a directory")
-        fd, temporary = tempfile.mkstemp(prefix=f".{path.name}.gaitkit-{_host()}-{os.getpid()}-", suffix=".tmp",
-                                         dir=path.parent)
+        fd, temporary = _temporary_beside(path)
     except OSError as exc:
         raise write_error(path, exc) from None
     try:
@@ -135,11 +140,7 @@ def check_writable(path):
     long computation (or by a library that does not use :func:`write_atomic`); :func:`write_error` if not."""
     path = Path(path)
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        if path.is_dir():
-            raise IsADirectoryError(21, "Is a directory")
-        fd, temporary = tempfile.mkstemp(prefix=f".{path.name}.gaitkit-{_host()}-{os.getpid()}-", suffix=".tmp",
-                                         dir=path.parent)
+        fd, temporary = _temporary_beside(path)
         os.close(fd)
         os.unlink(temporary)
     except OSError as exc:
