@@ -2,6 +2,7 @@
 exceptions become exit codes."""
 
 import importlib
+import os
 import sys
 
 import click
@@ -88,6 +89,14 @@ def _exit_code(exc):
     return None
 
 
+def _silence_stdout():
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):
+        pass        # not a real file (captured in-process): nothing to flush at exit
+
+
 def main(argv=None):
     """Entry point: run the CLI and turn known failures into one line and an exit code."""
     try:
@@ -97,7 +106,8 @@ def main(argv=None):
     except click.UsageError as exc:
         # One line, like every other bad input: the command and what is wrong (``--help`` has the rest).
         command = exc.ctx.command_path if exc.ctx is not None else "gaitkit"
-        click.echo(f"{command}: error: {exc.format_message()}", err=True)
+        message = " ".join(exc.format_message().split())      # click's "Choose from:" spans lines
+        click.echo(f"{command}: error: {message}", err=True)
         sys.exit(EXIT_BAD_INPUT)
     except click.ClickException as exc:
         exc.show()
@@ -108,6 +118,18 @@ def main(argv=None):
     except KeyboardInterrupt:
         click.echo("gaitkit: interrupted", err=True)
         sys.exit(EXIT_INTERRUPTED)
+    except OSError as exc:
+        if exc.filename is not None:
+            mapped = _exit_code(exc)
+            click.echo(f"gaitkit: error: {mapped[1]}", err=True)
+            sys.exit(mapped[0])
+        # No file named: the output stream itself failed (a closed pipe, a full disk behind stdout). Nothing
+        # more can go there; point it at /dev/null so the interpreter's final flush does not fail again.
+        _silence_stdout()
+        if isinstance(exc, BrokenPipeError):
+            sys.exit(EXIT_BAD_INPUT)
+        click.echo(f"gaitkit: error: cannot write the output: {exc.strerror or exc}", err=True)
+        sys.exit(EXIT_BAD_INPUT)
     except Exception as exc:
         mapped = _exit_code(exc)
         if mapped is None:

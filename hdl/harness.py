@@ -8,12 +8,11 @@ reset-less cycle counter, so a pulse's rise and width are exact in clock cycles:
 import contextlib
 import os
 import time
-from pathlib import Path
 
 from amaranth.hdl import ClockDomain, Module, Signal
 from amaranth.lib import wiring
 from amaranth.sim import Simulator
-from gaitkit.sim.files import write_error
+from gaitkit.sim.files import output_path, write_error
 from gaitkit.sim.servo import SERVO_COUNT
 
 from .pulses import Pulses
@@ -87,7 +86,7 @@ def simulate_controller(controller, frames, *, vcd=None, gtkw=None):
 
     With ``vcd`` (a path) the waveforms are written there, and a GTKWave save file to ``gtkw``.
     """
-    targets = [Path(p) for p in (vcd, gtkw) if p is not None]
+    targets = [output_path(p) for p in (vcd, gtkw) if p is not None]    # through links; never over a device
     temporaries = [t.with_name(f".{t.name}.tmp") for t in targets]
     try:
         # Before the simulation: an unwritable path is refused at once, not after minutes of simulating.

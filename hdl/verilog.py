@@ -15,5 +15,7 @@ def to_verilog(controller, provenance=None):
     plan = controller.plan
     lines = [f"// gaitkit gait controller: module {TOP_NAME}, clock {plan.clock_hz} Hz, "
              f"{float(plan.step_us):g} us pulse steps, {plan.frame_steps}-step frames"]
-    lines += [f"// {key}: {value}" for key, value in (provenance or {}).items()]
+    # A value (a file name, say) may hold a line break: escaped, it cannot end the comment and add Verilog.
+    lines += [f"// {key}: {value!s}".replace("\r", "\\r").replace("\n", "\\n")
+              for key, value in (provenance or {}).items()]
     return "\n".join(lines) + "\n" + verilog.convert(controller, name=TOP_NAME)

@@ -32,7 +32,9 @@ class InputError(ValueError):
     def line(self):
         """The single line shown to the user."""
         parts = [p for p in (self.source, self.field) if p]
-        return ": ".join([*parts, self.problem])
+        # One line even when a file name, key or value holds a line break: shown escaped.
+        text = ": ".join(str(part) for part in [*parts, self.problem])
+        return text.replace("\r", "\\r").replace("\n", "\\n")
 
 
 class MismatchError(Exception):

@@ -18,8 +18,8 @@ from pathlib import Path
 
 from .errors import InputError
 
-__all__ = ["MAX_INPUT_BYTES", "check_writable", "content_digest", "parse_json", "read_bytes", "read_json",
-           "remove_stale_temporaries", "write_atomic", "write_error"]
+__all__ = ["MAX_INPUT_BYTES", "check_writable", "content_digest", "output_path", "parse_json", "read_bytes",
+           "read_json", "remove_stale_temporaries", "write_atomic", "write_error"]
 
 #: The largest input file read (64 MiB): every gaitkit input is far smaller, and a larger one is refused
 #: before it is read rather than exhausting memory.
@@ -105,12 +105,28 @@ def _temporary_beside(path):
     return tempfile.mkstemp(prefix=f".{path.name}.gaitkit-{_host()}-{os.getpid()}-", suffix=".tmp", dir=path.parent)
 
 
+def output_path(path):
+    """The file an output to ``path`` replaces: a symbolic link's target (the link itself stays a link), the
+    path itself otherwise. :class:`InputError` if that is something other than a regular file: renaming a
+    finished file over a FIFO or a device (``/dev/null``, even) would replace it, not write to it."""
+    path = Path(path)
+    resolved = Path(os.path.realpath(path)) if path.is_symlink() else path
+    try:
+        mode = os.stat(resolved).st_mode
+    except OSError:
+        return resolved         # nothing there yet (or unreachable: the write says why)
+    if not (stat.S_ISREG(mode) or stat.S_ISDIR(mode)):
+        raise InputError(path, None, f"cannot write: not a regular file, got mode {stat.filemode(mode)}")
+    return resolved
+
+
 def write_atomic(path, data):
-    """Write ``data`` (str or bytes) to ``path`` through a temporary file in the same folder and a rename.
+    """Write ``data`` (str or bytes) to ``path`` through a temporary file in the same folder and a rename
+    (through a symbolic link to the file it names; see :func:`output_path`).
 
     Any OSError (the folder cannot be made or written, the disk is full) is an :class:`InputError` naming
     ``path`` and the reason: one line and exit code 2 from the CLI; nothing is left behind."""
-    path = Path(path)
+    path = output_path(path)
     payload = data.encode("utf-8") if isinstance(data, str) else data
     if not isinstance(payload, bytes | bytearray | memoryview):
         raise TypeError(f"data must be str or bytes, got {type(data).__name__}")
@@ -138,7 +154,7 @@ def write_atomic(path, data):
 def check_writable(path):
     """Make ``path``'s folder and check that a file can be created in it, for an output written only after a
     long computation (or by a library that does not use :func:`write_atomic`); :func:`write_error` if not."""
-    path = Path(path)
+    path = output_path(path)
     try:
         fd, temporary = _temporary_beside(path)
         os.close(fd)

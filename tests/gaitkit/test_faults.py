@@ -270,3 +270,33 @@ def test_an_edited_experiment_is_refused(tmp_path):
     (out / "experiment.json").write_text(json.dumps(document))
     result = gaitkit("report", out, "--out", tmp_path / "second")
     assert result.returncode == 2 and "experiment.json: digest: does not match" in result.stderr
+
+
+def test_a_full_stdout_is_one_line_exit_2():
+    import subprocess
+    import sys
+
+    with open("/dev/full", "w") as full:
+        result = subprocess.run([sys.executable, "-m", "gaitkit", "simulate", "examples/gaits/tripod.json"],
+                                stdout=full, stderr=subprocess.PIPE, text=True, timeout=120,
+                                cwd=Path(__file__).resolve().parents[2])
+    assert result.returncode == 2
+    assert result.stderr.strip() == "gaitkit: error: cannot write the output: No space left on device"
+
+
+def test_usage_errors_and_odd_names_are_one_line(tmp_path):
+    result = gaitkit("experiment", "--out", tmp_path / "x")
+    assert result.returncode == 2 and result.stderr.count("\n") == 1 and "Choose from: paper" in result.stderr
+    odd = tmp_path / "a\nb"
+    odd.mkdir()
+    (odd / "bad.json").write_text('[-1, "0x1000"]')
+    result = gaitkit("simulate", odd / "bad.json")
+    assert result.returncode == 2 and result.stderr.count("\n") == 1 and "a\\nb" in result.stderr
+
+
+def test_a_line_break_in_the_gait_name_cannot_end_the_verilog_comment(tmp_path):
+    odd = tmp_path / "x\nmodule evil; endmodule //"
+    odd.mkdir()
+    (odd / "g.json").write_bytes((Path(__file__).resolve().parents[2] / "examples/gaits/tripod.json").read_bytes())
+    assert gaitkit("verilog", odd / "g.json", "-o", tmp_path / "v.v").returncode == 0
+    assert not any(line.startswith("module evil") for line in (tmp_path / "v.v").read_text().splitlines())

@@ -135,3 +135,23 @@ def test_non_regular_inputs_are_refused_before_opening(tmp_path):
         read_bytes(tmp_path)
     with pytest.raises(InputError, match="not a regular file"):
         read_bytes("/dev/zero")
+
+
+def test_outputs_go_through_links_and_never_over_devices_or_fifos(tmp_path):
+    from gaitkit.sim.errors import InputError
+
+    (tmp_path / "real.txt").write_text("old")
+    (tmp_path / "link.txt").symlink_to("real.txt")
+    write_atomic(tmp_path / "link.txt", "new")
+    assert (tmp_path / "link.txt").is_symlink() and (tmp_path / "real.txt").read_text() == "new"
+    os.mkfifo(tmp_path / "fifo")
+    for target in (tmp_path / "fifo", Path("/dev/null")):
+        with pytest.raises(InputError, match=r"cannot write: not a regular file, got mode [pc]"):
+            write_atomic(target, "x")
+    assert stat.S_ISFIFO(os.stat(tmp_path / "fifo").st_mode) and stat.S_ISCHR(os.stat("/dev/null").st_mode)
+
+
+def test_a_line_break_in_a_name_stays_one_line():
+    from gaitkit.sim.errors import InputError
+
+    assert InputError("a\nb.json", "x\ry", "bad").line() == "a\\nb.json: x\\ry: bad"
