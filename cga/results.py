@@ -11,6 +11,7 @@
 content does not match it, so a hand-edited fitness is not shown as the CGA's. Version 1 (no digest) is read.
 """
 
+import contextlib
 import fcntl
 import hashlib
 import os
@@ -105,24 +106,48 @@ def claimed(directory, create=True):
         os.close(fd)
 
 
+#: What gaitkit writes into an output directory besides an evolve run's own files: an experiment's record, the
+#: physics comparison (``physics-compare``) and, in ``report/``, the report (``gaitkit report``'s default).
+DERIVED = ("experiment.json", "physics.json", "figure-4-physics.svg", "figure-5.svg")
+_REPORT = re.compile(r"report\.html|[\w.-]+\.png")
+_POPULATION = re.compile(r"population-\d+")
+
+
 def holds_run(directory):
-    """Whether ``directory`` holds (part of) an evolve run: a checkpoint, a best.json or snapshots."""
+    """Whether ``directory`` holds (part of) an earlier gaitkit output: an evolve run (a checkpoint, a
+    best.json, stats or snapshots), an experiment (its record, or a run in a ``population-N``), a physics
+    comparison or a report."""
     directory = Path(directory)
     snapshots = directory / "snapshots"
-    return (any((directory / name).exists() for name in (CHECKPOINT, "best.json", "stats.csv"))
-            or (snapshots.is_dir() and any(_SNAPSHOT.fullmatch(p.name) for p in snapshots.iterdir())))
+    return (any((directory / name).exists() for name in (CHECKPOINT, "best.json", "stats.csv", *DERIVED))
+            or (snapshots.is_dir() and any(_SNAPSHOT.fullmatch(p.name) for p in snapshots.iterdir()))
+            or (directory / "report" / "report.html").exists()
+            or any(holds_run(p) for p in _populations(directory)))
 
 
-def remove_run(directory):
-    """Remove an earlier run's files from ``directory`` (for ``--overwrite``), so none of them can pass for
-    the new run's: its checkpoint, best.json, stats.csv and every snapshot. Other files are left alone."""
+def _populations(directory):
+    return sorted(p for p in directory.glob("population-*") if _POPULATION.fullmatch(p.name) and p.is_dir())
+
+
+def remove_run(directory, keep=()):
+    """Remove an earlier output's files from ``directory`` (for ``--overwrite``), so none of them can pass for
+    the new one's: a run's checkpoint, best.json, stats.csv and every snapshot, an experiment's record and
+    populations, a physics comparison and a report. Other files are left alone; folders left empty go, except
+    those in ``keep`` (population folders the caller holds locked and is about to fill)."""
     directory = Path(directory)
-    snapshots = directory / "snapshots"
-    if snapshots.is_dir():
-        for path in snapshots.iterdir():
-            if _SNAPSHOT.fullmatch(path.name):
-                path.unlink(missing_ok=True)
-    for name in (CHECKPOINT, "best.json", "stats.csv"):
+    for population in _populations(directory):
+        remove_run(population)
+        if population not in keep:
+            with contextlib.suppress(OSError):
+                population.rmdir()
+    for folder, pattern in ((directory / "snapshots", _SNAPSHOT), (directory / "report", _REPORT)):
+        if folder.is_dir():
+            for path in folder.iterdir():
+                if pattern.fullmatch(path.name):
+                    path.unlink(missing_ok=True)
+            with contextlib.suppress(OSError):
+                folder.rmdir()
+    for name in (CHECKPOINT, "best.json", "stats.csv", *DERIVED):
         (directory / name).unlink(missing_ok=True)
 
 

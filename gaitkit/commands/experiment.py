@@ -58,16 +58,15 @@ def command(name, robot_path, seed, populations, population, generations, snapsh
         folders = [directory / f"population-{k + 1}" for k in range(populations)]
         earlier = sorted({*folders, *(p for p in directory.glob("population-*") if p.is_dir())})
         held = [p.name for p in earlier if holds_run(p)]
-        replacing = (directory / "experiment.json").exists() or held
+        replacing = holds_run(directory)
         if replacing and not overwrite:
-            what = "an earlier experiment" if (directory / "experiment.json").exists() else f"a run in {held[0]}"
+            what = ("an earlier experiment" if (directory / "experiment.json").exists() else
+                    f"a run in {held[0]}" if held else "an earlier gaitkit output")
             raise InputError(directory, None, f"holds {what}: choose another --out, or --overwrite it")
         for folder in folders:
             stack.enter_context(claimed(folder))
         if replacing:
-            (directory / "experiment.json").unlink(missing_ok=True)
-            for folder in earlier:
-                remove_run(folder)
+            remove_run(directory, keep=folders)
         _experiment(name, robot, config, seed, populations, directory, physics)
 
 

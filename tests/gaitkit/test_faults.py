@@ -300,3 +300,23 @@ def test_a_line_break_in_the_gait_name_cannot_end_the_verilog_comment(tmp_path):
     (odd / "g.json").write_bytes((Path(__file__).resolve().parents[2] / "examples/gaits/tripod.json").read_bytes())
     assert gaitkit("verilog", odd / "g.json", "-o", tmp_path / "v.v").returncode == 0
     assert not any(line.startswith("module evil") for line in (tmp_path / "v.v").read_text().splitlines())
+
+
+def test_overwrite_replaces_any_earlier_output_and_nothing_else(tmp_path):
+    exp = tmp_path / "exp"
+    assert gaitkit("experiment", "paper", "--populations", 2, *SMALL, "--out", exp).returncode == 0
+    assert gaitkit("report", exp).returncode == 0
+    (exp / "notes.txt").write_text("mine")
+    # An evolve run over an experiment: refused without --overwrite, then the experiment is gone.
+    refused = gaitkit("evolve", *SMALL, "--out", exp)
+    assert refused.returncode == 2 and "holds an earlier run" in refused.stderr
+    assert gaitkit("evolve", *SMALL, "--seed", 3, "--out", exp, "--overwrite").returncode == 0
+    fresh = tmp_path / "fresh"
+    assert gaitkit("evolve", *SMALL, "--seed", 3, "--out", fresh).returncode == 0
+    assert files(exp) == {**files(fresh), "notes.txt": b"mine"}
+    # And an experiment over that evolve run, with a report in it: none of the run's files stay.
+    assert gaitkit("report", exp).returncode == 0
+    assert gaitkit("experiment", "paper", "--populations", 1, *SMALL, "--out", exp, "--overwrite").returncode == 0
+    assert not any((exp / name).exists() for name in ("best.json", "checkpoint.json", "stats.csv", "snapshots",
+                                                      "report"))
+    assert sorted(p.name for p in exp.iterdir()) == ["experiment.json", "notes.txt", "population-1"]
