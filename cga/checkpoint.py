@@ -119,16 +119,21 @@ def dumps(run, extra=None):
     return json.dumps(document) + "\n"
 
 
-def loads(text, robot, source="<checkpoint>"):
+def loads(text, robot, source="<checkpoint>", unsealed=False):
     """A :class:`Run` (and the parsed document) from checkpoint text, on ``robot`` (whose digest the caller
     checks). Raises :class:`CheckpointError` for content that fails a check, and ``ValueError``, ``KeyError``,
-    ``TypeError`` (or another of :data:`MALFORMED`) for a malformed checkpoint."""
+    ``TypeError`` (or another of :data:`MALFORMED`) for a malformed checkpoint. A checkpoint of version 1 or 2
+    carries no digest: its settings and statistics cannot be checked (any file can claim those versions), so
+    it is refused unless ``unsealed`` says the caller trusts it."""
     document = json.loads(text, parse_constant=_reject_constant)
     if not isinstance(document, dict):
         raise CheckpointError(None, "expected a JSON object")
     version = document.get("version")
     if document.get("format") != FORMAT or version not in (1, 2, VERSION):
         raise CheckpointError(None, f"not a version-1 to version-{VERSION} {FORMAT} file")
+    if version < 3 and not unsealed:
+        raise CheckpointError("version", f"{version} has no digest, so its content cannot be checked; resume it "
+                                         "with --trust-unsealed if you trust the file")
     if version >= 3 and document.get("digest") != digest(document):
         raise CheckpointError("digest", "does not match the content: the checkpoint was edited or damaged")
     data = document["state"]

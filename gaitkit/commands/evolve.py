@@ -69,7 +69,7 @@ def robot_for_resume(recorded, robot_path, source):
     return robot
 
 
-def _load_checkpoint(directory, robot_path):
+def _load_checkpoint(directory, robot_path, unsealed=False):
     import json
 
     from gaitkit.cga import checkpoint
@@ -89,7 +89,7 @@ def _load_checkpoint(directory, robot_path):
         raise InputError(path, "robot", "must be an object with string fields source and sha256")
     robot = robot_for_resume(recorded, robot_path, path)
     try:
-        run, _ = checkpoint.loads(text, robot, str(path))
+        run, _ = checkpoint.loads(text, robot, str(path), unsealed)
     except checkpoint.CheckpointError as exc:
         raise InputError(path, exc.field, f"{exc.problem}; refusing to resume") from None
     except checkpoint.MALFORMED as exc:
@@ -133,8 +133,11 @@ def summary(run):
 @click.option("--resume", type=click.Path(file_okay=False), default=None,
               help="Continue the interrupted run in DIR from its checkpoint.")
 @click.option("--overwrite", is_flag=True, help="Replace an earlier run in --out DIR.")
+@click.option("--trust-unsealed", is_flag=True,
+              help="With --resume: accept a checkpoint of an older gaitkit, which carries no digest (its settings "
+                   "and statistics are then taken on trust; fitness is still re-evaluated).")
 def command(robot_path, seed, generations, population, snapshots, restart_after, checkpoint_every, out, resume,
-            overwrite):
+            overwrite, trust_unsealed):
     """Evolve a gait with the Cyclic Genetic Algorithm and write DIR/best.json, DIR/snapshots/ and
     DIR/stats.csv. The same seed and options give byte-identical files."""
     from gaitkit.cga import checkpoint
@@ -162,7 +165,7 @@ def command(robot_path, seed, generations, population, snapshots, restart_after,
             if directory.is_dir():
                 stack.enter_context(claimed(directory, create=False))
             kernels_ready()
-            run = _load_checkpoint(directory, robot_path)
+            run = _load_checkpoint(directory, robot_path, trust_unsealed)
         else:
             if out is None:
                 raise InputError(None, "--out", "missing: give --out DIR (or --resume DIR)")

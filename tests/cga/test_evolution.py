@@ -127,7 +127,9 @@ def test_version_1_checkpoints_resume_without_restarts():
         del document["state"][name]
     for population in document["populations"]:
         population["stats"] = [row[:5] for row in population["stats"]]
-    resumed, _ = checkpoint.loads(json.dumps(document), robot)
+    with pytest.raises(checkpoint.CheckpointError, match=r"^version: 1 has no digest"):
+        checkpoint.loads(json.dumps(document), robot)        # unsealed: only on the caller's word
+    resumed, _ = checkpoint.loads(json.dumps(document), robot, unsealed=True)
     assert resumed.config == config
     assert checkpoint.dumps(resumed.run()) == checkpoint.dumps(whole)
 

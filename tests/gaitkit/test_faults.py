@@ -77,12 +77,16 @@ def test_edited_checkpoint_is_refused(tmp_path, finished, change, words, rediges
     _refused(tmp_path, words if redigest else "digest: does not match the content")
 
 
-def test_version_2_checkpoint_without_digest_still_resumes(tmp_path, finished):
+def test_version_2_checkpoint_without_digest_resumes_only_when_trusted(tmp_path, finished):
     document = _copy(finished, tmp_path)
     del document["digest"]
-    document["version"] = 2
+    document["version"] = 2          # what a forger would write to skip the digest
+    document["config"]["mutation_rate"] = 0.5
     (tmp_path / "checkpoint.json").write_text(json.dumps(document) + "\n")
-    result = gaitkit("evolve", "--resume", tmp_path)
+    _refused(tmp_path, "version: 2 has no digest, so its content cannot be checked")
+    document["config"]["mutation_rate"] = 0.05
+    (tmp_path / "checkpoint.json").write_text(json.dumps(document) + "\n")
+    result = gaitkit("evolve", "--resume", tmp_path, "--trust-unsealed")
     assert result.returncode == 0, result.stderr
     assert files(tmp_path) == finished
 
