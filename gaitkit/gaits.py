@@ -15,11 +15,14 @@ def load_gait(path):
     if isinstance(data, list):
         return ActivationSequence.from_marked(data, str(path))
     if isinstance(data, dict) and "expanded" in data:
+        sequence = ActivationSequence.from_marked(data["expanded"], str(path), "expanded")
         if data.get("format") == "gaitkit-evolve-result":
             from .runs import check_sealed
 
-            check_sealed(data, path, (1, 2))
-        return ActivationSequence.from_marked(data["expanded"], str(path), "expanded")
+            # A gait is only its sequence here: every command recomputes what it shows, so an unsealed
+            # (older) result is as good as a sealed one; an edited sealed one is still refused.
+            check_sealed(data, path, (1, 2), unsealed=True)
+        return sequence
     from gaitkit.cga.chromosome import is_chromosome_data, parse_chromosome
     from gaitkit.cga.expansion import expand
 

@@ -36,14 +36,18 @@ _MAX_COUNT = 10 ** 9
 _SNAPSHOT_NAME = re.compile(r"gen-(\d+)\.json")
 
 
-def check_sealed(data, file, versions):
+def check_sealed(data, file, versions, unsealed=False):
     """Refuse a result document whose version is not in ``versions`` (the first one without a digest, the
-    others sealed with one) or whose content does not match its ``digest`` (cga.results)."""
+    others sealed with one) or whose content does not match its ``digest`` (cga.results). A file of the first
+    version cannot be checked (any file can claim that version), so it is refused unless ``unsealed``."""
     version = data.get("version")
     if type(version) is not int or version not in versions:        # not True, not 1.0
         expected = " or ".join(str(v) for v in versions)
         raise InputError(file, "version", f"unsupported version, expected {expected}, got {shown(version)}")
     if version == versions[0]:
+        if not unsealed:
+            raise InputError(file, "version", f"{version} has no digest, so its numbers cannot be checked; pass "
+                                              "--trust-unsealed if you trust the file")
         return
     if not isinstance(data.get("digest"), str):
         raise InputError(file, "digest", f"missing: a version {version} result is sealed with one")
@@ -94,7 +98,7 @@ class Experiment:
     robot: dict
 
 
-def load_output(path):
+def load_output(path, unsealed=False):
     """An :class:`Experiment` from an experiment directory, or an :class:`EvolveRun` from an evolve directory."""
     path = Path(path)
     if not path.exists():
@@ -102,41 +106,41 @@ def load_output(path):
     if not path.is_dir():
         raise InputError(path, None, "not a directory (expected an evolve or experiment output directory)")
     if (path / "experiment.json").is_file():
-        return _load_experiment(path)
+        return _load_experiment(path, unsealed)
     if (path / "best.json").is_file():
-        return load_evolve(path)
+        return load_evolve(path, unsealed)
     raise InputError(path, None, "not an evolve or experiment output directory: no best.json or experiment.json")
 
 
-def load_evolve(path):
+def load_evolve(path, unsealed=False):
     """An :class:`EvolveRun` from an evolve directory."""
     path = Path(path)
-    best = _load_result(path / "best.json")
+    best = _load_result(path / "best.json", unsealed)
     snapshots = {}
     folder = path / "snapshots"
     if folder.is_dir():
         for file in sorted(folder.iterdir()):
             match = _SNAPSHOT_NAME.fullmatch(file.name)
             if match:
-                result = _load_result(file)
+                result = _load_result(file, unsealed)
                 if result.generation != int(match.group(1)):
                     raise InputError(file, "generation", f"does not match the file name, got {result.generation}")
                 snapshots[result.generation] = result
+    stats = _load_stats(path / "stats.csv")
     if best.stats_sha256 is not None:
         written = "sha256:" + hashlib.sha256(read_bytes(path / "stats.csv")).hexdigest()
         if written != best.stats_sha256:
             raise InputError(path / "stats.csv", None, f"does not match the digest {path / 'best.json'} records "
                                                        "for it: the file was edited or damaged")
-    return EvolveRun(path, best, snapshots, _load_stats(path / "stats.csv"))
+    return EvolveRun(path, best, snapshots, stats)
 
 
-def _load_result(file):
+def _load_result(file, unsealed=False):
     data = read_json(file)
     if not isinstance(data, dict):
         raise InputError(file, None, "expected a JSON object")
     if data.get("format") != EVOLVE_FORMAT:
         raise InputError(file, "format", f"expected {EVOLVE_FORMAT!r}, got {shown(data.get('format'))}")
-    check_sealed(data, file, (1, 2))
     if "expanded" not in data:
         raise InputError(file, "expanded", "missing field")
     sequence = ActivationSequence.from_marked(data["expanded"], str(file), "expanded")
@@ -144,9 +148,11 @@ def _load_result(file):
     stats_sha256 = data.get("stats_sha256")
     if stats_sha256 is not None and not isinstance(stats_sha256, str):
         raise InputError(file, "stats_sha256", f"must be a string, got {stats_sha256!r}")
-    return Result(file, sequence, _integer(data, "fitness", file), _number(data, "distance_cm", file),
-                  _integer(data, "generation", file), _integer(data, "seed", file), _robot(data, file), physics,
-                  stats_sha256)
+    result = Result(file, sequence, _integer(data, "fitness", file), _number(data, "distance_cm", file),
+                    _integer(data, "generation", file), _integer(data, "seed", file), _robot(data, file), physics,
+                    stats_sha256)
+    check_sealed(data, file, (1, 2), unsealed)      # last: a malformed field is named as such first
+    return result
 
 
 def _load_stats(file):
@@ -178,14 +184,13 @@ def _load_stats(file):
     return columns
 
 
-def _load_experiment(path):
+def _load_experiment(path, unsealed=False):
     file = path / "experiment.json"
     data = read_json(file)
     if not isinstance(data, dict):
         raise InputError(file, None, "expected a JSON object")
     if data.get("format") != EXPERIMENT_FORMAT:
         raise InputError(file, "format", f"expected {EXPERIMENT_FORMAT!r}, got {shown(data.get('format'))}")
-    check_sealed(data, file, (1, 2))
     snapshots = data.get("snapshots")
     if not isinstance(snapshots, list) or not snapshots or not all(_is_int(g) and g >= 0 for g in snapshots):
         raise InputError(file, "snapshots", "must be a non-empty list of generation numbers")
@@ -210,7 +215,8 @@ def _load_experiment(path):
         folder = path / f"population-{index}"
         if not (folder / "best.json").is_file():
             raise InputError(folder, None, "missing population directory (no best.json)")
-        runs.append(load_evolve(folder))
+        runs.append(load_evolve(folder, unsealed))
+    check_sealed(data, file, (1, 2), unsealed)
     return Experiment(path, tuple(snapshots), mean, physics, tuple(populations), tuple(runs), _robot(data, file))
 
 

@@ -154,7 +154,10 @@ def _correlation(xs, ys):
               help="Analyse on this robot TOML (default: the recorded robot, found by its sha256).")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
               help="Where to write report.html and the PNGs (default: DIRECTORY/report).")
-def command(directory, robot_path, out_dir):
+@click.option("--trust-unsealed", is_flag=True,
+              help="Accept results of an older gaitkit, which carry no digest (their numbers are then taken on "
+                   "trust).")
+def command(directory, robot_path, out_dir, trust_unsealed):
     """Write DIRECTORY/report/report.html (self-contained, images embedded) and its PNGs for an evolve or
     experiment output directory, and print the page's path."""
     from gaitkit.sim.files import write_atomic
@@ -162,7 +165,7 @@ def command(directory, robot_path, out_dir):
     from .. import __version__
     from ..runs import Experiment, load_output
 
-    output = load_output(directory)
+    output = load_output(directory, trust_unsealed)
     record_file = output.path / ("experiment.json" if isinstance(output, Experiment) else "best.json")
     record = output.robot if isinstance(output, Experiment) else output.best.robot
     robot, note = resolve_robot(record, record_file, robot_path)

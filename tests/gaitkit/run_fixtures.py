@@ -5,18 +5,26 @@ search with bit-flip mutation over ``[tail, -1, cycle]`` sequences, evaluated by
 """
 
 import csv
+import hashlib
 import io
 import json
 
 import numpy as np
 from gaitkit.sim.analysis import analyse, tripod_in_nature
 from gaitkit.sim.batch import expand, total_movement
+from gaitkit.sim.files import content_digest
 from gaitkit.sim.model import DISTANCE_ACTIVATIONS, FITNESS_ACTIVATIONS, subunits_to_cm
 from gaitkit.sim.sequence import ActivationSequence
 
-__all__ = ["write_evolve_dir", "write_experiment_dir"]
+__all__ = ["sealed", "write_evolve_dir", "write_experiment_dir"]
 
 STATS_HEADER = ["generation", "best_fitness", "mean_fitness", "min_fitness", "best_distance_cm", "restarts"]
+
+
+def sealed(document):
+    """``document`` with its digest, as gaitkit.cga.results seals results (version 2); tests that edit a
+    fixture file on purpose re-seal it to reach the check they are about."""
+    return {**{k: v for k, v in document.items() if k != "digest"}, "digest": content_digest(document)}
 
 
 def _robot_record(robot):
@@ -26,7 +34,7 @@ def _robot_record(robot):
 def _result(robot, sequence, fitness, generation, seed, config):
     distance = int(total_movement(robot, expand([sequence], DISTANCE_ACTIVATIONS))[0])
     return {
-        "format": "gaitkit-evolve-result", "version": 1,
+        "format": "gaitkit-evolve-result", "version": 2,
         "chromosome": {"tail": list(sequence.tail), "genes": [[a, 1] for a in sequence.cycle]},
         "expanded": sequence.marked(), "fitness": int(fitness), "distance_cm": subunits_to_cm(distance),
         "generation": generation, "seed": seed, "config": config, "robot": _robot_record(robot),
@@ -64,12 +72,14 @@ def write_evolve_dir(path, robot, seed, generations=30, snapshots=(5, 10, 30), s
         writer.writerow([generation, int(fitness.max()), float(fitness.mean()), int(fitness.min()),
                          result["distance_cm"], 0])
         if generation in snapshots:
-            (path / "snapshots" / f"gen-{generation:06d}.json").write_text(json.dumps(result))
+            (path / "snapshots" / f"gen-{generation:06d}.json").write_text(json.dumps(sealed(result)))
         parents = population[order[: size // 2]]
         children = parents.copy()
         flips = rng.random((*children.shape, 12)) < 0.04
         children ^= (flips * (1 << np.arange(12))).sum(axis=-1)
         population = np.concatenate([parents, children])
+    result["stats_sha256"] = "sha256:" + hashlib.sha256(table.getvalue().encode()).hexdigest()
+    result = sealed(result)
     (path / "best.json").write_text(json.dumps(result))
     (path / "stats.csv").write_text(table.getvalue())
     return result
@@ -90,10 +100,10 @@ def write_experiment_dir(path, robot, seeds=(1, 2, 3), generations=30, snapshots
         populations.append({"seed": seed, "final_distance_cm": best["distance_cm"],
                             "tripod": tripod_in_nature(robot, sequence),
                             "class": analyse(robot, sequence).classification, "restarts": 0})
-    data = {"format": "gaitkit-experiment", "version": 1, "snapshots": list(snapshots),
+    data = {"format": "gaitkit-experiment", "version": 2, "snapshots": list(snapshots),
             "mean_distance_cm": {str(g): float(np.mean(v)) for g, v in distances.items()},
             "populations": populations, "robot": _robot_record(robot)}
     if physics:
         data["physics_distance_cm"] = {str(g): float(np.mean(v)) for g, v in physical.items()}
-    (path / "experiment.json").write_text(json.dumps(data))
+    (path / "experiment.json").write_text(json.dumps(sealed(data)))
     return data

@@ -243,6 +243,7 @@ def test_experiment_on_a_full_disk_is_one_line_exit_2(tmp_path, monkeypatch):
     ("best.json", lambda d: d.update(fitness=d["fitness"] + 500000), "best.json: digest: does not match"),
     ("best.json", lambda d: d.pop("digest"), "best.json: digest: missing"),
     ("best.json", lambda d: d.update(version=True), "best.json: version: unsupported version"),
+    ("best.json", lambda d: (d.pop("digest"), d.update(version=1, fitness=999999)), "best.json: version: 1 has no"),
     ("snapshots/gen-000030.json", lambda d: d.update(distance_cm=999.0), "gen-000030.json: digest: does not match"),
     ("stats.csv", None, "stats.csv: does not match the digest"),
 ])
@@ -256,8 +257,9 @@ def test_edited_results_are_refused_by_their_readers(tmp_path, finished, name, e
         edit(document)
         (out / name).write_text(json.dumps(document))
     commands = [("report", out, "--out", tmp_path / "report")]
-    if name != "stats.csv":
-        commands.append(("simulate", out / name))       # a result is a GAIT for every command
+    if name != "stats.csv" and "version: 1" not in words:
+        commands.append(("simulate", out / name))       # a result is a GAIT for every command (its sequence
+                                                        # only: an unsealed one is read, see docs/analysis.md)
     for command in commands:
         result = gaitkit(*command)
         assert result.returncode == 2, result.stderr

@@ -346,7 +346,8 @@ def _evolve_mutations():
 
     return [
         ("best-version-true", best(lambda d: d.__setitem__("version", True)), "best.json", "version"),
-        ("best-version-2", best(lambda d: d.__setitem__("version", 2)), "best.json", "version"),
+        ("best-version-3", best(lambda d: d.__setitem__("version", 3)), "best.json", "version"),
+        ("best-version-1", best(lambda d: d.__setitem__("version", 1)), "best.json", "version"),
         ("best-format", best(lambda d: d.__setitem__("format", "x")), "best.json", "format"),
         ("best-no-expanded", best(lambda d: d.pop("expanded")), "best.json", "expanded"),
         ("best-expanded-bad", best(lambda d: d.__setitem__("expanded", [-1, "0x1000"])), "best.json",

@@ -10,7 +10,7 @@ from gaitkit.sim.robot import default_robot
 from gaitkit.cli import main
 from tests.cli import ROOT, gaitkit
 from tests.gaitkit.render.test_html import external_references
-from tests.gaitkit.run_fixtures import write_evolve_dir, write_experiment_dir
+from tests.gaitkit.run_fixtures import sealed, write_evolve_dir, write_experiment_dir
 
 
 @pytest.fixture(scope="module")
@@ -95,18 +95,26 @@ def test_stats_header_is_the_cgas_and_older_directories_still_load(tmp_path):
     run = tmp_path / "run"
     write_evolve_dir(run, default_robot(), seed=5, generations=6, snapshots=(6,))
     stats = run / "stats.csv"
-    # An evolve directory from before restarts: no restarts column.
+    # An evolve directory from before restarts: no restarts column, and (older still) no digests: read only
+    # on the user's word.
     stats.write_text("\n".join(line.rsplit(",", 1)[0] for line in stats.read_text().splitlines()) + "\n")
-    assert runs.load_output(run).stats["generation"] == list(range(1, 7))
-    assert gaitkit("report", run).returncode == 0
+    for result in (run / "best.json", *(run / "snapshots").iterdir()):
+        data = json.loads(result.read_text())
+        for key in ("digest", "stats_sha256"):
+            data.pop(key, None)
+        result.write_text(json.dumps({**data, "version": 1}))
+    assert runs.load_output(run, unsealed=True).stats["generation"] == list(range(1, 7))
+    refused = gaitkit("report", run)
+    assert refused.returncode == 2 and "best.json: version: 1 has no digest" in refused.stderr
+    assert gaitkit("report", run, "--trust-unsealed").returncode == 0
 
 
 def test_report_flags_recorded_numbers_the_model_disagrees_with(tmp_path):
     run = tmp_path / "run"
     write_evolve_dir(run, default_robot(), seed=6, generations=3, snapshots=(3,))
     data = json.loads((run / "best.json").read_text())
-    data["distance_cm"] += 50
-    (run / "best.json").write_text(json.dumps(data))
+    data["distance_cm"] += 50          # sealed again: a result from another model version, not an edit
+    (run / "best.json").write_text(json.dumps(sealed(data)))
     result = gaitkit("report", run)
     assert result.returncode == 0 and "warning: run: recorded distance" in result.stderr
 
@@ -133,9 +141,10 @@ def test_bad_evolve_dir_one_line_exit_2(tmp_path, capsys, damage, message):
 
 
 def _edit(path, **changes):
+    """Change fields and seal the file again, to reach the check after the digest's."""
     data = json.loads(path.read_text())
     data.update(changes)
-    path.write_text(json.dumps(data))
+    path.write_text(json.dumps(sealed(data)))
 
 
 def test_bad_experiment_dirs(tmp_path, experiment):

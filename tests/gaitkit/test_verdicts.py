@@ -13,8 +13,8 @@ from gaitkit.sim.sequence import ActivationSequence
 
 from gaitkit.cli import main
 from gaitkit.render import verdicts
-from tests.gaitkit.run_fixtures import write_evolve_dir
-from tests.gaitkit.test_cli import GAITS
+from tests.cli import GAITS
+from tests.gaitkit.run_fixtures import sealed, write_evolve_dir
 from tests.sim.test_tripod import UNEQUAL_HALVES
 
 DISAGREEING = ("tripod in nature: yes (alternating support triples, the paper's); "
@@ -112,7 +112,7 @@ def test_report_shows_both_and_warns_only_within_one_verdict(tmp_path, capsys):
     best = json.loads((run / "best.json").read_text())
     best["expanded"] = UNEQUAL_HALVES
     best["distance_cm"] = subunits_to_cm(distance(default_robot(), ActivationSequence.from_marked(UNEQUAL_HALVES)))
-    (run / "best.json").write_text(json.dumps(best))
+    (run / "best.json").write_text(json.dumps(sealed(best)))
     _, err = run_cli(capsys, "report", run)
     text = (run / "report" / "report.html").read_text()
     assert "<th>tripod in nature</th><th>gait class</th>" in text
@@ -130,7 +130,7 @@ def test_report_warns_when_a_recorded_verdict_is_not_the_same_verdict_recomputed
     entry = document["populations"][0]
     entry["tripod"] = not entry["tripod"]
     entry["class"] = "wave/metachronal" if entry["class"] != "wave/metachronal" else "other"
-    (tmp_path / "exp" / "experiment.json").write_text(json.dumps(document))
+    (tmp_path / "exp" / "experiment.json").write_text(json.dumps(sealed(document)))
     _, err = run_cli(capsys, "report", tmp_path / "exp")
     recorded = verdicts.yes_no(entry["tripod"])
     assert f"warning: population-1: recorded tripod in nature {recorded}, the model gives" in err
