@@ -77,8 +77,11 @@ def test_mutated_manifests(data):
     manifest = json.loads(VALID[("json", data.draw(st.booleans()))])
     for _ in range(data.draw(st.integers(1, 3))):
         key = data.draw(st.sampled_from(sorted(manifest)))
-        if data.draw(st.booleans()) and key == "words" and manifest["words"]:
-            index = data.draw(st.integers(0, len(manifest["words"]) - 1))
+        words = manifest.get("words")
+        # An earlier mutation may have made "words" anything: only a list of objects has entries to edit.
+        if (data.draw(st.booleans()) and key == "words" and isinstance(words, list) and words
+                and all(isinstance(entry, dict) for entry in words)):
+            index = data.draw(st.integers(0, len(words) - 1))
             field = data.draw(st.sampled_from(["word", "address", "note"]))
             manifest["words"][index][field] = data.draw(JSON_VALUES)
         elif data.draw(st.booleans()):
