@@ -7,7 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-__all__ = ["GAITS", "ROOT", "gaitkit"]
+__all__ = ["GAITS", "ROOT", "files", "gaitkit"]
 
 ROOT = Path(__file__).resolve().parents[1]
 GAITS = ROOT / "examples" / "gaits"
@@ -39,3 +39,9 @@ def gaitkit(*args, process=False, env=None, timeout=900):
     out.flush()
     err.flush()
     return subprocess.CompletedProcess(argv, code, out.buffer.getvalue().decode(), err.buffer.getvalue().decode())
+
+
+def files(directory):
+    """Every file under ``directory``, by relative path, with its bytes: what "byte-identical" compares."""
+    return {p.relative_to(directory).as_posix(): p.read_bytes() for p in sorted(Path(directory).rglob("*"))
+            if p.is_file()}

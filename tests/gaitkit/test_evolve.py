@@ -7,7 +7,6 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pytest
 from gaitkit.sim import files as files_module
@@ -16,16 +15,13 @@ from gaitkit.sim.model import distance, fitness
 from gaitkit.sim.robot import default_robot
 from gaitkit.sim.sequence import ActivationSequence
 
-from tests.cli import ROOT, gaitkit
+from tests.cli import ROOT, files, gaitkit
 
 SMALL = ("--generations", "30", "--population", "16")
 
 
 
 
-def files(directory):
-    return {p.relative_to(directory).as_posix(): p.read_bytes() for p in sorted(Path(directory).rglob("*"))
-            if p.is_file()}
 
 
 def test_evolve_writes_results_that_the_model_confirms(tmp_path):

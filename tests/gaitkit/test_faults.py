@@ -7,14 +7,11 @@ from pathlib import Path
 import pytest
 from gaitkit.cga import checkpoint
 
-from tests.cli import gaitkit
+from tests.cli import files, gaitkit
 
 SMALL = ("--generations", "30", "--population", "16")
 
 
-def files(directory):
-    return {p.relative_to(directory).as_posix(): p.read_bytes() for p in sorted(Path(directory).rglob("*"))
-            if p.is_file()}
 
 
 @pytest.fixture(scope="module")
