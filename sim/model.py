@@ -1,35 +1,53 @@
 """The scalar reference model: one robot, one activation at a time (the paper's Figures 2 and 3).
 
-This is the golden model: the batch evaluator and the HDL are checked against it. Every quantity is an
-integer; forward movement is kept in sixtieths of a length unit (:data:`SUBUNITS`) so that the mean over
-one to six grounded legs, and over one to three legs per side, is exact. ``docs/model.md`` gives the
-formulas and ties each to the paper.
+This is the golden model: the compiled kernel (:mod:`sim.kernel`) and the HDL are checked against it. It runs
+the rules of :mod:`sim.rules` as they are (the kernel compiles the same functions), one leg at a time, and keeps
+the body's planar pose. Lengths are integers in 0.1 mm; movement is kept in sixtieths of that (:data:`SUBUNITS`)
+and headings in :data:`~sim.rules.HEADING_UNITS` per revolution. ``docs/model.md`` gives the formulas and ties
+each to the paper.
 """
 
 from dataclasses import dataclass
 from itertools import combinations
 
-from .activation import LEFT_LEGS, LEG_COUNT, RIGHT_LEGS, horizontal_bit, vertical_bit
+from .activation import LEG_COUNT, horizontal_bit, vertical_bit
+from .rules import (
+    GAITKIT,
+    HEADING_UNITS,
+    PAPER,
+    PROFILES,
+    SUBUNITS,
+    body_motion,
+    contact,
+    credited_movement,
+    move,
+    rate_share,
+    rotate,
+    support_holds,
+)
 
 __all__ = [
     "DISTANCE_ACTIVATIONS",
     "FITNESS_ACTIVATIONS",
     "SUBUNITS",
     "LegsState",
+    "Pose",
     "Step",
+    "Walk",
     "distance",
     "fitness",
+    "heading_degrees",
     "initial_state",
+    "profile_number",
     "simulate",
     "step",
     "subunits_to_cm",
     "subunits_to_mm",
     "support_contains_com",
     "support_holds",
+    "walk",
 ]
 
-#: Movement is counted in 1/60 of a length unit: 60 is divisible by every grounded-leg count 1..6.
-SUBUNITS = 60
 #: The paper reports distance travelled in 300 activations ...
 DISTANCE_ACTIVATIONS = 300
 #: ... and computes fitness over 100.
@@ -47,17 +65,54 @@ class LegsState:
 
 
 @dataclass(frozen=True)
+class Pose:
+    """The body's planar pose relative to where it started: ``x`` along the initial heading and ``y`` to its
+    left, in subunits; ``heading`` counter-clockwise in :data:`~sim.rules.HEADING_UNITS`. The paper profile
+    keeps only ``x``, its credited movement."""
+
+    x: int = 0
+    y: int = 0
+    heading: int = 0
+
+
+@dataclass(frozen=True)
 class Step:
-    """What one activation did: the state after it and the quantities of Figure 3."""
+    """What one activation did: the state and pose after it, and the quantities of Figure 3."""
 
     activation: int
     state: LegsState        #: leg positions after the activation
-    grounded: tuple         #: the probable legs on the ground at the activation's end (bools, leg order)
+    pose: Pose              #: the body's pose after it
+    grounded: tuple         #: the legs bearing load at the activation's end (bools, leg order)
     belly_down: bool        #: at the end no foot reaches below the belly: the body lies on it
-    balanced: bool          #: the support polygon held the centre of mass in both halves
-    thrust_right: int       #: backward movement of the grounded right legs, summed over both halves
-    thrust_left: int        #: the same for the left legs
-    movement: int           #: forward movement credited, in sixtieths of a length unit
+    balanced: bool          #: the support held the centre of mass throughout the activation
+    movement: int           #: forward movement along the initial heading in this activation, subunits
+
+
+@dataclass(frozen=True)
+class Walk:
+    """Where a sequence took the body: ``distance`` along the initial heading and ``lateral`` across it (to the
+    left), in subunits; ``heading`` turned counter-clockwise, in :data:`~sim.rules.HEADING_UNITS`."""
+
+    distance: int
+    lateral: int
+    heading: int
+
+    @property
+    def distance_cm(self):
+        return subunits_to_cm(self.distance)
+
+    @property
+    def lateral_cm(self):
+        return subunits_to_cm(self.lateral)
+
+    @property
+    def heading_deg(self):
+        return heading_degrees(self.heading)
+
+
+def profile_number(robot):
+    """The robot's model profile as :mod:`sim.rules` numbers it."""
+    return PROFILES.index(robot.profile)
 
 
 def initial_state(robot):
@@ -65,148 +120,94 @@ def initial_state(robot):
     return LegsState(tuple(leg.start_up for leg in robot.legs), tuple(leg.start_back for leg in robot.legs))
 
 
-def support_contains_com(robot, feet_x, grounded):
-    """True if the grounded feet can hold the body: at least three of them, not all on one line, and the
-    centre of mass inside their support polygon, at least ``robot.balance_margin`` from every edge.
-
-    ``feet_x`` are the feet's current x positions; their y never changes. See :func:`support_holds`.
-    """
+def support_contains_com(robot, feet_x, grounded, margin=None):
+    """True if the grounded feet can hold the body (:func:`sim.rules.support_holds`); ``feet_x`` are the feet's
+    current x positions (their y never changes); ``margin`` defaults to the robot's balance margin."""
     mask = sum(1 << i for i in range(LEG_COUNT) if grounded[i])
     return support_holds(feet_x, [leg.foot_y for leg in robot.legs], mask, robot.com_x, robot.com_y,
-                         robot.balance_margin)
+                         robot.balance_margin if margin is None else margin)
 
 
-def support_holds(feet_x, feet_y, mask, com_x, com_y, margin):
-    """:func:`support_contains_com` for the feet in ``mask`` (bit i = leg i) at (``feet_x``, ``feet_y``).
-
-    Exact in integers: an edge is a line through two grounded feet with every grounded foot on one (closed)
-    side of it, and the CoM's distance ``cross / |b - a|`` to it is compared squared. Integers and loops only,
-    so that the compiled fitness kernel (``cga.legs``) runs this very function.
-    """
-    count = 0
-    for i in range(LEG_COUNT):
-        count += (mask >> i) & 1
-    if count < 3:
-        return False
-    collinear = True
-    for a in range(LEG_COUNT):
-        for b in range(a + 1, LEG_COUNT):
-            if not ((mask >> a) & 1 and (mask >> b) & 1):
-                continue
-            ax, ay = feet_x[a], feet_y[a]
-            dx, dy = feet_x[b] - ax, feet_y[b] - ay
-            if dx == 0 and dy == 0:
-                continue
-            left = right = True
-            for k in range(LEG_COUNT):
-                if (mask >> k) & 1:
-                    side = dx * (feet_y[k] - ay) - dy * (feet_x[k] - ax)
-                    left &= side >= 0
-                    right &= side <= 0
-            if left and right:
-                continue
-            collinear = False
-            if not (left or right):
-                continue
-            com = dx * (com_y - ay) - dy * (com_x - ax)
-            if right:
-                com = -com
-            if com < 0 or com * com < margin * margin * (dx * dx + dy * dy):
-                return False
-    return not collinear
-
-
-def half_rate(rate, half):
-    """The part of a per-activation ``rate`` covered in ``half`` 0 (floor of half) or 1 (the rest).
-
-    Clamped moves in one direction compose, so the two halves end exactly where one whole move would.
-    """
-    first = rate // 2
-    return first if half == 0 else rate - first
-
-
-def _half_step(robot, up, back, activation, half):
-    """Steps 1-6 of Figure 3 over one half of an activation; returns the new positions and the results."""
+def _half_step(robot, profile, up, back, pose, activation, half):
+    """Figure 3's steps over one half of an activation (the whole of it for the paper profile)."""
     legs = robot.legs
+    feet_y = [leg.foot_y for leg in legs]
     # 1) vertical movement
-    new_up = []
-    for i, leg in enumerate(legs):
-        if vertical_bit(activation, i):
-            new_up.append(min(up[i] + half_rate(leg.rate_up, half), leg.max_up))
-        else:
-            new_up.append(max(up[i] - half_rate(leg.rate_down, half), leg.max_down))
-    # 2) probable legs on the ground and balance: the rigid body rests on its lowest feet; with no foot
-    #    below the belly plane it lies on its belly. Balance uses the feet where they stand before step 3.
-    lowest = min(new_up)
-    belly_down = lowest >= 0
-    grounded = tuple(not belly_down and u < 0 and u <= lowest + robot.contact_tolerance for u in new_up)
+    new_up = [move(up[i], vertical_bit(activation, i), rate_share(leg.rate_up, profile, half),
+                   rate_share(leg.rate_down, profile, half), leg.max_down, leg.max_up) for i, leg in enumerate(legs)]
+    # 2) the legs on the ground and balance, the feet where they stand before 3)
+    mask, below = contact(new_up, robot.contact_tolerance)
     feet_x = [leg.foot_x - back[i] for i, leg in enumerate(legs)]
-    balanced = support_contains_com(robot, feet_x, grounded)
+    margin = 0 if profile == PAPER else robot.balance_margin
+    balanced = support_holds(feet_x, feet_y, mask, robot.com_x, robot.com_y, margin)
+    if profile == GAITKIT and not balanced and below != mask:
+        # A body that cannot stand on its lowest feet tips until every foot below the belly takes load.
+        mask = below
+        balanced = support_holds(feet_x, feet_y, mask, robot.com_x, robot.com_y, margin)
     # 3) horizontal movement
-    new_back = []
-    for i, leg in enumerate(legs):
-        if horizontal_bit(activation, i):
-            new_back.append(min(back[i] + half_rate(leg.rate_back, half), leg.max_back))
-        else:
-            new_back.append(max(back[i] - half_rate(leg.rate_forward, half), 0))
-    # 4) forward movement: the mean backward movement of the grounded feet
+    new_back = [move(back[i], horizontal_bit(activation, i), rate_share(leg.rate_back, profile, half),
+                     rate_share(leg.rate_forward, profile, half), 0, leg.max_back) for i, leg in enumerate(legs)]
     delta = [new_back[i] - back[i] for i in range(LEG_COUNT)]
-    count = sum(grounded)
-    movement = (SUBUNITS // count) * sum(d for d, g in zip(delta, grounded, strict=True) if g) if count else 0
-    # 5) out of balance, for half an activation
-    if not balanced:
-        movement -= SUBUNITS // 2 * robot.balance_penalty
-    # 6) asymmetric thrust: the per-side means of the grounded legs' backward movement differ
-    thrust_right = sum(delta[i] for i in RIGHT_LEGS if grounded[i])
-    thrust_left = sum(delta[i] for i in LEFT_LEGS if grounded[i])
-    count_right = sum(grounded[i] for i in RIGHT_LEGS)
-    count_left = sum(grounded[i] for i in LEFT_LEGS)
-    if count_right and count_left:
-        # Per-side means in sixtieths are multiples of 10, so half their difference is exact.
-        difference = (SUBUNITS // count_right) * thrust_right - (SUBUNITS // count_left) * thrust_left
-        movement -= robot.asymmetry_weight * abs(difference) // 2
-    return new_up, new_back, grounded, belly_down, balanced, thrust_right, thrust_left, movement
+    # 4-6) the body's movement
+    if profile == PAPER:
+        moved = credited_movement(delta, mask, balanced, SUBUNITS * robot.balance_penalty, robot.asymmetry_weight)
+        pose = Pose(pose.x + moved, 0, 0)
+    else:
+        forward, left, turn = body_motion(feet_x, feet_y, delta, mask, balanced, robot.com_x, robot.com_y,
+                                          robot.tipped_percent, [0.0] * LEG_COUNT)
+        dx, dy = rotate(forward, left, pose.heading)
+        pose = Pose(pose.x + dx, pose.y + dy, pose.heading + turn)
+    grounded = tuple(bool((mask >> i) & 1) for i in range(LEG_COUNT))
+    return new_up, new_back, pose, grounded, mask == 0, balanced
 
 
-def step(robot, state, activation):
-    """Apply one activation: Figure 3's steps 1-6 at its middle and at its end; returns the :class:`Step`.
-
-    A servo moves at its rate through the whole 100 ms, so the model looks twice per activation: legs that
-    swap support cross half-way, and only then do the newly lowered feet carry the body.
-    """
+def step(robot, state, activation, pose=None):
+    """Apply one activation: Figure 3 at its middle and at its end (the gaitkit profile) or once (the paper's);
+    returns the :class:`Step`, with the pose moved on from ``pose`` (default: the start)."""
+    profile = profile_number(robot)
     up, back = state.up, state.back
-    movement = thrust_right = thrust_left = 0
+    start = pose = Pose() if pose is None else pose
     balanced = True
-    for half in (0, 1):
-        up, back, grounded, belly_down, half_balanced, right, left, moved = _half_step(robot, up, back,
-                                                                                         activation, half)
+    for half in range(1 if profile == PAPER else 2):
+        up, back, pose, grounded, belly_down, half_balanced = _half_step(robot, profile, up, back, pose,
+                                                                         activation, half)
         balanced &= half_balanced
-        thrust_right += right
-        thrust_left += left
-        movement += moved
-    new_state = LegsState(tuple(up), tuple(back))
-    return Step(activation, new_state, grounded, belly_down, balanced, thrust_right, thrust_left, movement)
+    return Step(activation, LegsState(tuple(up), tuple(back)), pose, grounded, belly_down, balanced,
+                pose.x - start.x)
 
 
 def simulate(robot, activations, state=None):
-    """Apply ``activations`` in order from ``state`` (default: the start posture); one :class:`Step` each."""
+    """Apply ``activations`` in order from ``state`` (default: the start posture and pose); one :class:`Step` each."""
     state = initial_state(robot) if state is None else state
+    pose = Pose()
     steps = []
     for activation in activations:
-        result = step(robot, state, activation)
+        result = step(robot, state, activation, pose)
         steps.append(result)
-        state = result.state
+        state, pose = result.state, result.pose
     return steps
 
 
+def walk(robot, sequence, count=DISTANCE_ACTIVATIONS):
+    """The :class:`Walk` of ``count`` activations of ``sequence`` from the start posture."""
+    steps = simulate(robot, sequence.activations(count))
+    pose = steps[-1].pose if steps else Pose()
+    return Walk(pose.x, pose.y, pose.heading)
+
+
 def distance(robot, sequence, count=DISTANCE_ACTIVATIONS):
-    """Forward movement (sixtieths) over ``count`` activations of ``sequence`` from the start posture."""
-    return sum(s.movement for s in simulate(robot, sequence.activations(count)))
+    """Movement (subunits) along the initial heading over ``count`` activations of ``sequence``."""
+    return walk(robot, sequence, count).distance
 
 
 def fitness(robot, sequence, count=FITNESS_ACTIVATIONS):
-    """The paper's fitness: the same movement over 100 activations (tail once, then the cycle)."""
+    """The paper's fitness: the distance over 100 activations (tail once, then the cycle)."""
     return distance(robot, sequence, count)
+
+
+def heading_degrees(value):
+    """A heading in :data:`~sim.rules.HEADING_UNITS` as degrees."""
+    return value * 360 / HEADING_UNITS
 
 
 def subunits_to_mm(value):

@@ -22,8 +22,8 @@ from .activation import LEFT_LEGS, LEG_COUNT
 from .errors import InputError, shown
 from .files import read_bytes
 
-__all__ = ["DEFAULT_ROBOT_NAME", "FORMAT_VERSION", "Leg", "Physics", "Robot", "default_robot", "load_robot",
-           "parse_robot"]
+__all__ = ["DEFAULT_ROBOT_NAME", "FORMAT_VERSION", "MODEL_PROFILES", "Leg", "Physics", "Robot", "default_robot",
+           "load_robot", "parse_robot"]
 
 FORMAT_VERSION = 1
 DEFAULT_ROBOT_NAME = "servobot.toml"
@@ -43,7 +43,7 @@ INT_RANGES = {
     "balance_penalty": (0, LENGTH_LIMIT), "asymmetry_weight": (0, 1000),
     "max_up": (-LENGTH_LIMIT, LENGTH_LIMIT), "max_down": (-LENGTH_LIMIT, LENGTH_LIMIT),
     "start_up": (-LENGTH_LIMIT, LENGTH_LIMIT), "max_back": (-LENGTH_LIMIT, LENGTH_LIMIT),
-    "start_back": (-LENGTH_LIMIT, LENGTH_LIMIT),
+    "start_back": (-LENGTH_LIMIT, LENGTH_LIMIT), "tipped_percent": (0, 100),
 }
 
 _RATE_DIRECTIONS = ("up", "down", "back", "forward")
@@ -54,7 +54,10 @@ _ACTIVATION_FIELDS = tuple(f"activations_{d}" for d in _RATE_DIRECTIONS)
 _DEFAULTS_KEYS = frozenset(_LEG_INT_FIELDS + _RATE_FIELDS + _ACTIVATION_FIELDS)
 _LEG_KEYS = _DEFAULTS_KEYS | {"foot", "note"}
 _BODY_KEYS = frozenset({"com", "contact_tolerance", "balance_margin", "balance_penalty", "asymmetry_weight"})
-_TOP_KEYS = frozenset({"format", "name", "description", "body", "defaults", "legs", "physics"})
+_TOP_KEYS = frozenset({"format", "name", "description", "body", "defaults", "legs", "model", "physics"})
+_MODEL_KEYS = frozenset({"profile", "tipped_percent"})
+#: The model profiles (docs/model.md): the paper's Figure 3 as written, and gaitkit's planar model (default).
+MODEL_PROFILES = ("paper", "gaitkit")
 
 
 @dataclass(frozen=True)
@@ -139,6 +142,16 @@ class Robot:
     source: str = "<robot>"     #: file it was loaded from
     digest: str = ""            #: sha256 of that file's bytes (or of the canonical dict)
     physics: Physics = Physics()  #: the ``[physics]`` table, for the MuJoCo stand-in
+    profile: str = "gaitkit"    #: the model's rules, one of :data:`MODEL_PROFILES` (``[model] profile``)
+    tipped_percent: int = 50    #: how much of its feet's motion a body out of balance makes (``[model]``)
+
+    def with_profile(self, profile):
+        """A copy whose model follows ``profile`` (one of :data:`MODEL_PROFILES`); ``None`` keeps this one."""
+        if profile is None or profile == self.profile:
+            return self
+        if profile not in MODEL_PROFILES:
+            raise ValueError(f"model profile must be one of {', '.join(MODEL_PROFILES)}, got {profile!r}")
+        return dataclasses.replace(self, profile=profile)
 
     def with_leg(self, index, **changes):
         """A copy with leg ``index``'s fields changed (for experiments and tests)."""
@@ -206,13 +219,20 @@ def parse_robot(data, source="<robot>"):
         raise InputError(source, "legs", f"a hexapod needs exactly {LEG_COUNT} legs, got {len(legs_data)}")
     legs = tuple(check.leg(index, leg, defaults) for index, leg in enumerate(legs_data))
     physics = check.physics(check.table(data, "physics", "", required=False))
+    model = check.table(data, "model", "", required=False)
+    check.keys(model, _MODEL_KEYS, "model.")
+    profile = model.get("profile", "gaitkit")
+    if profile not in MODEL_PROFILES:
+        raise InputError(source, "model.profile", f"must be one of {', '.join(MODEL_PROFILES)}, got {shown(profile)}")
+    tipped = check.integer(model, "tipped_percent", "model.", required=False, default=50)
     half_throw = max(leg.max_back for leg in legs) / 2
     if physics.leg_reach_mm * 10 <= half_throw:
         raise InputError(source, "physics.leg_reach_mm",
                          f"must exceed half the largest max_back ({half_throw / 10:g} mm), got {physics.leg_reach_mm}")
     return Robot(name=name, com_x=com_x, com_y=com_y, contact_tolerance=tolerance, balance_margin=margin,
                  balance_penalty=penalty, asymmetry_weight=weight, legs=legs, source=str(source),
-                 digest=hashlib.sha256(repr(sorted(data.items())).encode()).hexdigest(), physics=physics)
+                 digest=hashlib.sha256(repr(sorted(data.items())).encode()).hexdigest(), physics=physics,
+                 profile=profile, tipped_percent=tipped)
 
 
 class _Checker:

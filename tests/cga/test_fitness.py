@@ -81,7 +81,7 @@ def test_whole_pass_shortcut_is_exact_on_short_cycles():
         expected = [sum(s.movement for s in simulate(robot, seq.activations(count))) for seq in sequences]
         assert evaluate_sequences(robot, sequences, count).tolist() == expected
     # The tripod worked out by hand in tests/sim/test_model.py::test_tripod_distance_by_hand.
-    assert evaluate_sequences(robot, sequences[:1], 300)[0] == 18000 + 99 * 14000
+    assert evaluate_sequences(robot, sequences[:1], 300)[0] == 1_503_000
 
 
 def test_parallel_and_serial_kernels_agree():
@@ -130,7 +130,7 @@ def _odd_rates_robot():
 
 @pytest.mark.parametrize("seed", range(3))
 def test_balance_table_on_uneven_legs_agrees_with_model(seed):
-    from gaitkit.cga.legs import compile_robot
+    from gaitkit.sim.legs import compile_robot
 
     rng = np.random.default_rng(300 + seed)
     robot = _uneven_robot(rng)
@@ -142,8 +142,8 @@ def test_balance_table_on_uneven_legs_agrees_with_model(seed):
 
 
 def test_balance_decided_case_by_case_agrees_with_the_table(monkeypatch):
-    from gaitkit.cga import fitness as fitness_module
-    from gaitkit.cga import legs
+    from gaitkit.sim import kernel as fitness_module
+    from gaitkit.sim import legs
 
     robot = default_robot()
     genomes = random_genomes(Layout(), 300, np.random.default_rng(9))
@@ -164,7 +164,7 @@ def test_memo_of_gene_plays_is_exact_on_a_family_of_chromosomes(seed):
     # Offspring of one generation share most genes and states; the kernel's memo replays a gene from an
     # equal state instead of simulating it. A family of mutants of a few chromosomes makes it replay often.
     from gaitkit.cga import mutation
-    from gaitkit.cga.legs import compile_robot
+    from gaitkit.sim.legs import compile_robot
 
     rng = np.random.default_rng(400 + seed)
     robot = (default_robot, lambda: _uneven_robot(rng), _odd_rates_robot)[seed]()
@@ -183,7 +183,7 @@ def test_memo_of_gene_plays_is_exact_on_a_family_of_chromosomes(seed):
 
 def test_legs_with_thousands_of_positions_fall_back_without_overflow():
     # Six legs of 1501 throw positions would need 10**19 verdicts, more than an int64 counts.
-    from gaitkit.cga.legs import compile_robot
+    from gaitkit.sim.legs import compile_robot
     from gaitkit.sim.robot import parse_robot
 
     from tests.robots import default_robot_dict

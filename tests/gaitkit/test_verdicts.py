@@ -63,7 +63,7 @@ def test_evolve_summary_names_both(monkeypatch):
     run = SimpleNamespace(robot=robot, best=lambda k: best, populations=[SimpleNamespace(
         stats=[SimpleNamespace(restarts=10)])])
     lines = summary(run)
-    assert lines[0].endswith("distance 234.33 cm (300 activations)")
+    assert lines[0].endswith("distance 223.13 cm (300 activations)")
     assert lines[1] == DISAGREEING
     assert lines[2] == "expanded: [-1, 0x969, 0x969, 0x141, 0x696, 0x696, 0x696]"
 

@@ -115,9 +115,9 @@ def test_tripod_metrics(robot):
     assert result.duty == (0.5,) * 6
     assert result.phase == (0.0, 0.5, 0.5, 0.0, 0.0, 0.5)
     assert result.min_legs_in_stance == 3 and result.legs_in_stance == (3,) * 6
-    assert result.distance_cm == 234.0
-    # Steady state: two 3-activation phases of 14000 sixtieths each (tests/sim/test_model.py by hand).
-    assert result.cycle_distance_cm == pytest.approx(2 * 14000 / 6000)
+    assert result.distance_cm == 250.5
+    # Steady state: two 3-activation phases of 15000 sixtieths each (tests/sim/test_model.py by hand).
+    assert result.cycle_distance_cm == pytest.approx(2 * 15000 / 6000)
     assert result.belly_down == 0
     assert result.min_margin_mm > 0
     assert all(m > 0 for m in result.margin_mm)

@@ -1,11 +1,22 @@
 """The model must be physically sensible on the default robot, and its formulas hold as documented."""
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
 import pytest
 from gaitkit.sim.batch import expand, total_movement
-from gaitkit.sim.model import DISTANCE_ACTIVATIONS, SUBUNITS, distance, fitness, initial_state, simulate, step
+from gaitkit.sim.model import (
+    DISTANCE_ACTIVATIONS,
+    SUBUNITS,
+    LegsState,
+    distance,
+    fitness,
+    initial_state,
+    simulate,
+    step,
+    walk,
+)
 from gaitkit.sim.robot import default_robot
 from gaitkit.sim.sequence import ActivationSequence, load_sequence
 
@@ -22,35 +33,61 @@ def robot():
 
 
 def test_gait_ranking(robot):
+    # The physics stand-in's order (docs/physics.md): tripod 263.5, all legs together 113.4, ripple 55.7,
+    # wave 44.7 cm; a random gait goes nowhere much.
     d = {name: distance(robot, gait(name)) for name in ("tripod", "ripple", "wave", "random", "all-together")}
-    assert d["tripod"] > d["ripple"] > d["wave"] > d["all-together"]
-    assert d["wave"] > d["random"]
-    assert d["wave"] > 0
+    assert d["tripod"] > d["all-together"] > d["ripple"] > d["wave"] > abs(d["random"])
 
 
-def test_many_random_gaits_lose_to_the_hand_written_ones(robot):
-    # The 200 gaits go through the batch evaluator (tests/sim/test_batch.py holds it equal to this model),
-    # the ten that come closest through the model itself: the same proof in a fifth of the time.
+def test_many_random_gaits_lose_to_the_tripod(robot):
+    # The 200 gaits go through the kernel (tests/sim/test_kernel.py holds it equal to this model), the ten that
+    # come closest through the model itself: the same proof in a fraction of the time.
     rng = np.random.default_rng(7)
-    wave = distance(robot, gait("wave"))
+    tripod = distance(robot, gait("tripod"))
     gaits = [ActivationSequence((), tuple(int(a) for a in rng.integers(0, 4096, size=int(rng.integers(1, 20)))))
              for _ in range(200)]
     moved = total_movement(robot, expand(gaits, DISTANCE_ACTIVATIONS))
-    assert moved.max() < wave
+    assert moved.max() < tripod / 2
     for row in np.argsort(moved)[-10:]:
         assert distance(robot, gaits[row]) == moved[row]
 
 
 def test_tripod_distance_by_hand(robot):
-    # In sixtieths. An activation that keeps the stance tripod pushes 3 feet x 100 back over two halves:
-    # 2 x (20 x 150) = 6000. An activation that swaps the tripods: at its middle all six feet are half-way
-    # (-100) and all bear load, three pushing +50 and three returning -50: mean 0, and the sides' means
-    # (+50/3 on the right, -50/3 on the left) differ by 2000, half of it taken off: -1000; in its second half
-    # only the new tripod is down and pushes +50 each: +3000. So a 3-activation phase makes
-    # 2000 + 2 x 6000 = 14000, except the very first, which starts with every foot down: 3 x 6000.
-    assert distance(robot, gait("tripod")) == 3 * 6000 + 99 * 14000
+    # In sixtieths. An activation that keeps the stance tripod pushes its 3 feet back 50 in each half, an equal
+    # push that moves the body 2 x 50 x 60 = 6000 without turning it. An activation that swaps the tripods: at
+    # its middle all six feet are half-way (-100) and bear load, three pushing +50 and three returning -50; the
+    # six equal-stiffness loads are symmetric front to back, so the mean push is 0 and the body only turns
+    # (the two tripods' feet lie on opposite sides: +0.48 degrees, undone at the next swap); in its second half
+    # only the new tripod is down and pushes +50 each: +3000. So a 3-activation phase makes 3000 + 2 x 6000,
+    # except the very first, which starts with every foot down: 3 x 6000.
+    assert distance(robot, gait("tripod")) == 3 * 6000 + 99 * 15000
     steps = simulate(robot, gait("tripod").activations(4))
-    assert [s.movement for s in steps] == [6000, 6000, 6000, 2000]
+    assert [s.movement for s in steps] == [6000, 6000, 6000, 3000]
+    assert steps[2].pose.heading == 0 and steps[3].pose.heading > 0
+    assert simulate(robot, gait("tripod").activations(7))[-1].pose.heading == 0
+
+
+def test_paper_profile_applies_figure_3_once_per_activation(robot):
+    # Once per activation the swap is instantaneous: every activation of the tripod pushes 3 x 100 back.
+    paper = robot.with_profile("paper")
+    assert [s.movement for s in simulate(paper, gait("tripod").activations(7))] == [6000] * 7
+    assert all(s.pose.y == 0 and s.pose.heading == 0 for s in simulate(paper, gait("random").activations(50)))
+
+
+def test_a_gait_pushing_with_one_side_turns(robot):
+    # The right tripod legs push back while the left ones return: the body spins clockwise, going nowhere.
+    from gaitkit.sim.activation import RIGHT_LEGS, activation_from_bits
+
+    def phase(swing):
+        # Right legs push back in stance and return in swing; left legs the other way round.
+        return (activation_from_bits([int(i in swing) for i in range(6)],
+                                     [int((i in RIGHT_LEGS) != (i in swing)) for i in range(6)]),) * 3
+
+    spin = ActivationSequence((), phase({1, 2, 5}) + phase({0, 3, 4}))
+    walked = walk(robot, spin)
+    assert walked.heading_deg > 360                          # counter-clockwise, more than a whole turn
+    assert abs(walked.distance_cm) < 0.1 * walk(robot, gait("tripod")).distance_cm
+    assert abs(walk(robot, spin.mirrored()).heading_deg + walked.heading_deg) < 0.01
 
 
 def test_standing_still_goes_nowhere(robot):
@@ -90,20 +127,33 @@ def test_step_clamps_at_limits(robot):
 
 
 def test_unbalanced_penalty_and_asymmetry_as_documented(robot):
-    # Only the right legs down: three collinear feet cannot hold the CoM.
+    # The paper's rules (the paper profile). Only the right legs down: three collinear feet cannot hold the CoM.
+    paper = robot.with_profile("paper")
     right_down = 0b01_10_01_10_01_10
-    s = step(robot, initial_state(robot), right_down)
+    s = step(paper, initial_state(paper), right_down)
     assert s.grounded == (True, False, True, False, True, False)
     assert not s.balanced
     # Right legs pushed 100 each, no left legs grounded so no asymmetry term: mean 100, minus the penalty.
-    assert s.movement == SUBUNITS * 100 - SUBUNITS * robot.balance_penalty
+    assert s.movement == SUBUNITS * 100 - SUBUNITS * paper.balance_penalty
 
     # A tripod with leg 1 halved: per-side means 75 (left) and 100 (right), half the difference taken off.
-    weak = robot.with_leg(1, rate_back=50)
+    weak = paper.with_leg(1, rate_back=50)
     s = step(weak, initial_state(weak), 0x969)
-    assert s.thrust_left == 150 and s.thrust_right == 100
     mean = SUBUNITS * 250 // 3
     assert s.movement == mean - (SUBUNITS * 100 - SUBUNITS * 150 // 2) // 2
+
+
+def test_a_body_out_of_balance_tips_and_moves_its_tipped_share(robot):
+    # gaitkit: the same right legs, unable to hold the body, tip it onto its belly edge: no penalty, but only
+    # tipped_percent of the motion their push would give.
+    # From a posture with the left legs already up (at the start, they would still be below the belly half-way
+    # through lifting, and the body would tip onto them).
+    right_down = 0b01_10_01_10_01_10
+    lifted = LegsState(up=(-300, 100) * 3, back=(0,) * 6)
+    s = step(robot, lifted, right_down)
+    assert not s.balanced
+    assert s.movement == SUBUNITS * 100 * robot.tipped_percent // 100
+    assert step(dataclasses.replace(robot, tipped_percent=0), lifted, right_down).movement == 0
 
 
 def test_contact_tolerance_grounds_nearly_lowest_feet(robot):

@@ -1,11 +1,12 @@
-"""The robot compiled for the fitness kernel: each leg's positions as a small automaton, and balance by table.
+"""The robot compiled for the model's kernel: each leg's positions as a small automaton, and balance by table.
 
 A leg's vertical and horizontal positions move independently, each by its own bit, clamped at its limits,
-by the half-rates of :func:`sim.model.half_rate`. So the positions one coordinate takes from the start
-posture, activation by activation (half 0 then half 1 with one bit), form a finite set: :func:`automaton`
+by the shares of :func:`sim.rules.rate_share` (the whole rate at once in the paper profile). So the positions
+one coordinate takes from the start posture, activation by activation (half 0 then half 1 with one bit), form a
+finite set: :func:`automaton`
 numbers them and tabulates each move as a jump between numbers. The kernel then carries numbers, not positions.
 
-Balance (:func:`sim.model.support_holds`) depends only on which legs are grounded and where their
+Balance (:func:`sim.rules.support_holds`) depends only on which legs are grounded and where their
 feet stand, that is, on the grounded legs' horizontal numbers. Where those take few values (the default
 robot: seven per leg; a leg whose throw its rate does not halve evenly, a dozen or two) every case is decided
 once, here, into :class:`Legs` ``.support``: one verdict per (grounded mask, horizontal number of each grounded
@@ -19,7 +20,9 @@ from functools import lru_cache
 
 import numba
 import numpy as np
-from gaitkit.sim.model import half_rate, support_holds
+
+from .model import profile_number
+from .rules import PAPER, SUBUNITS, move, rate_share, support_holds
 
 __all__ = ["SUPPORT_TABLE_LIMIT", "Legs", "automaton", "compile_robot", "supported"]
 
@@ -27,7 +30,7 @@ __all__ = ["SUPPORT_TABLE_LIMIT", "Legs", "automaton", "compile_robot", "support
 SUPPORT_TABLE_LIMIT = 1 << 22
 
 #: Columns of :attr:`Legs.body`.
-COM_X, COM_Y, TOLERANCE, PENALTY, WEIGHT, MARGIN = range(6)
+COM_X, COM_Y, TOLERANCE, PENALTY, WEIGHT, MARGIN, PROFILE, TIPPED = range(8)
 
 
 @dataclass(frozen=True, eq=False)
@@ -43,19 +46,14 @@ class Legs:
     back_start: np.ndarray      #: (6,)
     foot_x: np.ndarray          #: (6,) foot x completely forward
     foot_y: np.ndarray          #: (6,)
-    body: np.ndarray            #: com x, com y, contact tolerance, balance penalty, asymmetry weight, margin
+    body: np.ndarray            #: com x, com y, contact tolerance, penalty (subunits), asymmetry weight, margin,
+                                #: profile, tipped percent (the columns above)
     support: np.ndarray         #: int8 verdicts, empty when too large (see the module docstring)
     support_base: np.ndarray    #: (64,) where each grounded mask's verdicts start
     support_stride: np.ndarray  #: (64, 6) per mask, each leg's number's stride (0 for legs not grounded)
 
 
-def _move(position, bit, half, on, off, low, high):
-    if bit:
-        return min(position + half_rate(on, half), high)
-    return max(position - half_rate(off, half), low)
-
-
-def automaton(start, on, off, low, high):
+def automaton(start, on, off, low, high, profile):
     """Every position a coordinate takes from ``start`` moving by ``on`` (bit 1, clamped at ``high``) or ``off``
     (bit 0, at ``low``) per activation, half by half: the sorted positions at activation boundaries and middles,
     and the (count, 2, 2) table of the number each (bit, half) move leads to.
@@ -70,8 +68,10 @@ def automaton(start, on, off, low, high):
     while frontier:
         position = frontier.pop()
         for bit in (0, 1):
-            middle = moves[position, bit, 0] = _move(position, bit, 0, on, off, low, high)
-            end = moves[middle, bit, 1] = _move(middle, bit, 1, on, off, low, high)
+            middle = moves[position, bit, 0] = move(position, bit, rate_share(on, profile, 0),
+                                                    rate_share(off, profile, 0), low, high)
+            end = moves[middle, bit, 1] = move(middle, bit, rate_share(on, profile, 1), rate_share(off, profile, 1),
+                                               low, high)
             if end not in boundaries:
                 boundaries.add(end)
                 frontier.append(end)
@@ -92,7 +92,7 @@ def _padded(automata):
     return positions, jumps
 
 
-#: sim.model.support_holds compiled: (feet_x, feet_y, grounded mask, com x, com y, margin) -> balanced.
+#: sim.rules.support_holds compiled: (feet_x, feet_y, grounded mask, com x, com y, margin) -> balanced.
 supported = numba.njit(cache=True)(support_holds)
 
 
@@ -151,14 +151,20 @@ def compile_robot(robot, support_limit=None):
 
 @lru_cache(maxsize=64)
 def _compiled(robot, support_limit):
-    vertical = [automaton(leg.start_up, leg.rate_up, leg.rate_down, leg.max_down, leg.max_up) for leg in robot.legs]
-    horizontal = [automaton(leg.start_back, leg.rate_back, leg.rate_forward, 0, leg.max_back) for leg in robot.legs]
+    profile = profile_number(robot)
+    vertical = [automaton(leg.start_up, leg.rate_up, leg.rate_down, leg.max_down, leg.max_up, profile)
+                for leg in robot.legs]
+    horizontal = [automaton(leg.start_back, leg.rate_back, leg.rate_forward, 0, leg.max_back, profile)
+                  for leg in robot.legs]
     up, up_next = _padded(vertical)
     back, back_next = _padded(horizontal)
     foot_x = np.array([leg.foot_x for leg in robot.legs], dtype=np.int64)
     foot_y = np.array([leg.foot_y for leg in robot.legs], dtype=np.int64)
-    body = np.array([robot.com_x, robot.com_y, robot.contact_tolerance, robot.balance_penalty,
-                     robot.asymmetry_weight, robot.balance_margin], dtype=np.int64)
+    # The paper applies Figure 3 once per activation: its whole penalty at once, and no balance margin.
+    penalty = robot.balance_penalty * SUBUNITS // (1 if profile == PAPER else 2)
+    margin = 0 if profile == PAPER else robot.balance_margin
+    body = np.array([robot.com_x, robot.com_y, robot.contact_tolerance, penalty, robot.asymmetry_weight, margin,
+                     profile, robot.tipped_percent], dtype=np.int64)
     sizes = np.array([len(p) for p, _ in horizontal], dtype=np.int64)
     layout = _support_layout(sizes, support_limit)
     if layout is None:

@@ -1,0 +1,230 @@
+"""The leg-state model's rules, each written once (docs/model.md defines them; this is that definition).
+
+Plain Python on integers, floats and small arrays: the scalar reference (:mod:`sim.model`) runs these functions
+as they are, and the compiled kernel (:mod:`sim.kernel`) compiles the very same functions with numba. So the two
+cannot drift apart, and their results are equal bit for bit: every float computed here is rounded to an integer
+before it leaves a rule, and the operations run in the same order in both (numba keeps IEEE semantics; no
+fast-math).
+
+Two profiles (:data:`PAPER`, :data:`GAITKIT`) select between the paper's Figure 3 and gaitkit's planar model.
+"""
+
+import math
+
+__all__ = [
+    "GAITKIT",
+    "HEADING_UNITS",
+    "PAPER",
+    "PROFILES",
+    "SUBUNITS",
+    "body_motion",
+    "contact",
+    "credited_movement",
+    "move",
+    "rate_share",
+    "rotate",
+    "support_holds",
+]
+
+#: Movement is counted in 1/60 of a length unit: 60 is divisible by every grounded-leg count 1..6.
+SUBUNITS = 60
+#: The profiles, by number (the kernel takes no strings): the paper's Figure 3 as written, and gaitkit's model.
+PAPER, GAITKIT = 0, 1
+PROFILES = ("paper", "gaitkit")
+#: Headings are integers, in 1/2**24 of a revolution (0.02 millidegrees): exact to add, and far finer than
+#: the rounding of one step's turn could show over any walk.
+HEADING_UNITS = 1 << 24
+#: Rotations use cos and sin rounded to this fixed point.
+_TRIG_BITS = 20
+_TRIG_ONE = 1 << _TRIG_BITS
+_TRIG_HALF = 1 << (_TRIG_BITS - 1)
+_RADIANS_PER_UNIT = 2 * math.pi / HEADING_UNITS
+
+
+def rate_share(rate, profile, half):
+    """The part of a per-activation ``rate`` moved in ``half`` of an activation.
+
+    :data:`GAITKIT` looks twice per activation: half 0 moves ``floor(rate / 2)``, half 1 the rest. Clamped moves
+    in one direction compose, so both halves end exactly where one whole move would. :data:`PAPER` applies
+    Figure 3 once per activation: the whole rate in half 0, and there is no half 1.
+    """
+    if profile == PAPER:
+        return rate if half == 0 else 0
+    first = rate // 2
+    return first if half == 0 else rate - first
+
+
+def move(position, bit, on, off, low, high):
+    """A coordinate's position after a move by ``on`` when ``bit`` is 1 (clamped at ``high``), else back by
+    ``off`` (clamped at ``low``): Figure 3's steps 1 and 3 for one leg."""
+    if bit:
+        return min(position + on, high)
+    return max(position - off, low)
+
+
+def contact(ups, tolerance):
+    """Which feet touch the floor, from the feet's heights ``ups`` (above the belly plane): ``(mask, below)``.
+
+    The rigid body rests on its lowest feet: ``mask`` (bit i = leg i) holds the feet below the belly plane within
+    ``tolerance`` of the lowest one. ``below`` holds every foot below the belly plane: where a body that tips
+    off its lowest feet can come to rest. Both are 0 when no foot reaches below the belly: it lies on it.
+    """
+    low = ups[0]
+    for i in range(1, 6):
+        low = min(low, ups[i])
+    mask = below = 0
+    if low >= 0:
+        return mask, below
+    for i in range(6):
+        if ups[i] < 0:
+            below |= 1 << i
+            if ups[i] <= low + tolerance:
+                mask |= 1 << i
+    return mask, below
+
+
+def support_holds(feet_x, feet_y, mask, com_x, com_y, margin):
+    """True if the feet in ``mask`` (bit i = leg i), at (``feet_x``, ``feet_y``), can hold the body: at least
+    three of them, not all on one line, and the centre of mass inside their support polygon, at least
+    ``margin`` from every edge.
+
+    Exact in integers: an edge is a line through two grounded feet with every grounded foot on one (closed)
+    side of it, and the CoM's distance ``cross / |b - a|`` to it is compared squared.
+    """
+    count = 0
+    for i in range(6):
+        count += (mask >> i) & 1
+    if count < 3:
+        return False
+    collinear = True
+    for a in range(6):
+        for b in range(a + 1, 6):
+            if not ((mask >> a) & 1 and (mask >> b) & 1):
+                continue
+            ax, ay = feet_x[a], feet_y[a]
+            dx, dy = feet_x[b] - ax, feet_y[b] - ay
+            if dx == 0 and dy == 0:
+                continue
+            left = right = True
+            for k in range(6):
+                if (mask >> k) & 1:
+                    side = dx * (feet_y[k] - ay) - dy * (feet_x[k] - ax)
+                    left &= side >= 0
+                    right &= side <= 0
+            if left and right:
+                continue
+            collinear = False
+            if not (left or right):
+                continue
+            com = dx * (com_y - ay) - dy * (com_x - ax)
+            if right:
+                com = -com
+            if com < 0 or com * com < margin * margin * (dx * dx + dy * dy):
+                return False
+    return not collinear
+
+
+def credited_movement(delta, mask, balanced, penalty, weight):
+    """The paper's Figure 3, steps 4 to 6, in subunits: the mean backward movement ``delta`` of the grounded
+    feet (``mask``), less ``penalty`` (subunits) when not ``balanced``, less ``weight`` times half the
+    difference of the per-side means (legs 0, 2, 4 right; 1, 3, 5 left). Exact: 60 divides by every count."""
+    count_right = count_left = thrust_right = thrust_left = 0
+    for i in range(6):
+        if (mask >> i) & 1:
+            if i % 2 == 0:
+                count_right += 1
+                thrust_right += delta[i]
+            else:
+                count_left += 1
+                thrust_left += delta[i]
+    count = count_right + count_left
+    movement = (SUBUNITS // count) * (thrust_right + thrust_left) if count else 0
+    if not balanced:
+        movement -= penalty
+    if count_right and count_left:
+        # Per-side means in sixtieths are multiples of 10, so half their difference is exact.
+        difference = (SUBUNITS // count_right) * thrust_right - (SUBUNITS // count_left) * thrust_left
+        movement -= weight * abs(difference) // 2
+    return movement
+
+
+def body_motion(feet_x, feet_y, delta, mask, balanced, com_x, com_y, tipped_percent, loads):
+    """gaitkit's planar body motion while the feet in ``mask`` stand at (``feet_x``, ``feet_y``) and move back
+    by ``delta`` in the body frame: ``(forward, left, turn)``, forward and left in subunits of the body frame,
+    turn in :data:`HEADING_UNITS` counter-clockwise.
+
+    Loads: equal-stiffness legs share the weight linearly in position, ``N_i = a + b x_i + c y_i``, with the
+    three constants set by equilibrium (the loads sum to the weight and their centroid is the CoM); a foot whose
+    share comes out negative lifts (share 0), and the rest are scaled to sum to one. Fewer than three feet, or
+    feet on one line, share equally. Motion: the rigid planar motion ``(t_x, t_y, w)`` that keeps the feet
+    planted best, by least squares weighted by load (friction grips a loaded foot harder):
+    ``w = -sum N (y - ybar)(d - dbar) / sum N |p - pbar|^2``, ``t_x = dbar + w ybar``, ``t_y = -w xbar``, the bars
+    load-weighted means. A body out of balance tips onto its belly edge, which drags: it moves by
+    ``tipped_percent`` % of that motion. ``loads`` (six floats) receives the load shares (not normalised).
+    """
+    n = 0
+    for i in range(6):
+        n += (mask >> i) & 1
+    if n == 0:
+        return 0, 0, 0
+    # Loads, in coordinates centred on the CoM (better conditioned): solve [[n, Sx, Sy], [Sx, Sxx, Sxy],
+    # [Sy, Sxy, Syy]] (a, b, c) = (1, 0, 0) by cofactors.
+    sx = sy = sxx = sxy = syy = 0.0
+    for i in range(6):
+        if (mask >> i) & 1:
+            x = float(feet_x[i] - com_x)
+            y = float(feet_y[i] - com_y)
+            sx += x
+            sy += y
+            sxx += x * x
+            sxy += x * y
+            syy += y * y
+    c00 = sxx * syy - sxy * sxy
+    c01 = sxy * sy - sx * syy
+    c02 = sx * sxy - sxx * sy
+    det = n * c00 + sx * c01 + sy * c02
+    scale = (sxx + syy) * (sxx + syy) * n
+    even = n < 3 or det <= 1e-9 * scale
+    total = mx = my = md = 0.0
+    for i in range(6):
+        loads[i] = 0.0
+        if (mask >> i) & 1:
+            loads[i] = 1.0
+            if not even:
+                loads[i] = max((c00 + c01 * float(feet_x[i] - com_x) + c02 * float(feet_y[i] - com_y)) / det, 0.0)
+            total += loads[i]
+            mx += loads[i] * feet_x[i]
+            my += loads[i] * feet_y[i]
+            md += loads[i] * delta[i]
+    if total <= 0.0:
+        return 0, 0, 0
+    mx /= total
+    my /= total
+    md /= total
+    spread = covariance = 0.0
+    for i in range(6):
+        x = feet_x[i] - mx
+        y = feet_y[i] - my
+        spread += loads[i] * (x * x + y * y)
+        covariance += loads[i] * y * (delta[i] - md)
+    w = -covariance / spread if spread > 0.0 else 0.0
+    forward = md + w * my
+    left = -w * mx
+    if not balanced:
+        factor = tipped_percent / 100.0
+        forward *= factor
+        left *= factor
+        w *= factor
+    return (math.floor(forward * SUBUNITS + 0.5), math.floor(left * SUBUNITS + 0.5),
+            math.floor(w / _RADIANS_PER_UNIT + 0.5))
+
+
+def rotate(forward, left, heading):
+    """A body-frame displacement (subunits) as a world displacement when the body faces ``heading``
+    (:data:`HEADING_UNITS`; 0 is the initial heading, along world x)."""
+    if heading == 0:
+        return forward, left
+    angle = (heading % HEADING_UNITS) * _RADIANS_PER_UNIT
+    c = math.floor(math.cos(angle) * _TRIG_ONE + 0.5)
+    s = math.floor(math.sin(angle) * _TRIG_ONE + 0.5)
+    return (forward * c - left * s + _TRIG_HALF) >> _TRIG_BITS, (forward * s + left * c + _TRIG_HALF) >> _TRIG_BITS
