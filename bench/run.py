@@ -6,6 +6,7 @@ import numpy as np
 from bench_analysis import bench_analysis
 from bench_cga import bench_cga
 from bench_compiler import bench_compiler
+from bench_deap import bench_deap
 from bench_fpga import bench_fpga
 from bench_hdl import bench_hdl
 from bench_physics import bench_physics
@@ -44,4 +45,5 @@ if __name__ == "__main__":
     bench_hdl()
     bench_fpga()
     bench_cga()
+    bench_deap()
     bench_physics()
