@@ -12,7 +12,7 @@ where DEAP has the operator (``initIterate``/``initRepeat``, ``selBest`` for the
 the champion, ``selTournament``, ``Statistics``/``Logbook``), the CGA's own operators as toolbox functions, and
 DEAP's generation loop (select, clone, mate, mutate, evaluate, replace). Fitness: each generation's offspring
 of a population in one call of ``gaitkit.sim.batch.total_movement`` on their first 100 activations; the
-per-activation movement Gene-by-Gene Evaluation needs comes from ``gaitkit.sim.batch.evaluate``.
+per-activation movement Gene-by-Gene Evaluation needs comes from ``gaitkit.sim.batch.movements``.
 
 ``python bench/bench_deap.py [--generations N] [--no-load]``; ``make bench`` calls :func:`bench_deap`.
 """
@@ -32,7 +32,7 @@ from gaitkit.cga.expansion import expand
 from gaitkit.cga.experiment import PAPER_POPULATIONS, run_paper_experiment
 from gaitkit.sim.activation import ACTIVATION_BITS, ACTIVATION_MASK
 from gaitkit.sim.analysis import tripod_in_nature
-from gaitkit.sim.batch import evaluate, total_movement
+from gaitkit.sim.batch import movements, total_movement
 from gaitkit.sim.model import DISTANCE_ACTIVATIONS, FITNESS_ACTIVATIONS, subunits_to_cm
 from gaitkit.sim.robot import default_robot
 
@@ -258,7 +258,7 @@ def evaluate_batch(individuals, robot, layout, count=FITNESS_ACTIVATIONS):
 
 def movement_traces(individuals, robot, layout):
     """The per-activation movement of each individual's fitness run (for Gene-by-Gene Evaluation)."""
-    return evaluate(robot, activation_array(individuals, layout)).movement.tolist()
+    return movements(robot, activation_array(individuals, layout)).tolist()
 
 
 # --- the toolbox and the loop ---------------------------------------------------------------------------------

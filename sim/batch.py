@@ -6,7 +6,7 @@ Each row of a (B, N) activation array is played from the start posture (one gene
 
 import numpy as np
 
-__all__ = ["expand", "total_movement", "walks"]
+__all__ = ["expand", "movements", "total_movement", "walks"]
 
 
 def walks(robot, activations):
@@ -22,6 +22,22 @@ def walks(robot, activations):
     words = np.concatenate([activations, np.zeros((batch, 1), dtype=np.int64)], axis=1)
     repetitions = np.ones_like(words)
     return play_words(robot, words, repetitions, count, count)
+
+
+def movements(robot, activations):
+    """The (B, N) movement (subunits) along the initial heading in each activation of each row."""
+    from .kernel import kernel_tables, play_batch
+
+    activations = np.asarray(activations, dtype=np.int64)
+    if activations.ndim != 2:
+        raise ValueError(f"activations must be a (sequences, activations) array, got shape {activations.shape}")
+    batch, count = activations.shape
+    words = np.concatenate([activations, np.zeros((batch, 1), dtype=np.int64)], axis=1)
+    traces = np.zeros((max(batch, 1), count), dtype=np.int64)
+    if batch:
+        play_batch(kernel_tables(robot), words, np.ones_like(words), count, count, np.zeros(batch, dtype=np.int64),
+                   np.zeros((0, 2), dtype=np.int64), np.arange(batch), traces, 1)
+    return traces[:batch]
 
 
 def total_movement(robot, activations):

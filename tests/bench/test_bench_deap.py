@@ -10,7 +10,7 @@ from gaitkit.cga.config import Config
 from gaitkit.cga.expansion import expand
 from gaitkit.cga.gene_evaluation import refine as gaitkit_refine
 from gaitkit.cga.population import Genomes
-from gaitkit.sim.batch import evaluate, total_movement
+from gaitkit.sim.batch import movements, total_movement
 from gaitkit.sim.robot import default_robot
 
 from bench import bench_deap
@@ -36,7 +36,7 @@ def test_activations_are_the_expansion(layout):
 
 def test_gene_by_gene_evaluation_is_gaitkits():
     population = individuals(2, 200)
-    traces = evaluate(ROBOT, bench_deap.activation_array(population, LAYOUT)).movement
+    traces = movements(ROBOT, bench_deap.activation_array(population, LAYOUT))
     genomes = Genomes.from_chromosomes(bench_deap.chromosome(ind, LAYOUT) for ind in population)
     theirs = gaitkit_refine(genomes, traces)
     ours = [bench_deap.refine(list(ind), trace, LAYOUT) for ind, trace in zip(population, traces.tolist(), strict=True)]
@@ -58,12 +58,12 @@ def test_crossovers_keep_every_bit_of_the_parents(cross):
 
 @pytest.mark.parametrize("restart_after", [0, 1])
 def test_a_short_run_keeps_its_elite_and_its_chromosomes_valid(restart_after):
-    config = Config(population=8, generations=4, restart_after=restart_after)
+    config = Config(population=8, generations=12, snapshots=(12,), restart_after=restart_after)
     toolbox, results = bench_deap.run_deap_cga(ROBOT, config, seed=5, populations=3)
     for population in results:
         best = population.logbook.select("max")
         champion = population.champion
-        assert len(best) == 5 and champion.fitness.values[0] == max(best)
+        assert len(best) == 13 and champion.fitness.values[0] == max(best)
         assert len(population.population) == config.population
         if restart_after:
             assert population.restarts >= 1        # a random start after each generation that found nothing better
@@ -76,5 +76,5 @@ def test_a_short_run_keeps_its_elite_and_its_chromosomes_valid(restart_after):
         sequence = expand(bench_deap.chromosome(champion, config.layout))    # raises if not a valid chromosome
         assert config.layout.fits(bench_deap.chromosome(champion, config.layout))
         assert total_movement(ROBOT, np.array([sequence.activations(100)]))[0] == champion.fitness.values[0]
-        assert len(population.generation_seconds) == 4 and set(population.snapshots) == {4}
+        assert len(population.generation_seconds) == 12 and set(population.snapshots) == {12}
     assert bench_deap.distances_cm(toolbox, [r.champion for r in results])[0] > -1000

@@ -84,3 +84,12 @@ def test_expand_and_total_movement():
 def test_rejects_wrong_shape():
     with pytest.raises(ValueError, match="shape"):
         walks(default_robot(), np.zeros(5, dtype=np.int64))
+
+
+def test_movements_are_the_reference_steps():
+    robot = default_robot()
+    rows = mixed_words(np.random.default_rng(3), 5, 20)
+    from gaitkit.sim.batch import movements
+
+    assert movements(robot, rows).tolist() == [[s.movement for s in simulate(robot, [int(a) for a in row])]
+                                               for row in rows]
