@@ -44,8 +44,7 @@ _MEMO_ROWS = 16
 #: Fibonacci hashing's multiplier (2**64 / golden ratio, as a wrapping int64).
 _MIX = np.int64(-7046029254386353131)
 #: Bits of a heading kept in a memo key: headings are equal for the model modulo a revolution.
-_HEADING_BITS = 24
-assert HEADING_UNITS == 1 << _HEADING_BITS
+_HEADING_BITS = HEADING_UNITS.bit_length() - 1
 
 
 @numba.njit(cache=True)

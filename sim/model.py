@@ -8,7 +8,6 @@ each to the paper.
 """
 
 from dataclasses import dataclass
-from itertools import combinations
 
 from .activation import LEG_COUNT, horizontal_bit, vertical_bit
 from .rules import (
@@ -52,8 +51,6 @@ __all__ = [
 DISTANCE_ACTIVATIONS = 300
 #: ... and computes fitness over 100.
 FITNESS_ACTIVATIONS = 100
-#: Every pair of legs: the candidate edges of a support polygon.
-PAIRS = tuple(combinations(range(LEG_COUNT), 2))
 
 
 @dataclass(frozen=True)
