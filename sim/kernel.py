@@ -20,7 +20,7 @@ import numpy as np
 
 from . import rules
 from .legs import COM_X, COM_Y, MARGIN, PENALTY, PROFILE, TIPPED, TOLERANCE, WEIGHT, compile_robot, supported
-from .rules import HEADING_UNITS, PAPER
+from .rules import HEADING_UNITS, PAPER, POSITION_BITS
 
 __all__ = ["PARALLEL_STEPS", "kernel_tables", "play_batch", "play_rows", "play_words"]
 
@@ -34,17 +34,19 @@ if "NUMBA_THREADING_LAYER" not in os.environ:
 _contact = numba.njit(cache=True, inline="always")(rules.contact)
 _credited = numba.njit(cache=True, inline="always")(rules.credited_movement)
 _motion = numba.njit(cache=True, inline="always")(rules.body_motion)
-_rotate = numba.njit(cache=True, inline="always")(rules.rotate)
+_step_motion = numba.njit(cache=True, inline="always")(rules.step_motion)
+_displacement = numba.njit(cache=True, inline="always")(rules.displacement)
+_trig = numba.njit(cache=True, inline="always")(rules.trig)
+_subunits = numba.njit(cache=True, inline="always")(rules.subunits)
 
-#: Slots of play_rows' memo of gene plays (a generation's offspring make about 1,500 distinct plays), and the
-#: fewest rows a call must play to keep one (allocating it costs more than a few rows gain from it).
+#: Most slots of play_rows' memos (a generation's offspring make about 1,500 distinct gene plays), and slots per
+#: row played (a memo much larger than a call's plays costs more to allocate than it saves).
 _MEMO_BITS = 14
-_MEMO_SLOTS = 1 << _MEMO_BITS
-_MEMO_ROWS = 16
+_MEMO_SLOTS_PER_ROW = 256
 #: Fibonacci hashing's multiplier (2**64 / golden ratio, as a wrapping int64).
 _MIX = np.int64(-7046029254386353131)
-#: Bits of a heading kept in a memo key: headings are equal for the model modulo a revolution.
-_HEADING_BITS = HEADING_UNITS.bit_length() - 1
+#: Headings equal modulo a revolution face the same way (sim.rules.trig reads the heading's low bits).
+_REVOLUTION = HEADING_UNITS - 1
 
 
 @numba.njit(cache=True)
@@ -54,6 +56,30 @@ def _bits(largest):
     while largest >> bits:
         bits += 1
     return bits
+
+
+@numba.njit(cache=True, inline="always")
+def _pack(u, h, first, up_bits, back_bits):
+    """Legs ``first`` to ``first + 2``'s numbers as one integer (half of a memo key or of a state after)."""
+    key = 0
+    for i in range(first, first + 3):
+        key = (((key << up_bits) | u[i]) << back_bits) | h[i]
+    return key
+
+
+@numba.njit(cache=True, inline="always")
+def _unpack(key, u, h, first, up_bits, back_bits):
+    """:func:`_pack` undone, into ``u`` and ``h``."""
+    for i in range(first + 2, first - 1, -1):
+        h[i] = key & ((1 << back_bits) - 1)
+        key >>= back_bits
+        u[i] = key & ((1 << up_bits) - 1)
+        key >>= up_bits
+
+
+@numba.njit(cache=True, inline="always")
+def _slot(low, high, bits):
+    return ((((low * _MIX) ^ high) * _MIX) >> (64 - bits)) & ((1 << bits) - 1)
 
 
 #: id(robot) -> (robot, its kernel tables): by identity, because hashing a robot (every leg's every field) on
@@ -96,30 +122,49 @@ def play_rows(tables, words, repetitions, tail, count, totals, ends, rows, trace
     feet_x = np.empty(6, dtype=np.int64)
     delta = np.empty(6, dtype=np.int64)
     loads = np.empty(6, dtype=np.float64)
-    before = np.empty(12, dtype=np.int64)
     # The state (and heading) at each gene boundary of this pass and of the previous whole pass, and the
-    # movement so far within the pass (double-buffered: pass n writes row n % 2 and reads the other).
+    # world displacement so far within the pass (double-buffered: pass n writes row n % 2 and reads the other).
     marks = np.empty((2, max(cycle, 1), 13), dtype=np.int64)
     sums = np.empty((2, max(cycle, 1), 2), dtype=np.int64)
     start = np.empty(13, dtype=np.int64)
+    # Each pass's plays in the body frame, in order (forward, left, turn after, activations), and where each
+    # gene boundary falls among them: a pass that comes back to the legs' state of a boundary of the pass before,
+    # facing another way, repeats that pass's plays from there, turned; they are replayed, not simulated.
+    longest = 0
+    for c in range(first, last):
+        period = 0
+        for g in range(tail, genes):
+            period += max(repetitions[order[c], g], 0)
+        if period <= count:
+            longest = max(longest, period)
+    plays = np.empty((2, longest + 1, 4), dtype=np.int64)
+    play_count = np.zeros(2, dtype=np.int64)
+    play_marks = np.empty((2, max(cycle, 1)), dtype=np.int64)
     tolerance, penalty, weight = body[TOLERANCE], body[PENALTY], body[WEIGHT]
     profile, tipped = body[PROFILE], body[TIPPED]
     halves = 1 if profile == PAPER else 2
     table = support.shape[0] > 0
     report = ends.shape[0] > 0
-    # Memo of gene plays, (state, heading, word, repetitions) -> (state after, movement, turn): offspring of one
-    # generation share most of their genes and pass through the same states, so most plays repeat one made
-    # before. A key is two int64: legs 0-2's numbers with the heading, and legs 3-5's with the word and the
-    # repetitions (where they fit: the leg numbers take few bits); the state after is packed alike.
+    # Two memos, both in the body frame, so a play found in one moves the body wherever it faces:
+    # * steps, (state, word) -> (state after, forward, left, turn): the expensive part of the model, and
+    #   offspring of one generation pass through the same states with the same words;
+    # * straight gene plays, (state, word, repetitions) -> (state after, forward, left) of a play that did not
+    #   turn the body: its steps all faced one heading, so their world displacements add up to that of the
+    #   sum (sim.rules.displacement is linear).
+    # A key is two int64: legs 0-2's numbers, and legs 3-5's with the word and the repetitions (where they
+    # fit: the leg numbers take few bits); the state after is packed alike.
     up_bits = _bits(up.shape[1] - 1)
     back_bits = _bits(back.shape[1] - 1)
-    memo = (3 * (up_bits + back_bits) + _HEADING_BITS <= 62 and 3 * (up_bits + back_bits) + 12 + 8 <= 62
-            and last - first >= _MEMO_ROWS)
-    slots = _MEMO_SLOTS if memo else 1
-    low_keys, high_keys = np.zeros(slots, dtype=np.int64), np.full(slots, -1, dtype=np.int64)
-    low_ends, high_ends = np.empty(slots, np.int64), np.empty(slots, np.int64)
-    gains_x, gains_y, gains_turn = np.empty(slots, np.int64), np.empty(slots, np.int64), np.empty(slots, np.int64)
-    heading_mask = (np.int64(1) << _HEADING_BITS) - 1
+    memo = 3 * (up_bits + back_bits) + 12 + 8 <= 62
+    memo_bits = min(_bits((last - first) * _MEMO_SLOTS_PER_ROW - 1), _MEMO_BITS) if memo else 0
+    slots = 1 << memo_bits
+    step_low, step_high = np.zeros(slots, dtype=np.int64), np.full(slots, -1, dtype=np.int64)
+    step_end_low, step_end_high = np.empty(slots, np.int64), np.empty(slots, np.int64)
+    step_forward, step_left, step_turn = np.empty(slots, np.int64), np.empty(slots, np.int64), np.empty(slots, np.int64)
+    gene_low, gene_high = np.zeros(slots, dtype=np.int64), np.full(slots, -1, dtype=np.int64)
+    gene_end_low, gene_end_high = np.empty(slots, np.int64), np.empty(slots, np.int64)
+    gene_forward, gene_left = np.empty(slots, np.int64), np.empty(slots, np.int64)
+    one = 1 << POSITION_BITS
     for c in range(first, last):
         b = order[c]
         row = rows[b]
@@ -130,13 +175,18 @@ def play_rows(tables, words, repetitions, tail, count, totals, ends, rows, trace
         for i in range(6):
             u[i] = up_start[i]
             h[i] = back_start[i]
+        # The pose: world positions (sim.rules.POSITION_BITS) and the heading, with its cos and sin.
         x = y = heading = 0
+        cos, sin = one, 0
         moved_x = moved_y = previous_x = previous_y = 0
         t = start_t = passes = current = 0
         known = in_pass = False
+        keep = not record and period <= count
+        n = 0
         g = 0
         while t < count:
             if g == genes:                                  # a pass ends where it wrapped
+                play_count[current] = n
                 passes += 1
                 in_pass = False
                 known = t == start_t + period
@@ -151,18 +201,38 @@ def play_rows(tables, words, repetitions, tail, count, totals, ends, rows, trace
                     start_t = t
                     moved_x = moved_y = 0
                     current = passes % 2
+                    n = 0
                     for i in range(6):
                         start[i] = u[i]
                         start[6 + i] = h[i]
                     start[12] = heading
-                if known and not record and start_t + period <= count:
-                    same = (heading - marks[1 - current, j, 12]) & heading_mask == 0
+                play_marks[current, j] = n
+                if known and keep and start_t + period <= count:
+                    same = True
                     for i in range(6):
                         same &= u[i] == marks[1 - current, j, i] and h[i] == marks[1 - current, j, 6 + i]
-                    if same:
+                    if same and (heading - marks[1 - current, j, 12]) & _REVOLUTION != 0:
+                        # The same state facing another way: from here the plays since this boundary of the
+                        # previous pass repeat, each turned by where the body faces; replayed whole.
+                        previous = 1 - current
+                        while t + period <= count:
+                            for k in range(play_marks[previous, j], play_count[previous] + play_marks[current, j]):
+                                p, e = previous, k
+                                if k >= play_count[previous]:
+                                    p, e = current, k - play_count[previous]
+                                dx, dy = _displacement(plays[p, e, 0], plays[p, e, 1], cos, sin)
+                                x += dx
+                                y += dy
+                                if plays[p, e, 2] != 0:
+                                    heading += plays[p, e, 2]
+                                    cos, sin = _trig(heading)
+                            t += period
+                        # What is left is less than a pass: simulated, with no more shortcuts.
+                        known = keep = False
+                    elif same:
                         # From an equal state and heading the rest of the pass repeats the previous pass's rest,
                         # and ends as the previous pass ended: as this one began (the heading a whole number of
-                        # revolutions on). So every later pass repeats this one.
+                        # revolutions on). So every later pass repeats this one, in the world too.
                         rest_x = previous_x - sums[1 - current, j, 0]
                         rest_y = previous_y - sums[1 - current, j, 1]
                         turned = heading - marks[1 - current, j, 12]
@@ -175,6 +245,7 @@ def play_rows(tables, words, repetitions, tail, count, totals, ends, rows, trace
                         x += rest_x + whole * (moved_x + rest_x)
                         y += rest_y + whole * (moved_y + rest_y)
                         heading = start[12] + (whole + 1) * turned
+                        cos, sin = _trig(heading)
                         t += whole * period
                         moved_x = moved_y = 0
                         passes += 1
@@ -190,106 +261,134 @@ def play_rows(tables, words, repetitions, tail, count, totals, ends, rows, trace
             word = words[b, g] & 0xFFF
             left = max(min(repetitions[b, g], count - t), 0)     # as range(): a negative count plays nothing
             gained_x = gained_y = 0
-            start_heading = heading
             store = False
-            key_low = key_high = slot = 0
+            gene_key_low = gene_key_high = gene_slot = 0
             if memo and not record and 0 < left < 256:
-                key_low = heading & heading_mask
-                for i in range(3):
-                    key_low = (((key_low << up_bits) | u[i]) << back_bits) | h[i]
-                    key_high = (((key_high << up_bits) | u[3 + i]) << back_bits) | h[3 + i]
-                key_high = (((key_high << 12) | word) << 8) | left
-                slot = ((((key_low * _MIX) ^ key_high) * _MIX) >> (64 - _MEMO_BITS)) & (_MEMO_SLOTS - 1)
-                if high_keys[slot] == key_high and low_keys[slot] == key_low:
-                    end_low, end_high = low_ends[slot], high_ends[slot]
-                    for i in range(2, -1, -1):
-                        h[i], h[3 + i] = end_low & ((1 << back_bits) - 1), end_high & ((1 << back_bits) - 1)
-                        end_low, end_high = end_low >> back_bits, end_high >> back_bits
-                        u[i], u[3 + i] = end_low & ((1 << up_bits) - 1), end_high & ((1 << up_bits) - 1)
-                        end_low, end_high = end_low >> up_bits, end_high >> up_bits
-                    gained_x, gained_y = gains_x[slot], gains_y[slot]
-                    heading += gains_turn[slot]
+                gene_key_low = _pack(u, h, 0, up_bits, back_bits)
+                gene_key_high = (((_pack(u, h, 3, up_bits, back_bits) << 12) | word) << 8) | left
+                gene_slot = _slot(gene_key_low, gene_key_high, memo_bits)
+                if gene_high[gene_slot] == gene_key_high and gene_low[gene_slot] == gene_key_low:
+                    _unpack(gene_end_low[gene_slot], u, h, 0, up_bits, back_bits)
+                    _unpack(gene_end_high[gene_slot], u, h, 3, up_bits, back_bits)
+                    gained_x, gained_y = _displacement(gene_forward[gene_slot], gene_left[gene_slot], cos, sin)
+                    if keep and g >= tail:
+                        plays[current, n, 0], plays[current, n, 1] = gene_forward[gene_slot], gene_left[gene_slot]
+                        plays[current, n, 2], plays[current, n, 3] = 0, left
+                        n += 1
                     t += left
                     left = 0
                 else:
                     store = True
+            play_forward = play_left = 0
+            straight = True
             while left:
-                for i in range(6):
-                    before[i] = u[i]
-                    before[6 + i] = h[i]
-                step_x = step_y = 0
-                step_heading = heading
-                for half in range(halves):
-                    # sim.model._half_step: 1) vertical moves; 2) the legs on the ground and their balance, the
-                    # feet where they stand before 3) the horizontal moves; 4-6) the body's movement.
-                    for i in range(6):
-                        k = up_next[i, u[i], (word >> (11 - 2 * i)) & 1, half]
-                        u[i] = k
-                        ups[i] = up[i, k]
-                    mask, below = _contact(ups, tolerance)
-                    for i in range(6):
-                        feet_x[i] = foot_x[i] - back[i, h[i]]
-                    balanced = False
-                    for attempt in range(2):
-                        if attempt == 1:
-                            # A body that cannot stand on its lowest feet tips onto every foot below the belly.
-                            if balanced or profile == PAPER or below == mask:
-                                break
-                            mask = below
-                        legs = 0
+                key_low = key_high = slot = 0
+                found = False
+                if memo:
+                    key_low = _pack(u, h, 0, up_bits, back_bits)
+                    key_high = (_pack(u, h, 3, up_bits, back_bits) << 12) | word
+                    slot = _slot(key_low, key_high, memo_bits)
+                    found = step_high[slot] == key_high and step_low[slot] == key_low
+                if found:
+                    end_low, end_high = step_end_low[slot], step_end_high[slot]
+                    _unpack(end_low, u, h, 0, up_bits, back_bits)
+                    _unpack(end_high, u, h, 3, up_bits, back_bits)
+                    forward, lateral, turn = step_forward[slot], step_left[slot], step_turn[slot]
+                    unchanged = end_low == key_low and end_high == key_high >> 12
+                else:
+                    unchanged = True
+                    forward = lateral = turn = forward_0 = lateral_0 = turn_0 = 0
+                    for half in range(halves):
+                        # sim.model._half_step: 1) vertical moves; 2) the legs on the ground and their balance,
+                        # the feet where they stand before 3) the horizontal moves; 4-6) the body's motion.
                         for i in range(6):
-                            legs += (mask >> i) & 1
-                        if legs < 3:
-                            balanced = False
-                        elif table:
-                            s = base[mask]
+                            k = up_next[i, u[i], (word >> (11 - 2 * i)) & 1, half]
+                            unchanged &= k == u[i]
+                            u[i] = k
+                            ups[i] = up[i, k]
+                        mask, below = _contact(ups, tolerance)
+                        for i in range(6):
+                            feet_x[i] = foot_x[i] - back[i, h[i]]
+                        balanced = False
+                        for attempt in range(2):
+                            if attempt == 1:
+                                # A body that cannot stand on its lowest feet tips onto every foot below the belly.
+                                if balanced or profile == PAPER or below == mask:
+                                    break
+                                mask = below
+                            legs = 0
                             for i in range(6):
-                                s += h[i] * stride[mask, i]
-                            balanced = support[s] != 0
+                                legs += (mask >> i) & 1
+                            if legs < 3:
+                                balanced = False
+                            elif table:
+                                s = base[mask]
+                                for i in range(6):
+                                    s += h[i] * stride[mask, i]
+                                balanced = support[s] != 0
+                            else:
+                                balanced = supported(feet_x, foot_y, mask, body[COM_X], body[COM_Y], body[MARGIN])
+                        for i in range(6):
+                            bit = (word >> (10 - 2 * i)) & 1
+                            delta[i] = back_moved[i, h[i], bit, half]
+                            k = back_next[i, h[i], bit, half]
+                            unchanged &= k == h[i]
+                            h[i] = k
+                        if profile == PAPER:
+                            forward = _credited(delta, mask, balanced, penalty, weight)
+                        elif half == 0:
+                            forward_0, lateral_0, turn_0 = _motion(feet_x, foot_y, delta, mask, balanced,
+                                                                   body[COM_X], body[COM_Y], tipped, loads)
                         else:
-                            balanced = supported(feet_x, foot_y, mask, body[COM_X], body[COM_Y], body[MARGIN])
-                    for i in range(6):
-                        bit = (word >> (10 - 2 * i)) & 1
-                        delta[i] = back_moved[i, h[i], bit, half]
-                        h[i] = back_next[i, h[i], bit, half]
-                    if profile == PAPER:
-                        step_x += _credited(delta, mask, balanced, penalty, weight)
-                    else:
-                        forward, lateral, turn = _motion(feet_x, foot_y, delta, mask, balanced, body[COM_X],
-                                                         body[COM_Y], tipped, loads)
-                        dx, dy = _rotate(forward, lateral, heading)
-                        step_x += dx
-                        step_y += dy
-                        heading += turn
+                            forward_1, lateral_1, turn_1 = _motion(feet_x, foot_y, delta, mask, balanced,
+                                                                   body[COM_X], body[COM_Y], tipped, loads)
+                            cos_0, sin_0 = _trig(turn_0)
+                            forward, lateral, turn = _step_motion(forward_0, lateral_0, turn_0, forward_1,
+                                                                  lateral_1, turn_1, cos_0, sin_0)
+                    if memo:
+                        step_low[slot], step_high[slot] = key_low, key_high
+                        step_end_low[slot] = _pack(u, h, 0, up_bits, back_bits)
+                        step_end_high[slot] = _pack(u, h, 3, up_bits, back_bits)
+                        step_forward[slot], step_left[slot], step_turn[slot] = forward, lateral, turn
                 # Once a step leaves the state as it found it (every leg at a limit or at rest) and the body
                 # facing as it did, the remaining repetitions repeat that step exactly: added without simulating.
-                same = heading == step_heading
-                for i in range(6):
-                    same &= u[i] == before[i] and h[i] == before[6 + i]
-                runs = left if same else 1
+                runs = left if unchanged and turn == 0 else 1
+                dx, dy = _displacement(forward, lateral, cos, sin)
                 if record:
-                    traces[row, t:t + runs] = step_x
-                gained_x += runs * step_x
-                gained_y += runs * step_y
+                    for r in range(runs):
+                        before = _subunits(x + gained_x)
+                        gained_x += dx
+                        gained_y += dy
+                        traces[row, t + r] = _subunits(x + gained_x) - before
+                else:
+                    gained_x += runs * dx
+                    gained_y += runs * dy
+                play_forward += runs * forward
+                play_left += runs * lateral
+                if keep and g >= tail:
+                    plays[current, n, 0], plays[current, n, 1] = runs * forward, runs * lateral
+                    plays[current, n, 2], plays[current, n, 3] = turn, runs
+                    n += 1
+                if turn != 0:
+                    straight = False
+                    heading += turn
+                    cos, sin = _trig(heading)
                 t += runs
                 left -= runs
-            if store:
-                end_low = end_high = 0
-                for i in range(3):
-                    end_low = (((end_low << up_bits) | u[i]) << back_bits) | h[i]
-                    end_high = (((end_high << up_bits) | u[3 + i]) << back_bits) | h[3 + i]
-                low_keys[slot], high_keys[slot] = key_low, key_high
-                low_ends[slot], high_ends[slot] = end_low, end_high
-                gains_x[slot], gains_y[slot], gains_turn[slot] = gained_x, gained_y, heading - start_heading
+            if store and straight:
+                gene_low[gene_slot], gene_high[gene_slot] = gene_key_low, gene_key_high
+                gene_end_low[gene_slot] = _pack(u, h, 0, up_bits, back_bits)
+                gene_end_high[gene_slot] = _pack(u, h, 3, up_bits, back_bits)
+                gene_forward[gene_slot], gene_left[gene_slot] = play_forward, play_left
             if g >= tail:
                 moved_x += gained_x
                 moved_y += gained_y
             x += gained_x
             y += gained_y
             g += 1
-        totals[b] = x
+        totals[b] = _subunits(x)
         if report:
-            ends[b, 0] = y
+            ends[b, 0] = _subunits(y)
             ends[b, 1] = heading
 
 

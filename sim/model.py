@@ -19,10 +19,13 @@ from .rules import (
     body_motion,
     contact,
     credited_movement,
+    displacement,
     move,
     rate_share,
-    rotate,
+    step_motion,
+    subunits,
     support_holds,
+    trig,
 )
 
 __all__ = [
@@ -63,13 +66,22 @@ class LegsState:
 
 @dataclass(frozen=True)
 class Pose:
-    """The body's planar pose relative to where it started: ``x`` along the initial heading and ``y`` to its
-    left, in subunits; ``heading`` counter-clockwise in :data:`~sim.rules.HEADING_UNITS`. The paper profile
-    keeps only ``x``, its credited movement."""
+    """The body's planar pose relative to where it started: ``fine_x`` along the initial heading and ``fine_y``
+    to its left, exact, in world positions (:data:`~sim.rules.POSITION_BITS` fractional bits below a subunit);
+    ``heading`` counter-clockwise in :data:`~sim.rules.HEADING_UNITS`. ``x`` and ``y`` are the position in
+    subunits. The paper profile keeps only ``x``, its credited movement."""
 
-    x: int = 0
-    y: int = 0
+    fine_x: int = 0
+    fine_y: int = 0
     heading: int = 0
+
+    @property
+    def x(self):
+        return subunits(self.fine_x)
+
+    @property
+    def y(self):
+        return subunits(self.fine_y)
 
 
 @dataclass(frozen=True)
@@ -125,8 +137,10 @@ def support_contains_com(robot, feet_x, grounded, margin=None):
                          robot.balance_margin if margin is None else margin)
 
 
-def _half_step(robot, profile, up, back, pose, activation, half):
-    """Figure 3's steps over one half of an activation (the whole of it for the paper profile)."""
+def _half_step(robot, profile, up, back, activation, half):
+    """Figure 3's steps over one half of an activation (the whole of it for the paper profile): the legs'
+    positions after it, the body's motion (:func:`sim.rules.body_motion`; the paper profile's credited movement
+    as ``forward``), the grounded legs, belly-down and balance."""
     legs = robot.legs
     feet_y = [leg.foot_y for leg in legs]
     # 1) vertical movement
@@ -147,28 +161,35 @@ def _half_step(robot, profile, up, back, pose, activation, half):
     delta = [new_back[i] - back[i] for i in range(LEG_COUNT)]
     # 4-6) the body's movement
     if profile == PAPER:
-        moved = credited_movement(delta, mask, balanced, SUBUNITS * robot.balance_penalty, robot.asymmetry_weight)
-        pose = Pose(pose.x + moved, 0, 0)
+        motion = (credited_movement(delta, mask, balanced, SUBUNITS * robot.balance_penalty,
+                                    robot.asymmetry_weight), 0, 0)
     else:
-        forward, left, turn = body_motion(feet_x, feet_y, delta, mask, balanced, robot.com_x, robot.com_y,
-                                          robot.tipped_percent, [0.0] * LEG_COUNT)
-        dx, dy = rotate(forward, left, pose.heading)
-        pose = Pose(pose.x + dx, pose.y + dy, pose.heading + turn)
+        motion = body_motion(feet_x, feet_y, delta, mask, balanced, robot.com_x, robot.com_y,
+                             robot.tipped_percent, [0.0] * LEG_COUNT)
     grounded = tuple(bool((mask >> i) & 1) for i in range(LEG_COUNT))
-    return new_up, new_back, pose, grounded, mask == 0, balanced
+    return new_up, new_back, motion, grounded, mask == 0, balanced
 
 
 def step(robot, state, activation, pose=None):
     """Apply one activation: Figure 3 at its middle and at its end (the gaitkit profile) or once (the paper's);
-    returns the :class:`Step`, with the pose moved on from ``pose`` (default: the start)."""
+    returns the :class:`Step`, with the pose moved on from ``pose`` (default: the start).
+
+    The activation's motion in the body frame at its start (:func:`sim.rules.step_motion`) moves the pose
+    exactly (:func:`sim.rules.displacement`), facing the heading it had at the activation's start."""
     profile = profile_number(robot)
     up, back = state.up, state.back
-    start = pose = Pose() if pose is None else pose
+    start = Pose() if pose is None else pose
     balanced = True
+    motions = []
     for half in range(1 if profile == PAPER else 2):
-        up, back, pose, grounded, belly_down, half_balanced = _half_step(robot, profile, up, back, pose,
-                                                                         activation, half)
+        up, back, motion, grounded, belly_down, half_balanced = _half_step(robot, profile, up, back,
+                                                                           activation, half)
+        motions.append(motion)
         balanced &= half_balanced
+    forward, left, turn = motions[0] if profile == PAPER else step_motion(*motions[0], *motions[1],
+                                                                          *trig(motions[0][2]))
+    dx, dy = displacement(forward, left, *trig(start.heading))
+    pose = Pose(start.fine_x + dx, start.fine_y + dy, start.heading + turn)
     return Step(activation, LegsState(tuple(up), tuple(back)), pose, grounded, belly_down, balanced,
                 pose.x - start.x)
 

@@ -11,19 +11,25 @@ Two profiles (:data:`PAPER`, :data:`GAITKIT`) select between the paper's Figure 
 
 import math
 
+import numpy as np
+
 __all__ = [
     "GAITKIT",
     "HEADING_UNITS",
     "PAPER",
+    "POSITION_BITS",
     "PROFILES",
     "SUBUNITS",
     "body_motion",
     "contact",
     "credited_movement",
+    "displacement",
     "move",
     "rate_share",
-    "rotate",
+    "step_motion",
+    "subunits",
     "support_holds",
+    "trig",
 ]
 
 #: Movement is counted in 1/60 of a length unit: 60 is divisible by every grounded-leg count 1..6.
@@ -34,11 +40,23 @@ PROFILES = ("paper", "gaitkit")
 #: Headings are integers, in 1/2**24 of a revolution (0.02 millidegrees): exact to add, and far finer than
 #: the rounding of one step's turn could show over any walk.
 HEADING_UNITS = 1 << 24
-#: Rotations use cos and sin rounded to this fixed point.
-_TRIG_BITS = 20
-_TRIG_ONE = 1 << _TRIG_BITS
-_TRIG_HALF = 1 << (_TRIG_BITS - 1)
+#: World positions are integers with this many fractional bits below a subunit, and cos and sin are rounded to
+#: as many: a body-frame step turned into the world is exact (no rounding), so steps add linearly. A walk of
+#: 100,000 activations stays far inside int64 (a step is under 2**14 subunits; 2**14 * 2**20 * 2**17 = 2**51).
+POSITION_BITS = 20
 _RADIANS_PER_UNIT = 2 * math.pi / HEADING_UNITS
+# trig()'s tables: cos and sin of the heading's top 12 bits and of its bottom 12 bits, at 30 fractional bits.
+_TABLE_BITS = 12
+_TABLE_SIZE = 1 << _TABLE_BITS
+_TABLE_ONE_BITS = 30
+_COS_COARSE = np.array([round(math.cos(2 * math.pi * i / _TABLE_SIZE) * (1 << _TABLE_ONE_BITS))
+                        for i in range(_TABLE_SIZE)], dtype=np.int64)
+_SIN_COARSE = np.array([round(math.sin(2 * math.pi * i / _TABLE_SIZE) * (1 << _TABLE_ONE_BITS))
+                        for i in range(_TABLE_SIZE)], dtype=np.int64)
+_COS_FINE = np.array([round(math.cos(2 * math.pi * i / HEADING_UNITS) * (1 << _TABLE_ONE_BITS))
+                      for i in range(_TABLE_SIZE)], dtype=np.int64)
+_SIN_FINE = np.array([round(math.sin(2 * math.pi * i / HEADING_UNITS) * (1 << _TABLE_ONE_BITS))
+                      for i in range(_TABLE_SIZE)], dtype=np.int64)
 
 
 def rate_share(rate, profile, half):
@@ -219,12 +237,40 @@ def body_motion(feet_x, feet_y, delta, mask, balanced, com_x, com_y, tipped_perc
             math.floor(w / _RADIANS_PER_UNIT + 0.5))
 
 
-def rotate(forward, left, heading):
-    """A body-frame displacement (subunits) as a world displacement when the body faces ``heading``
-    (:data:`HEADING_UNITS`; 0 is the initial heading, along world x)."""
-    if heading == 0:
-        return forward, left
-    angle = (heading % HEADING_UNITS) * _RADIANS_PER_UNIT
-    c = math.floor(math.cos(angle) * _TRIG_ONE + 0.5)
-    s = math.floor(math.sin(angle) * _TRIG_ONE + 0.5)
-    return (forward * c - left * s + _TRIG_HALF) >> _TRIG_BITS, (forward * s + left * c + _TRIG_HALF) >> _TRIG_BITS
+def trig(heading):
+    """``(cos, sin)`` of ``heading`` (:data:`HEADING_UNITS`), rounded to :data:`POSITION_BITS` fractional bits.
+
+    Exact integers, the same everywhere: the heading's top and bottom 12 bits index tables of cos and sin at 30
+    fractional bits (computed once, here), combined by the angle-sum formulas in integers, then rounded. A few
+    table reads instead of two libm calls: the kernel calls this on every turning step.
+    """
+    h = heading & (HEADING_UNITS - 1)
+    coarse, fine = h >> _TABLE_BITS, h & (_TABLE_SIZE - 1)
+    cos_a, sin_a = int(_COS_COARSE[coarse]), int(_SIN_COARSE[coarse])
+    cos_b, sin_b = int(_COS_FINE[fine]), int(_SIN_FINE[fine])
+    shift = 2 * _TABLE_ONE_BITS - POSITION_BITS
+    half = 1 << (shift - 1)
+    return (cos_a * cos_b - sin_a * sin_b + half) >> shift, (sin_a * cos_b + cos_a * sin_b + half) >> shift
+
+
+def step_motion(forward_0, left_0, turn_0, forward_1, left_1, turn_1, cos_0, sin_0):
+    """One activation's body motion from its two halves' (:func:`body_motion`): ``(forward, left, turn)`` in
+    the body frame at the activation's start (subunits; :data:`HEADING_UNITS`). The second half moved in the
+    frame the first left behind, turned by ``turn_0``, whose :func:`trig` is ``(cos_0, sin_0)``; rounded to
+    subunits."""
+    half = 1 << (POSITION_BITS - 1)
+    forward = forward_0 + ((forward_1 * cos_0 - left_1 * sin_0 + half) >> POSITION_BITS)
+    left = left_0 + ((forward_1 * sin_0 + left_1 * cos_0 + half) >> POSITION_BITS)
+    return forward, left, turn_0 + turn_1
+
+
+def displacement(forward, left, cos, sin):
+    """A body-frame displacement (subunits) in world positions (:data:`POSITION_BITS` fractional bits) when the
+    body faces the heading whose :func:`trig` is ``(cos, sin)``. Exact, with no rounding: linear, so the
+    displacement of many steps taken facing one heading is that of their sum."""
+    return forward * cos - left * sin, forward * sin + left * cos
+
+
+def subunits(position):
+    """A world position (:data:`POSITION_BITS` fractional bits) rounded to subunits."""
+    return (position + (1 << (POSITION_BITS - 1))) >> POSITION_BITS

@@ -80,8 +80,9 @@ def test_whole_pass_shortcut_is_exact_on_short_cycles():
     for count in (1, 5, 6, 7, 100, 299, 300, 1001):
         expected = [sum(s.movement for s in simulate(robot, seq.activations(count))) for seq in sequences]
         assert evaluate_sequences(robot, sequences, count).tolist() == expected
-    # The tripod worked out by hand in tests/sim/test_model.py::test_tripod_distance_by_hand.
-    assert evaluate_sequences(robot, sequences[:1], 300)[0] == 1_503_000
+    # The tripod as worked out by hand in tests/sim/test_model.py::test_tripod_distance_by_hand (its turned
+    # phases cost it 16 subunits of the 1,503,000 it would walk straight).
+    assert evaluate_sequences(robot, sequences[:1], 300)[0] == 1_503_000 - 16
 
 
 def test_parallel_and_serial_kernels_agree():

@@ -115,7 +115,8 @@ def test_tripod_metrics(robot):
     assert result.duty == (0.5,) * 6
     assert result.phase == (0.0, 0.5, 0.5, 0.0, 0.0, 0.5)
     assert result.min_legs_in_stance == 3 and result.legs_in_stance == (3,) * 6
-    assert result.distance_cm == 250.5
+    # 3 x 6000 + 99 x 15000 sixtieths, less a factor cos(0.4 degrees) on the phases walked turned (test_model).
+    assert result.distance_cm == pytest.approx(250.5, abs=0.01)
     # Steady state: two 3-activation phases of 15000 sixtieths each (tests/sim/test_model.py by hand).
     assert result.cycle_distance_cm == pytest.approx(2 * 15000 / 6000)
     assert result.belly_down == 0

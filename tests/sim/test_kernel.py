@@ -56,7 +56,8 @@ def test_cycles_skipped_by_repetition_equal_the_played_out_sequence(profile):
     rng = np.random.default_rng(7)
     sequences = [ActivationSequence([int(v) for v in rng.integers(0, 4096, rng.integers(0, 3))],
                                     [int(v) for v in rng.integers(0, 4096, rng.integers(1, 6))]) for _ in range(40)]
-    sequences += [ActivationSequence([], [0x969] * 3 + [0x696] * 3)] * 20      # memo rows: a converged family
+    # Memo rows, a converged family; the tripod turns at each swap, so its passes are replayed turned.
+    sequences += [ActivationSequence([], [0x969] * 3 + [0x696] * 3)] * 20
     tail = max(len(s.tail) for s in sequences)
     cycle = max(len(s.cycle) for s in sequences)
     words = np.zeros((len(sequences), tail + cycle), dtype=np.int64)

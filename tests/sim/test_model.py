@@ -1,6 +1,7 @@
 """The model must be physically sensible on the default robot, and its formulas hold as documented."""
 
 import dataclasses
+import math
 from pathlib import Path
 
 import numpy as np
@@ -12,6 +13,7 @@ from gaitkit.sim.model import (
     LegsState,
     distance,
     fitness,
+    heading_degrees,
     initial_state,
     simulate,
     step,
@@ -59,11 +61,15 @@ def test_tripod_distance_by_hand(robot):
     # six equal-stiffness loads are symmetric front to back, so the mean push is 0 and the body only turns
     # (the two tripods' feet lie on opposite sides: +0.48 degrees, undone at the next swap); in its second half
     # only the new tripod is down and pushes +50 each: +3000. So a 3-activation phase makes 3000 + 2 x 6000,
-    # except the very first, which starts with every foot down: 3 x 6000.
-    assert distance(robot, gait("tripod")) == 3 * 6000 + 99 * 15000
+    # except the very first, which starts with every foot down: 3 x 6000. Every other phase walks turned by the
+    # swap's turn, which costs it a factor cos(turn) of its 15000 along the initial heading (and one subunit of
+    # rounding at most, where a swap's second half is turned into the activation's frame).
     steps = simulate(robot, gait("tripod").activations(4))
     assert [s.movement for s in steps] == [6000, 6000, 6000, 3000]
-    assert steps[2].pose.heading == 0 and steps[3].pose.heading > 0
+    turn = steps[3].pose.heading
+    assert steps[2].pose.heading == 0 and turn > 0
+    expected = 3 * 6000 + 49 * 15000 + 50 * 15000 * math.cos(heading_degrees(turn) * math.pi / 180)
+    assert abs(distance(robot, gait("tripod")) - expected) <= 100
     assert simulate(robot, gait("tripod").activations(7))[-1].pose.heading == 0
 
 
