@@ -18,11 +18,12 @@ from typing import NamedTuple
 
 import numba
 import numpy as np
+from gaitkit.sim.kernel import RUN_MEMO_BITS
 from gaitkit.sim.model import DISTANCE_ACTIVATIONS, FITNESS_ACTIVATIONS
 
 from . import crossover, gene_evaluation, mutation, selection
 from .evolution import restart
-from .fitness import evaluate, kernel_tables, play_batch, play_rows
+from .fitness import evaluate, kernel_tables, new_memo, play_batch, play_rows
 from .population import REPAIR_UNIFORMS, Genomes, repair_rows
 from .state import State, crown
 from .streams import Streams
@@ -216,7 +217,7 @@ _crown = numba.njit(cache=True)(crown)
 
 
 @numba.njit(cache=True)
-def _conclude(tables, genomes, fitness, offspring, offspring_fitness, targets, traces, settings, champions,
+def _conclude(tables, memo, genomes, fitness, offspring, offspring_fitness, targets, traces, settings, champions,
               champion_fitness, stalled):
     """Gene-by-Gene Evaluation of the ``targets`` (refined from their fitness runs' ``traces``, evaluated),
     then :func:`cga.evolution.tell`, in one call: the next genomes and fitness; the champions,
@@ -231,7 +232,7 @@ def _conclude(tables, genomes, fitness, offspring, offspring_fitness, targets, t
             refined_repetitions[n, g] = offspring_repetitions[targets[n], g]
     gene_evaluation.refine_rows(refined_activations, refined_repetitions, traces, settings.tail)
     refined_fitness = np.empty(picked, dtype=np.int64)
-    play_rows(tables, refined_activations, refined_repetitions, offspring_coordinators[targets],
+    play_rows(tables, memo, 0, refined_activations, refined_repetitions, offspring_coordinators[targets],
               offspring_inhibitors[targets], settings.tail, FITNESS_ACTIVATIONS, refined_fitness,
               np.full(picked, -1, dtype=np.int64), np.zeros((1, 0), dtype=np.int64), np.arange(picked), 0, picked)
     survivors, next_fitness = _survivors(genomes, fitness, offspring, offspring_fitness, targets,
@@ -251,16 +252,16 @@ def _conclude(tables, genomes, fitness, offspring, offspring_fitness, targets, t
 
 
 @numba.njit(cache=True)
-def _distance(tables, genomes, tail, k, out):
+def _distance(tables, memo, genomes, tail, k, out):
     """Into ``out[k]``: row ``k``'s movement over the distance run's activations."""
     activations, repetitions, coordinators, inhibitors = genomes
-    play_rows(tables, activations, repetitions, coordinators, inhibitors, tail, DISTANCE_ACTIVATIONS, out,
+    play_rows(tables, memo, 0, activations, repetitions, coordinators, inhibitors, tail, DISTANCE_ACTIVATIONS, out,
               np.full(activations.shape[0], -1, dtype=np.int64), np.zeros((1, 0), dtype=np.int64),
               np.array([k]), 0, 1)
 
 
 @numba.njit(cache=True)
-def _generations(tables, genomes, fitness, champions, champion_fitness, stalled, distances, uniforms, draws,
+def _generations(tables, memo, genomes, fitness, champions, champion_fitness, stalled, distances, uniforms, draws,
                  settings, threads, history):
     """:func:`cga.evolution.step` less the restart (none may fall due) for each generation ``g`` on each
     population ``k``'s block ``uniforms[k, g]``. The champions, ``champion_fitness``, ``stalled`` and the
@@ -280,14 +281,14 @@ def _generations(tables, genomes, fitness, champions, champion_fitness, stalled,
         targets, rows = _targets(picks, made, count)
         offspring_fitness = np.empty(populations * count, dtype=np.int64)
         traces = np.zeros((max(targets.shape[0], 1), FITNESS_ACTIVATIONS), dtype=np.int64)
-        play_batch(tables, offspring[0], offspring[1], offspring[2], offspring[3], settings.tail, FITNESS_ACTIVATIONS,
-                   offspring_fitness, rows, traces, threads)
+        play_batch(tables, memo, offspring[0], offspring[1], offspring[2], offspring[3], settings.tail,
+                   FITNESS_ACTIVATIONS, offspring_fitness, rows, traces, threads)
         previous = champion_fitness.copy()
-        genomes, fitness = _conclude(tables, genomes, fitness, offspring, offspring_fitness, targets,
+        genomes, fitness = _conclude(tables, memo, genomes, fitness, offspring, offspring_fitness, targets,
                                      traces[:targets.shape[0]], settings, champions, champion_fitness, stalled)
         for k in range(populations):
             if champion_fitness[k] != previous[k]:
-                _distance(tables, champions, settings.tail, k, distances)
+                _distance(tables, memo, champions, settings.tail, k, distances)
             total = 0
             for i in range(size):
                 total += fitness[k, i]
@@ -320,6 +321,8 @@ def advance(robot, config, state, generators, generations, champion_distances):
     draws = Draws.layout(config, state.genomes.activations.shape[1])
     settings = Settings.of(config)
     tables = kernel_tables(robot)
+    # One memo of the model's plays for the whole call: later generations replay most of what earlier ones played.
+    memo = new_memo(numba.get_num_threads(), RUN_MEMO_BITS)
     distances_now = np.array(champion_distances, dtype=np.int64)
     records = [np.empty((generations, populations), dtype=dtype) for dtype in (np.int64, float, np.int64, np.int64)]
     restarts = np.empty((generations, populations), dtype=np.int64)
@@ -339,9 +342,9 @@ def advance(robot, config, state, generators, generations, champion_distances):
             generator.random(out=row)
         champions = tuple(a.copy() for a in _arrays(state.champions))
         champion_fitness, stalled = state.champion_fitness.copy(), state.stalled.copy()
-        genomes, fitness = _generations(tables, _arrays(state.genomes), state.fitness, champions, champion_fitness,
-                                        stalled, distances_now, drawn, draws, settings, numba.get_num_threads(),
-                                        tuple(r[done:done + made] for r in records))
+        genomes, fitness = _generations(tables, memo, _arrays(state.genomes), state.fitness, champions,
+                                        champion_fitness, stalled, distances_now, drawn, draws, settings,
+                                        numba.get_num_threads(), tuple(r[done:done + made] for r in records))
         restarts[done:done + made] = state.restarts
         state = State(state.generation + made, Genomes(*genomes, config.tail_length), fitness,
                       Genomes(*champions, config.tail_length), champion_fitness, stalled, state.restarts)

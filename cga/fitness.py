@@ -8,7 +8,7 @@ robots.
 
 import numba
 import numpy as np
-from gaitkit.sim.kernel import kernel_tables
+from gaitkit.sim.kernel import call_memo, kernel_tables, new_memo
 from gaitkit.sim.kernel import play_batch as _play_words_batch
 from gaitkit.sim.kernel import play_rows as _play_words
 from gaitkit.sim.model import FITNESS_ACTIVATIONS
@@ -16,7 +16,7 @@ from gaitkit.sim.model import FITNESS_ACTIVATIONS
 from .expansion import affect
 from .population import Genomes
 
-__all__ = ["evaluate", "evaluate_sequences", "kernel_tables", "play_batch", "play_rows"]
+__all__ = ["evaluate", "evaluate_sequences", "kernel_tables", "new_memo", "play_batch", "play_rows"]
 
 _affect = numba.njit(cache=True)(affect)
 
@@ -35,23 +35,24 @@ def _words(activations, coordinators, inhibitors, order, first, last):
 
 
 @numba.njit(cache=True)
-def play_rows(tables, activations, repetitions, coordinators, inhibitors, tail, count, totals, rows, traces, order,
-              first, last):
+def play_rows(tables, memo, lane, activations, repetitions, coordinators, inhibitors, tail, count, totals, rows,
+              traces, order, first, last):
     """Into ``totals[b]``, for each row ``b`` of ``order[first:last]``, the chromosome's movement over ``count``
     activations (:func:`sim.kernel.play_rows`); its per-step movement into ``traces[rows[b]]`` where
     ``rows[b] >= 0``."""
     words = _words(activations, coordinators, inhibitors, order, first, last)
-    _play_words(tables, words, repetitions, tail, count, totals, np.zeros((0, 2), dtype=np.int64), rows, traces,
-                order, first, last)
+    _play_words(tables, memo, lane, words, repetitions, tail, count, totals, np.zeros((0, 2), dtype=np.int64), rows,
+                traces, order, first, last)
 
 
 @numba.njit(cache=True)
-def play_batch(tables, activations, repetitions, coordinators, inhibitors, tail, count, totals, rows, traces, threads):
+def play_batch(tables, memo, activations, repetitions, coordinators, inhibitors, tail, count, totals, rows, traces,
+               threads):
     """:func:`play_rows` for every row, on ``threads`` threads when the batch is large enough."""
     batch = activations.shape[0]
     words = _words(activations, coordinators, inhibitors, np.arange(batch), 0, batch)
-    _play_words_batch(tables, words, repetitions, tail, count, totals, np.zeros((0, 2), dtype=np.int64), rows,
-                      traces, threads)
+    _play_words_batch(tables, memo, words, repetitions, tail, count, totals, np.zeros((0, 2), dtype=np.int64),
+                      rows, traces, threads)
 
 
 def evaluate(robot, genomes, count=FITNESS_ACTIVATIONS, trace=None):
@@ -72,8 +73,9 @@ def evaluate(robot, genomes, count=FITNESS_ACTIVATIONS, trace=None):
     rows[traced] = np.arange(len(traced))
     traces = np.zeros((max(len(traced), 1), count if len(traced) else 0), dtype=np.int64)
     if len(genomes):
-        play_batch(kernel_tables(robot), genomes.activations, genomes.repetitions, genomes.coordinators,
-                   genomes.inhibitors, genomes.tail_length, count, totals, rows, traces, numba.get_num_threads())
+        threads = numba.get_num_threads()
+        play_batch(kernel_tables(robot), call_memo(len(genomes), threads), genomes.activations, genomes.repetitions,
+                   genomes.coordinators, genomes.inhibitors, genomes.tail_length, count, totals, rows, traces, threads)
     if trace is None:
         return totals
     return totals, traces[:len(traced)]

@@ -26,7 +26,7 @@ def walks(robot, activations):
 
 def movements(robot, activations):
     """The (B, N) movement (subunits) along the initial heading in each activation of each row."""
-    from .kernel import kernel_tables, play_batch
+    from .kernel import call_memo, kernel_tables, play_batch
 
     activations = np.asarray(activations, dtype=np.int64)
     if activations.ndim != 2:
@@ -35,8 +35,8 @@ def movements(robot, activations):
     words = np.concatenate([activations, np.zeros((batch, 1), dtype=np.int64)], axis=1)
     traces = np.zeros((max(batch, 1), count), dtype=np.int64)
     if batch:
-        play_batch(kernel_tables(robot), words, np.ones_like(words), count, count, np.zeros(batch, dtype=np.int64),
-                   np.zeros((0, 2), dtype=np.int64), np.arange(batch), traces, 1)
+        play_batch(kernel_tables(robot), call_memo(batch), words, np.ones_like(words), count, count,
+                   np.zeros(batch, dtype=np.int64), np.zeros((0, 2), dtype=np.int64), np.arange(batch), traces, 1)
     return traces[:batch]
 
 

@@ -8,9 +8,11 @@ the rest cyclically. The kernel plays them on the robot compiled to leg-position
 body's motion in a step depends only on the legs' state and, for where it lands, on the heading):
 
 * once the legs' state and the heading at a gene boundary of a cycle pass equal those at that boundary of the
-  previous pass, the rest of the pass and every remaining whole pass are added without simulating them;
+  previous pass, the rest of the pass and every remaining whole pass are added without simulating them; with
+  the same state facing another way, the previous pass's plays from there are replayed, turned;
 * once an activation leaves the state unchanged without turning the body, so are its remaining repetitions;
-* a gene played from a state and heading it was played from before in the same call is replayed from a memo.
+* a step or a straight gene play made from a state it was made from before (in this call, or in any call
+  given the same memo) is taken from a memo, in the body frame.
 """
 
 import os
@@ -22,7 +24,8 @@ from . import rules
 from .legs import COM_X, COM_Y, MARGIN, PENALTY, PROFILE, TIPPED, TOLERANCE, WEIGHT, compile_robot, supported
 from .rules import HEADING_UNITS, PAPER, POSITION_BITS
 
-__all__ = ["PARALLEL_STEPS", "kernel_tables", "play_batch", "play_rows", "play_words"]
+__all__ = ["PARALLEL_STEPS", "RUN_MEMO_BITS", "call_memo", "kernel_tables", "new_memo", "play_batch", "play_rows",
+           "play_words"]
 
 if "NUMBA_THREADING_LAYER" not in os.environ:
     # OpenMP where it loads: a run makes thousands of short parallel calls, and waking numba's own workqueue
@@ -39,10 +42,16 @@ _displacement = numba.njit(cache=True, inline="always")(rules.displacement)
 _trig = numba.njit(cache=True, inline="always")(rules.trig)
 _subunits = numba.njit(cache=True, inline="always")(rules.subunits)
 
-#: Most slots of play_rows' memos (a generation's offspring make about 1,500 distinct gene plays), and slots per
-#: row played (a memo much larger than a call's plays costs more to allocate than it saves).
-_MEMO_BITS = 14
+#: Slots of a run's memos (:func:`new_memo`): a generation's offspring make a few thousand distinct plays, and
+#: a memo kept over a run keeps the plays of every generation before; an entry is one cache line.
+RUN_MEMO_BITS = 15
+#: Slots per row played, for a memo made for one call (a memo much larger than its plays costs more to
+#: allocate than it saves), and their most.
 _MEMO_SLOTS_PER_ROW = 256
+_CALL_MEMO_BITS = 14
+#: A memo entry: key (two words), state after (two), and the body-frame motion: forward, left, turn for a step;
+#: forward, left for a straight gene play.
+_STEP_ENTRY, _GENE_ENTRY = 7, 6
 #: Fibonacci hashing's multiplier (2**64 / golden ratio, as a wrapping int64).
 _MIX = np.int64(-7046029254386353131)
 #: Headings equal modulo a revolution face the same way (sim.rules.trig reads the heading's low bits).
@@ -77,6 +86,24 @@ def _unpack(key, u, h, first, up_bits, back_bits):
         key >>= up_bits
 
 
+@numba.njit(cache=True)
+def new_memo(lanes, bits):
+    """Memos of steps and of straight gene plays for :func:`play_rows`: ``lanes`` of them (one per thread, so
+    no two threads write one), of ``2**bits`` slots each. They hold exact results of the model on one robot's
+    tables, so a caller may keep them over many calls with those tables (the CGA keeps them over a run): they
+    change how fast, never what, play_rows computes."""
+    steps = np.zeros((lanes, 1 << bits, _STEP_ENTRY), dtype=np.int64)
+    genes = np.zeros((lanes, 1 << bits, _GENE_ENTRY), dtype=np.int64)
+    steps[:, :, 1] = -1                     # no key: packed keys are never negative
+    genes[:, :, 1] = -1
+    return steps, genes
+
+
+def call_memo(rows, lanes=1):
+    """A memo sized for one call that plays ``rows`` rows."""
+    return new_memo(lanes, max(min(_bits(rows * _MEMO_SLOTS_PER_ROW - 1), _CALL_MEMO_BITS), 1))
+
+
 @numba.njit(cache=True, inline="always")
 def _slot(low, high, bits):
     return ((((low * _MIX) ^ high) * _MIX) >> (64 - bits)) & ((1 << bits) - 1)
@@ -101,11 +128,12 @@ def kernel_tables(robot):
 
 
 @numba.njit(cache=True)
-def play_rows(tables, words, repetitions, tail, count, totals, ends, rows, traces, order, first, last):
-    """Into ``totals[b]``, for each row ``b`` of ``order[first:last]``, the distance (subunits, along the initial
-    heading) of the genes ``words[b]`` x ``repetitions[b]`` over ``count`` activations; into ``ends[b]`` (when
-    ``ends`` has rows) the lateral drift and the heading turned; into ``traces[rows[b]]`` where ``rows[b] >= 0``
-    each activation's movement along the initial heading.
+def play_rows(tables, memo, lane, words, repetitions, tail, count, totals, ends, rows, traces, order, first, last):
+    """With lane ``lane`` of ``memo`` (:func:`new_memo`), into ``totals[b]``, for each row ``b`` of
+    ``order[first:last]``, the distance (subunits, along the initial heading) of the genes ``words[b]`` x
+    ``repetitions[b]`` over ``count`` activations; into ``ends[b]`` (when ``ends`` has rows) the lateral drift
+    and the heading turned; into ``traces[rows[b]]`` where ``rows[b] >= 0`` each activation's movement along
+    the initial heading.
 
     One function, the rules inlined: numba counts references to each array handed to a function, atomically,
     and that cost more than the steps themselves (and, on arrays shared between threads, kept the second core
@@ -155,15 +183,9 @@ def play_rows(tables, words, repetitions, tail, count, totals, ends, rows, trace
     # fit: the leg numbers take few bits); the state after is packed alike.
     up_bits = _bits(up.shape[1] - 1)
     back_bits = _bits(back.shape[1] - 1)
-    memo = 3 * (up_bits + back_bits) + 12 + 8 <= 62
-    memo_bits = min(_bits((last - first) * _MEMO_SLOTS_PER_ROW - 1), _MEMO_BITS) if memo else 0
-    slots = 1 << memo_bits
-    step_low, step_high = np.zeros(slots, dtype=np.int64), np.full(slots, -1, dtype=np.int64)
-    step_end_low, step_end_high = np.empty(slots, np.int64), np.empty(slots, np.int64)
-    step_forward, step_left, step_turn = np.empty(slots, np.int64), np.empty(slots, np.int64), np.empty(slots, np.int64)
-    gene_low, gene_high = np.zeros(slots, dtype=np.int64), np.full(slots, -1, dtype=np.int64)
-    gene_end_low, gene_end_high = np.empty(slots, np.int64), np.empty(slots, np.int64)
-    gene_forward, gene_left = np.empty(slots, np.int64), np.empty(slots, np.int64)
+    memoise = 3 * (up_bits + back_bits) + 12 + 8 <= 62
+    steps, plays_memo = memo[0][lane], memo[1][lane]
+    memo_bits = _bits(steps.shape[0] - 1)
     one = 1 << POSITION_BITS
     for c in range(first, last):
         b = order[c]
@@ -263,16 +285,17 @@ def play_rows(tables, words, repetitions, tail, count, totals, ends, rows, trace
             gained_x = gained_y = 0
             store = False
             gene_key_low = gene_key_high = gene_slot = 0
-            if memo and not record and 0 < left < 256:
+            if memoise and not record and 0 < left < 256:
                 gene_key_low = _pack(u, h, 0, up_bits, back_bits)
                 gene_key_high = (((_pack(u, h, 3, up_bits, back_bits) << 12) | word) << 8) | left
                 gene_slot = _slot(gene_key_low, gene_key_high, memo_bits)
-                if gene_high[gene_slot] == gene_key_high and gene_low[gene_slot] == gene_key_low:
-                    _unpack(gene_end_low[gene_slot], u, h, 0, up_bits, back_bits)
-                    _unpack(gene_end_high[gene_slot], u, h, 3, up_bits, back_bits)
-                    gained_x, gained_y = _displacement(gene_forward[gene_slot], gene_left[gene_slot], cos, sin)
+                entry = plays_memo[gene_slot]
+                if entry[1] == gene_key_high and entry[0] == gene_key_low:
+                    _unpack(entry[2], u, h, 0, up_bits, back_bits)
+                    _unpack(entry[3], u, h, 3, up_bits, back_bits)
+                    gained_x, gained_y = _displacement(entry[4], entry[5], cos, sin)
                     if keep and g >= tail:
-                        plays[current, n, 0], plays[current, n, 1] = gene_forward[gene_slot], gene_left[gene_slot]
+                        plays[current, n, 0], plays[current, n, 1] = entry[4], entry[5]
                         plays[current, n, 2], plays[current, n, 3] = 0, left
                         n += 1
                     t += left
@@ -284,16 +307,16 @@ def play_rows(tables, words, repetitions, tail, count, totals, ends, rows, trace
             while left:
                 key_low = key_high = slot = 0
                 found = False
-                if memo:
+                if memoise:
                     key_low = _pack(u, h, 0, up_bits, back_bits)
                     key_high = (_pack(u, h, 3, up_bits, back_bits) << 12) | word
                     slot = _slot(key_low, key_high, memo_bits)
-                    found = step_high[slot] == key_high and step_low[slot] == key_low
+                    found = steps[slot, 1] == key_high and steps[slot, 0] == key_low
                 if found:
-                    end_low, end_high = step_end_low[slot], step_end_high[slot]
+                    end_low, end_high = steps[slot, 2], steps[slot, 3]
                     _unpack(end_low, u, h, 0, up_bits, back_bits)
                     _unpack(end_high, u, h, 3, up_bits, back_bits)
-                    forward, lateral, turn = step_forward[slot], step_left[slot], step_turn[slot]
+                    forward, lateral, turn = steps[slot, 4], steps[slot, 5], steps[slot, 6]
                     unchanged = end_low == key_low and end_high == key_high >> 12
                 else:
                     unchanged = True
@@ -345,11 +368,11 @@ def play_rows(tables, words, repetitions, tail, count, totals, ends, rows, trace
                             cos_0, sin_0 = _trig(turn_0)
                             forward, lateral, turn = _step_motion(forward_0, lateral_0, turn_0, forward_1,
                                                                   lateral_1, turn_1, cos_0, sin_0)
-                    if memo:
-                        step_low[slot], step_high[slot] = key_low, key_high
-                        step_end_low[slot] = _pack(u, h, 0, up_bits, back_bits)
-                        step_end_high[slot] = _pack(u, h, 3, up_bits, back_bits)
-                        step_forward[slot], step_left[slot], step_turn[slot] = forward, lateral, turn
+                    if memoise:
+                        steps[slot, 0], steps[slot, 1] = key_low, key_high
+                        steps[slot, 2] = _pack(u, h, 0, up_bits, back_bits)
+                        steps[slot, 3] = _pack(u, h, 3, up_bits, back_bits)
+                        steps[slot, 4], steps[slot, 5], steps[slot, 6] = forward, lateral, turn
                 # Once a step leaves the state as it found it (every leg at a limit or at rest) and the body
                 # facing as it did, the remaining repetitions repeat that step exactly: added without simulating.
                 runs = left if unchanged and turn == 0 else 1
@@ -376,10 +399,11 @@ def play_rows(tables, words, repetitions, tail, count, totals, ends, rows, trace
                 t += runs
                 left -= runs
             if store and straight:
-                gene_low[gene_slot], gene_high[gene_slot] = gene_key_low, gene_key_high
-                gene_end_low[gene_slot] = _pack(u, h, 0, up_bits, back_bits)
-                gene_end_high[gene_slot] = _pack(u, h, 3, up_bits, back_bits)
-                gene_forward[gene_slot], gene_left[gene_slot] = play_forward, play_left
+                entry = plays_memo[gene_slot]
+                entry[0], entry[1] = gene_key_low, gene_key_high
+                entry[2] = _pack(u, h, 0, up_bits, back_bits)
+                entry[3] = _pack(u, h, 3, up_bits, back_bits)
+                entry[4], entry[5] = play_forward, play_left
             if g >= tail:
                 moved_x += gained_x
                 moved_y += gained_y
@@ -407,10 +431,10 @@ def _interleaved(count, threads):
 
 
 @numba.njit(cache=True, parallel=True)
-def _play_parallel(tables, words, repetitions, tail, count, totals, ends, rows, traces, order, threads):
+def _play_parallel(tables, memo, words, repetitions, tail, count, totals, ends, rows, traces, order, threads):
     share = (words.shape[0] + threads - 1) // threads
     for thread in numba.prange(threads):
-        play_rows(tables, words, repetitions, tail, count, totals, ends, rows, traces, order,
+        play_rows(tables, memo, thread, words, repetitions, tail, count, totals, ends, rows, traces, order,
                   min(thread * share, words.shape[0]), min((thread + 1) * share, words.shape[0]))
 
 
@@ -419,14 +443,17 @@ PARALLEL_STEPS = 20000
 
 
 @numba.njit(cache=True)
-def play_batch(tables, words, repetitions, tail, count, totals, ends, rows, traces, threads):
-    """:func:`play_rows` for every row, on ``threads`` threads when the batch is large enough."""
+def play_batch(tables, memo, words, repetitions, tail, count, totals, ends, rows, traces, threads):
+    """:func:`play_rows` for every row, on ``threads`` threads (at most the memo's lanes) when the batch is
+    large enough; thread k uses lane k."""
     batch = words.shape[0]
+    threads = min(threads, memo[0].shape[0])
     if threads > 1 and batch * count >= PARALLEL_STEPS:
-        _play_parallel(tables, words, repetitions, tail, count, totals, ends, rows, traces,
+        _play_parallel(tables, memo, words, repetitions, tail, count, totals, ends, rows, traces,
                        _interleaved(batch, threads), threads)
     else:
-        play_rows(tables, words, repetitions, tail, count, totals, ends, rows, traces, np.arange(batch), 0, batch)
+        play_rows(tables, memo, 0, words, repetitions, tail, count, totals, ends, rows, traces, np.arange(batch), 0,
+                  batch)
 
 
 def play_words(robot, words, repetitions, tail, count):
@@ -438,6 +465,7 @@ def play_words(robot, words, repetitions, tail, count):
     totals = np.zeros(batch, dtype=np.int64)
     ends = np.zeros((batch, 2), dtype=np.int64)
     if batch:
-        play_batch(kernel_tables(robot), words, repetitions, tail, count, totals, ends,
-                   np.full(batch, -1, dtype=np.int64), np.zeros((1, 0), dtype=np.int64), numba.get_num_threads())
+        threads = numba.get_num_threads()
+        play_batch(kernel_tables(robot), call_memo(batch, threads), words, repetitions, tail, count, totals, ends,
+                   np.full(batch, -1, dtype=np.int64), np.zeros((1, 0), dtype=np.int64), threads)
     return np.column_stack([totals, ends])
