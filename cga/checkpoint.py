@@ -59,8 +59,9 @@ def _integer(value, field, low=None, high=None):
 
 
 def robot_identity(robot):
-    """The robot as output files record it."""
-    return {"name": robot.name, "source": robot.source, "sha256": robot.digest}
+    """The robot as output files record it: its file, and the model profile the run used (a ``--model``
+    override leaves the file, and so its digest, as it is)."""
+    return {"name": robot.name, "source": robot.source, "sha256": robot.digest, "model": robot.profile}
 
 
 def _snapshot_json(snapshot):
@@ -182,12 +183,12 @@ def _check_records(robot, config, state, populations):
     generation = state.generation
     snapshot_generations = [g for g in config.snapshots if g <= generation]
     # The population's fitness too: selection and the next champion are made from it.
-    evaluated = evaluate(robot, state.genomes).reshape(state.fitness.shape)
+    evaluated = evaluate(robot, state.genomes, straight=config.straight).reshape(state.fitness.shape)
     if not (evaluated == state.fitness).all():
         k, i = (int(n) for n in np.argwhere(evaluated != state.fitness)[0])
         raise CheckpointError(f"state.fitness[{k}][{i}]", f"recorded {int(state.fitness[k, i])}, the individual's "
                                                           f"is {int(evaluated[k, i])}")
-    champion_fitness = evaluate(robot, state.champions)
+    champion_fitness = evaluate(robot, state.champions, straight=config.straight)
     champion_distance = evaluate(robot, state.champions, model.DISTANCE_ACTIVATIONS)
     for k, population in enumerate(populations):
         name = f"populations[{k}]"
@@ -204,6 +205,6 @@ def _check_records(robot, config, state, populations):
             raise CheckpointError(f"{name}.snapshots", f"expected generations {snapshot_generations}")
         for g, snapshot in population.snapshots.items():
             sequence = expand(snapshot.chromosome)
-            evaluated = (model.fitness(robot, sequence), model.distance(robot, sequence))
+            evaluated = (model.fitness(robot, sequence, straight=config.straight), model.distance(robot, sequence))
             if (snapshot.fitness, snapshot.distance) != evaluated:
                 raise CheckpointError(f"{name}.snapshots[{g}]", "fitness or distance is not the chromosome's")

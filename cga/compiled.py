@@ -49,6 +49,8 @@ class Settings(NamedTuple):
     cycle: int
     max_repetitions: int
     gene_evaluation: bool
+    guard: bool                 #: a refined individual replaces the original only if not less fit
+    straight: bool              #: the straight-walking fitness
 
     @classmethod
     def of(cls, config):
@@ -57,7 +59,8 @@ class Settings(NamedTuple):
                    config.scaling == "sigma", float(config.sigma_factor), config.tournament_size,
                    float(config.gene_crossover), float(config.crossover_rate), float(config.mutation_rate),
                    float(config.affecter_rate), config.tail_length, config.cycle_length, config.max_repetitions,
-                   bool(config.gene_evaluation))
+                   bool(config.gene_evaluation), bool(config.gene_evaluation_guard),
+                   bool(config.straight))
 
 
 class Draws(NamedTuple):
@@ -173,7 +176,7 @@ def _targets(picks, made, count):
 
 
 @numba.njit(cache=True)
-def _survivors(genomes, fitness, offspring, offspring_fitness, targets, refined, refined_fitness, elite):
+def _survivors(genomes, fitness, offspring, offspring_fitness, targets, refined, refined_fitness, elite, guard):
     """:func:`cga.evolution.tell` without the crowning: the next populations' genomes and (S, P) fitness,
     given the ``refined`` (activations, repetitions) of the ``targets``."""
     activations, repetitions, coordinators, inhibitors = genomes
@@ -185,7 +188,7 @@ def _survivors(genomes, fitness, offspring, offspring_fitness, targets, refined,
     for n in range(targets.shape[0]):
         row = targets[n]
         # Gene-by-Gene Evaluation cleans up, so it may not make an individual worse.
-        if refined_fitness[n] >= offspring_fitness[row]:
+        if refined_fitness[n] >= offspring_fitness[row] or not guard:
             offspring_activations[row] = refined[0][n]
             offspring_repetitions[row] = refined[1][n]
             offspring_fitness[row] = refined_fitness[n]
@@ -233,10 +236,11 @@ def _conclude(tables, memo, genomes, fitness, offspring, offspring_fitness, targ
     gene_evaluation.refine_rows(refined_activations, refined_repetitions, traces, settings.tail)
     refined_fitness = np.empty(picked, dtype=np.int64)
     play_rows(tables, memo, 0, refined_activations, refined_repetitions, offspring_coordinators[targets],
-              offspring_inhibitors[targets], settings.tail, FITNESS_ACTIVATIONS, refined_fitness,
+              offspring_inhibitors[targets], settings.tail, FITNESS_ACTIVATIONS, settings.straight, refined_fitness,
               np.full(picked, -1, dtype=np.int64), np.zeros((1, 0), dtype=np.int64), np.arange(picked), 0, picked)
     survivors, next_fitness = _survivors(genomes, fitness, offspring, offspring_fitness, targets,
-                                         (refined_activations, refined_repetitions), refined_fitness, settings.elite)
+                                         (refined_activations, refined_repetitions), refined_fitness, settings.elite,
+                                         settings.guard)
     populations, size = next_fitness.shape
     crowned = np.empty(populations, dtype=np.int64)
     _crown(next_fitness, champion_fitness, stalled, crowned)
@@ -255,7 +259,8 @@ def _conclude(tables, memo, genomes, fitness, offspring, offspring_fitness, targ
 def _distance(tables, memo, genomes, tail, k, out):
     """Into ``out[k]``: row ``k``'s movement over the distance run's activations."""
     activations, repetitions, coordinators, inhibitors = genomes
-    play_rows(tables, memo, 0, activations, repetitions, coordinators, inhibitors, tail, DISTANCE_ACTIVATIONS, out,
+    play_rows(tables, memo, 0, activations, repetitions, coordinators, inhibitors, tail, DISTANCE_ACTIVATIONS, False,
+              out,
               np.full(activations.shape[0], -1, dtype=np.int64), np.zeros((1, 0), dtype=np.int64),
               np.array([k]), 0, 1)
 
@@ -282,7 +287,7 @@ def _generations(tables, memo, genomes, fitness, champions, champion_fitness, st
         offspring_fitness = np.empty(populations * count, dtype=np.int64)
         traces = np.zeros((max(targets.shape[0], 1), FITNESS_ACTIVATIONS), dtype=np.int64)
         play_batch(tables, memo, offspring[0], offspring[1], offspring[2], offspring[3], settings.tail,
-                   FITNESS_ACTIVATIONS, offspring_fitness, rows, traces, threads)
+                   FITNESS_ACTIVATIONS, settings.straight, offspring_fitness, rows, traces, threads)
         previous = champion_fitness.copy()
         genomes, fitness = _conclude(tables, memo, genomes, fitness, offspring, offspring_fitness, targets,
                                      traces[:targets.shape[0]], settings, champions, champion_fitness, stalled)

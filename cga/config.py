@@ -5,13 +5,13 @@ without paying for the compiled code's import: a rule is stated once, and the CL
 (:class:`ConfigError` carries the field it is about).
 """
 
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, fields, replace
 
 from .chromosome import Layout
 
 __all__ = [
-    "DEFAULT_SNAPSHOTS", "MAX_GENERATIONS", "MAX_POPULATION", "MAX_SEED", "SCALINGS", "SELECTIONS", "Config",
-    "ConfigError", "check_seed", "default_snapshots",
+    "ADDITIONS", "DEFAULT_SNAPSHOTS", "MAX_GENERATIONS", "MAX_POPULATION", "MAX_SEED", "SCALINGS", "SELECTIONS",
+    "Config", "ConfigError", "check_seed", "default_snapshots", "paper_exact",
 ]
 
 #: The paper's intermediate populations, and the final one.
@@ -78,6 +78,12 @@ class Config:
     affecter_rate: float = 0.05          #: per part of the coordinators and inhibitors (bit flip)
     elite: int = 1                       #: best individuals copied unchanged into the next generation
     gene_evaluation: bool = True         #: Gene-by-Gene Evaluation of one or two individuals per generation
+    #: Not in the paper: a refined individual replaces the original only if it is not less fit (the paper's
+    #: Gene-by-Gene Evaluation "cleans up" the chromosome, whatever the result; False is that).
+    gene_evaluation_guard: bool = True
+    #: Not in the paper: the fitness penalises drift and turning (sim.rules.straight_fitness), for a user who
+    #: wants the robot to walk straight; the distances reported stay the distance along the initial heading.
+    straight: bool = False
     #: Not in the paper: a population whose champion has not improved for this many generations starts again
     #: from random individuals, keeping its champion (0: never). docs/cga.md gives the measurements behind it.
     restart_after: int = 150
@@ -143,3 +149,16 @@ class Config:
         if unknown:
             raise ValueError(f"unknown configuration key, got {unknown[0]!r}")
         return cls(**data)
+
+
+#: Our additions to the paper's CGA, each with the :class:`Config` value that switches it off (docs/cga.md,
+#: "The paper's algorithm, exactly"): restarts; elitism (the paper names none); sigma scaling (the paper says
+#: only that parents are chosen stochastically by fitness: ``window`` is plain fitness-proportional selection,
+#: shifted so that the least fit has weight 1, which negative fitness needs); the guard on Gene-by-Gene
+#: Evaluation (the paper's operator cleans up unconditionally).
+ADDITIONS = {"restart_after": 0, "elite": 0, "scaling": "window", "gene_evaluation_guard": False}
+
+
+def paper_exact(config):
+    """``config`` with every addition of ours (:data:`ADDITIONS`) switched off."""
+    return replace(config, **ADDITIONS)

@@ -49,7 +49,8 @@ def init(robot, config, rng):
     """Generation 0: random populations (every field uniform in its range), evaluated."""
     populations = _count(rng)
     genomes = random_genomes(config.layout, populations * config.population, rng)
-    return State.crowned(0, genomes, evaluate(robot, genomes).reshape(populations, config.population))
+    return State.crowned(0, genomes, evaluate(robot, genomes, straight=config.straight).reshape(populations,
+                                                                                             config.population))
 
 
 def restart(robot, config, state, rng):
@@ -63,7 +64,7 @@ def restart(robot, config, state, rng):
         return state
     streams = rng.subset(due) if isinstance(rng, Streams) else rng
     fresh = random_genomes(config.layout, len(due) * state.size, streams)
-    fresh_fitness = evaluate(robot, fresh).reshape(len(due), state.size)
+    fresh_fitness = evaluate(robot, fresh, straight=config.straight).reshape(len(due), state.size)
     parts = [state.population(k) for k in range(state.populations)]
     for i, k in enumerate(due):
         old = parts[k]
@@ -116,9 +117,11 @@ def tell(state, config, proposal, fitness, refined=None, refined_fitness=None):
     count = size - config.elite
     offspring, fitness = proposal.offspring, np.array(fitness, dtype=np.int64)
     if refined is not None:
-        # Gene-by-Gene Evaluation cleans up, so it may not make an individual worse.
+        # Gene-by-Gene Evaluation cleans up, so with the guard (ours) it may not make an individual worse.
         refined_fitness = np.asarray(refined_fitness, dtype=np.int64)
         kept = refined_fitness >= fitness[proposal.targets]
+        if not config.gene_evaluation_guard:
+            kept = np.ones_like(kept)
         rows = proposal.targets[kept]
         activations, repetitions = offspring.activations.copy(), offspring.repetitions.copy()
         activations[rows], repetitions[rows] = refined.activations[kept], refined.repetitions[kept]
@@ -141,9 +144,9 @@ def step(robot, config, state, rng):
     evaluated), tell."""
     state = restart(robot, config, state, rng)
     proposal = ask(state, config, rng)
-    fitness, traces = evaluate(robot, proposal.offspring, trace=proposal.targets)
+    fitness, traces = evaluate(robot, proposal.offspring, trace=proposal.targets, straight=config.straight)
     refined = gene_evaluation.refine(proposal.offspring.take(proposal.targets), traces)
-    return tell(state, config, proposal, fitness, refined, evaluate(robot, refined))
+    return tell(state, config, proposal, fitness, refined, evaluate(robot, refined, straight=config.straight))
 
 
 def distances(robot, state):

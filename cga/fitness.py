@@ -12,6 +12,7 @@ from gaitkit.sim.kernel import call_memo, kernel_tables, new_memo
 from gaitkit.sim.kernel import play_batch as _play_words_batch
 from gaitkit.sim.kernel import play_rows as _play_words
 from gaitkit.sim.model import FITNESS_ACTIVATIONS
+from gaitkit.sim.rules import straight_fitness
 
 from .expansion import affect
 from .population import Genomes
@@ -19,6 +20,7 @@ from .population import Genomes
 __all__ = ["evaluate", "evaluate_sequences", "kernel_tables", "new_memo", "play_batch", "play_rows"]
 
 _affect = numba.njit(cache=True)(affect)
+_straight = numba.njit(cache=True)(straight_fitness)
 
 
 @numba.njit(cache=True)
@@ -35,28 +37,36 @@ def _words(activations, coordinators, inhibitors, order, first, last):
 
 
 @numba.njit(cache=True)
-def play_rows(tables, memo, lane, activations, repetitions, coordinators, inhibitors, tail, count, totals, rows,
-              traces, order, first, last):
+def play_rows(tables, memo, lane, activations, repetitions, coordinators, inhibitors, tail, count, straight, totals,
+              rows, traces, order, first, last):
     """Into ``totals[b]``, for each row ``b`` of ``order[first:last]``, the chromosome's movement over ``count``
-    activations (:func:`sim.kernel.play_rows`); its per-step movement into ``traces[rows[b]]`` where
-    ``rows[b] >= 0``."""
+    activations (:func:`sim.kernel.play_rows`), or with ``straight`` its :func:`sim.rules.straight_fitness`;
+    its per-step movement into ``traces[rows[b]]`` where ``rows[b] >= 0``."""
     words = _words(activations, coordinators, inhibitors, order, first, last)
-    _play_words(tables, memo, lane, words, repetitions, tail, count, totals, np.zeros((0, 2), dtype=np.int64), rows,
-                traces, order, first, last)
+    ends = np.zeros((activations.shape[0] if straight else 0, 2), dtype=np.int64)
+    _play_words(tables, memo, lane, words, repetitions, tail, count, totals, ends, rows, traces, order, first, last)
+    if straight:
+        for c in range(first, last):
+            b = order[c]
+            totals[b] = _straight(totals[b], ends[b, 0], ends[b, 1])
 
 
 @numba.njit(cache=True)
-def play_batch(tables, memo, activations, repetitions, coordinators, inhibitors, tail, count, totals, rows, traces,
-               threads):
+def play_batch(tables, memo, activations, repetitions, coordinators, inhibitors, tail, count, straight, totals, rows,
+               traces, threads):
     """:func:`play_rows` for every row, on ``threads`` threads when the batch is large enough."""
     batch = activations.shape[0]
     words = _words(activations, coordinators, inhibitors, np.arange(batch), 0, batch)
-    _play_words_batch(tables, memo, words, repetitions, tail, count, totals, np.zeros((0, 2), dtype=np.int64),
-                      rows, traces, threads)
+    ends = np.zeros((batch if straight else 0, 2), dtype=np.int64)
+    _play_words_batch(tables, memo, words, repetitions, tail, count, totals, ends, rows, traces, threads)
+    if straight:
+        for b in range(batch):
+            totals[b] = _straight(totals[b], ends[b, 0], ends[b, 1])
 
 
-def evaluate(robot, genomes, count=FITNESS_ACTIVATIONS, trace=None):
-    """Each chromosome's forward movement (subunits) over ``count`` activations from the start posture.
+def evaluate(robot, genomes, count=FITNESS_ACTIVATIONS, trace=None, straight=False):
+    """Each chromosome's forward movement (subunits) over ``count`` activations from the start posture, or
+    with ``straight`` the :func:`sim.rules.straight_fitness` of its walk.
 
     With ``trace`` (``True`` for every chromosome, or an index array of some), also returns their
     (len(trace), count) per-activation movements, in the order given.
@@ -75,7 +85,8 @@ def evaluate(robot, genomes, count=FITNESS_ACTIVATIONS, trace=None):
     if len(genomes):
         threads = numba.get_num_threads()
         play_batch(kernel_tables(robot), call_memo(len(genomes), threads), genomes.activations, genomes.repetitions,
-                   genomes.coordinators, genomes.inhibitors, genomes.tail_length, count, totals, rows, traces, threads)
+                   genomes.coordinators, genomes.inhibitors, genomes.tail_length, count, straight, totals, rows, traces,
+                   threads)
     if trace is None:
         return totals
     return totals, traces[:len(traced)]

@@ -10,7 +10,7 @@ import click
 
 __all__ = ["MAX_ACTIVATIONS", "MAX_ACTIVATION_MS", "MAX_CLOCK_HZ", "MAX_COUNT", "MAX_SEED", "FiniteFloatRange",
            "activation_time_option", "activations_option", "clock_option", "gait_argument", "json_option",
-           "load_plan_option", "load_robot_option", "restart_option", "robot_option"]
+           "load_plan_option", "load_robot_option", "model_option", "restart_option", "robot_option", "straight_option"]
 
 #: --activations: 10^5 activations are 2.8 hours of walking, far beyond any measurement.
 MAX_ACTIVATIONS = 100_000
@@ -49,15 +49,36 @@ def restart_option(function):
 
     return click.option("--restart-after", type=int, default=None,
                         help="Start a population again from random individuals, keeping its best so far, after N "
-                             "generations without a new best (0: never, the paper's algorithm; "
+                             "generations without a new best (0: never, as in the paper; "
                              f"default {Config.restart_after}).")(function)
 
 
-def load_robot_option(robot_path):
-    """The robot named by ``--robot``, or the bundled default."""
+#: The model profiles, as sim.robot.MODEL_PROFILES names them (stated here so that --help need not import sim).
+MODEL_CHOICES = ("paper", "gaitkit")
+
+
+def model_option(function):
+    """``--model paper|gaitkit``: the model profile, overriding the robot file's ``[model] profile``."""
+    return click.option("--model", "model", type=click.Choice(MODEL_CHOICES), default=None,
+                        help="Model profile (docs/model.md): paper = the paper's Figure 3 as written, gaitkit = "
+                             "the planar model with heading. Default: the robot file's [model] profile, "
+                             "else gaitkit.")(function)
+
+
+def straight_option(function):
+    """``--straight``: the fitness penalises drift and turning (Config.straight; ours, not the paper's)."""
+    return click.option("--straight", is_flag=True,
+                        help="Evolve for walking straight: the fitness is the distance less the drift off the "
+                             "initial heading and less the turn's share of the distance (docs/cga.md; not in "
+                             "the paper).")(function)
+
+
+def load_robot_option(robot_path, model=None):
+    """The robot named by ``--robot``, or the bundled default, with the ``--model`` profile if one is given."""
     from gaitkit.sim.robot import default_robot, load_robot
 
-    return default_robot() if robot_path is None else load_robot(robot_path)
+    robot = default_robot() if robot_path is None else load_robot(robot_path)
+    return robot.with_profile(model)
 
 
 def gait_argument(function):

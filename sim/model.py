@@ -23,6 +23,7 @@ from .rules import (
     move,
     rate_share,
     step_motion,
+    straight_fitness,
     subunits,
     support_holds,
     trig,
@@ -218,8 +219,12 @@ def distance(robot, sequence, count=DISTANCE_ACTIVATIONS):
     return walk(robot, sequence, count).distance
 
 
-def fitness(robot, sequence, count=FITNESS_ACTIVATIONS):
-    """The paper's fitness: the distance over 100 activations (tail once, then the cycle)."""
+def fitness(robot, sequence, count=FITNESS_ACTIVATIONS, straight=False):
+    """The paper's fitness: the distance over 100 activations (tail once, then the cycle); ``straight``:
+    :func:`sim.rules.straight_fitness` of that walk instead."""
+    if straight:
+        result = walk(robot, sequence, count)
+        return straight_fitness(result.distance, result.lateral, result.heading)
     return distance(robot, sequence, count)
 
 

@@ -27,6 +27,7 @@ __all__ = [
     "move",
     "rate_share",
     "step_motion",
+    "straight_fitness",
     "subunits",
     "support_holds",
     "trig",
@@ -274,3 +275,11 @@ def displacement(forward, left, cos, sin):
 def subunits(position):
     """A world position (:data:`POSITION_BITS` fractional bits) rounded to subunits."""
     return (position + (1 << (POSITION_BITS - 1))) >> POSITION_BITS
+
+
+def straight_fitness(distance, lateral, heading):
+    """The fitness of a walk for a user who wants it straight (``--straight``; ours, not the paper's): the
+    ``distance`` along the initial heading less the drift off that line (``|lateral|``, both subunits) and
+    less the share ``|heading|`` (radians) of the distance: a walk that turns 0.1 rad forfeits a tenth of its
+    distance, besides its drift, and a spin all of it."""
+    return distance - abs(lateral) - math.floor(abs(heading) * _RADIANS_PER_UNIT * abs(distance))

@@ -2,7 +2,7 @@
 
 import click
 
-from ..options import activations_option, load_robot_option, robot_option
+from ..options import activations_option, load_robot_option, model_option, robot_option
 
 __all__ = ["command"]
 
@@ -10,8 +10,9 @@ __all__ = ["command"]
 @click.command("compare")
 @click.argument("gaits", nargs=-1, required=True, type=click.Path(dir_okay=False))
 @robot_option
+@model_option
 @activations_option(300)
-def command(gaits, robot_path, activations):
+def command(gaits, robot_path, model, activations):
     """Print each GAIT's distance (the paper's centimetres in 300 activations), farthest first, whether it is a
     tripod in nature (the paper's support test) and its gait class (by phases)."""
     from gaitkit.sim.batch import expand, total_movement
@@ -21,7 +22,7 @@ def command(gaits, robot_path, activations):
     from ..render import verdicts
     from .show import steady_analysis
 
-    robot = load_robot_option(robot_path)
+    robot = load_robot_option(robot_path, model)
     sequences = [load_gait(path) for path in gaits]
     totals = total_movement(robot, expand(sequences, activations))
     rows = sorted(zip(gaits, sequences, totals, strict=True), key=lambda row: -row[2])

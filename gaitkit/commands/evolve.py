@@ -7,7 +7,7 @@ import click
 
 from gaitkit.cga.config import DEFAULT_SNAPSHOTS, Config, ConfigError, check_seed
 
-from ..options import load_robot_option, restart_option, robot_option
+from ..options import load_robot_option, model_option, restart_option, robot_option, straight_option
 
 __all__ = ["CONFIG_OPTIONS", "command", "config_from_options", "parse_snapshots", "robot_for_resume", "summary"]
 
@@ -41,13 +41,13 @@ def parse_snapshots(text, option="--snapshots"):
         raise InputError(None, option, f"expected comma-separated generation numbers, got {text!r}") from None
 
 
-def config_from_options(population=None, generations=None, snapshots=None, restart_after=None):
+def config_from_options(population=None, generations=None, snapshots=None, restart_after=None, straight=False):
     """The CGA config for the command-line options (None: Config's default), checked by Config alone: its
     error becomes an :class:`InputError` naming the option (:data:`CONFIG_OPTIONS`)."""
     from gaitkit.sim.errors import InputError
 
     given = {"population": population, "generations": generations, "snapshots": parse_snapshots(snapshots),
-             "restart_after": restart_after}
+             "restart_after": restart_after, "straight": straight or None}
     try:
         return Config(**{name: value for name, value in given.items() if value is not None})
     except ConfigError as exc:
@@ -57,7 +57,7 @@ def config_from_options(population=None, generations=None, snapshots=None, resta
 def robot_for_resume(recorded, robot_path, source):
     """The robot of a resumed run: ``--robot`` or the recorded file, which must match the recorded digest."""
     from gaitkit.sim.errors import InputError
-    from gaitkit.sim.robot import default_robot, load_robot
+    from gaitkit.sim.robot import MODEL_PROFILES, default_robot, load_robot
 
     if robot_path is not None:
         robot = load_robot(robot_path)
@@ -66,7 +66,11 @@ def robot_for_resume(recorded, robot_path, source):
         robot = bundled if recorded["source"] == bundled.source else load_robot(recorded["source"])
     if robot.digest != recorded["sha256"]:
         raise InputError(source, "robot.sha256", f"the run was made on another robot file than {robot.source}")
-    return robot
+    # The profile the run was made with (runs older than profiles knew only gaitkit's model).
+    model = recorded.get("model", "gaitkit")
+    if model not in MODEL_PROFILES:
+        raise InputError(source, "robot.model", f"must be one of {', '.join(MODEL_PROFILES)}, got {model!r}")
+    return robot.with_profile(model)
 
 
 def _load_checkpoint(directory, robot_path, unsealed=False):
@@ -120,6 +124,7 @@ def summary(run):
 
 @click.command("evolve")
 @robot_option
+@model_option
 @click.option("--seed", type=int, default=None, help="Random seed (default 0).")
 @click.option("--generations", type=int, default=None, help=f"Generations to run (default {Config.generations}).")
 @click.option("--population", type=int, default=None, help=f"Individuals per population (default {Config.population}).")
@@ -127,6 +132,7 @@ def summary(run):
               help="Comma-separated generations whose best individual is kept (default "
                    f"{','.join(map(str, DEFAULT_SNAPSHOTS))} within the run, and the last).")
 @restart_option
+@straight_option
 @click.option("--checkpoint-every", type=int, default=CHECKPOINT_EVERY, show_default=True,
               help="Write DIR/checkpoint.json every N generations (and on Ctrl-C).")
 @click.option("--out", "out", type=click.Path(file_okay=False), default=None, help="Output directory DIR.")
@@ -136,8 +142,8 @@ def summary(run):
 @click.option("--trust-unsealed", is_flag=True,
               help="With --resume: accept a checkpoint of an older gaitkit, which carries no digest (its settings "
                    "and statistics are then taken on trust; fitness is still re-evaluated).")
-def command(robot_path, seed, generations, population, snapshots, restart_after, checkpoint_every, out, resume,
-            overwrite, trust_unsealed):
+def command(robot_path, model, seed, generations, population, snapshots, restart_after, straight, checkpoint_every,
+            out, resume, overwrite, trust_unsealed):
     """Evolve a gait with the Cyclic Genetic Algorithm and write DIR/best.json, DIR/snapshots/ and
     DIR/stats.csv. The same seed and options give byte-identical files."""
     from gaitkit.cga import checkpoint
@@ -158,7 +164,8 @@ def command(robot_path, seed, generations, population, snapshots, restart_after,
             if out is not None and Path(out) != Path(resume):
                 raise InputError(None, "--out", "give either --out DIR or --resume DIR")
             for name, value in (("--seed", seed), ("--generations", generations), ("--population", population),
-                                ("--snapshots", snapshots), ("--restart-after", restart_after)):
+                                ("--snapshots", snapshots), ("--restart-after", restart_after), ("--model", model),
+                                ("--straight", straight or None)):
                 if value is not None:
                     raise InputError(None, name, "cannot change on --resume (the checkpoint holds the run's settings)")
             directory = Path(resume)
@@ -170,8 +177,8 @@ def command(robot_path, seed, generations, population, snapshots, restart_after,
             if out is None:
                 raise InputError(None, "--out", "missing: give --out DIR (or --resume DIR)")
             directory = Path(out)
-            config = config_from_options(population, generations, snapshots, restart_after)
-            robot = load_robot_option(robot_path)
+            config = config_from_options(population, generations, snapshots, restart_after, straight)
+            robot = load_robot_option(robot_path, model)
             # Held to the end: a second run on DIR is refused, and DIR is known writable before any computing.
             stack.enter_context(claimed(directory))
             if holds_run(directory):

@@ -7,7 +7,7 @@ import click
 
 from gaitkit.cga.config import DEFAULT_SNAPSHOTS, Config
 
-from ..options import load_robot_option, restart_option, robot_option
+from ..options import load_robot_option, model_option, restart_option, robot_option, straight_option
 
 __all__ = ["MAX_POPULATIONS", "command"]
 
@@ -18,6 +18,7 @@ MAX_POPULATIONS = 1000
 @click.command("experiment")
 @click.argument("name", type=click.Choice(["paper"]))
 @robot_option
+@model_option
 @click.option("--seed", type=int, default=0, show_default=True, help="Population k uses seed SEED + k.")
 @click.option("--populations", type=int, default=5, show_default=True, help="Independent populations.")
 @click.option("--population", type=int, default=Config.population, show_default=True,
@@ -27,12 +28,17 @@ MAX_POPULATIONS = 1000
               help=f"Comma-separated snapshot generations (default {','.join(map(str, DEFAULT_SNAPSHOTS))} within "
                    "the run, and the last).")
 @restart_option
+@straight_option
 @click.option("--out", "out", type=click.Path(file_okay=False), required=True, help="Output directory DIR.")
 @click.option("--physics", is_flag=True,
               help="Also run every snapshot gait in physics (MuJoCo): Figures 4 and 5, Pearson r in experiment.json.")
+@click.option("--exact", is_flag=True,
+              help="The paper's algorithm and model as written: the paper model profile, and every addition of "
+                   "ours off (no restarts, no elite, no sigma scaling, no guard on Gene-by-Gene Evaluation; "
+                   "docs/cga.md lists each with its switch).")
 @click.option("--overwrite", is_flag=True, help="Replace an earlier experiment or evolve run in --out DIR.")
-def command(name, robot_path, seed, populations, population, generations, snapshots, restart_after, out, physics,
-            overwrite):
+def command(name, robot_path, model, seed, populations, population, generations, snapshots, restart_after, straight,
+            out, physics, exact, overwrite):
     """Run the paper's experiment (5 populations x 64 individuals x 2000 generations) and print, per
     snapshot generation, the best gaits' mean distance in 300 activations (Figure 4, model side), and
     both tripod verdicts of each final gait (tripod in nature, gait class). Writes DIR/population-1 ...
@@ -48,8 +54,15 @@ def command(name, robot_path, seed, populations, population, generations, snapsh
     seed_option(seed)
     if seed + populations - 1 > MAX_SEED:    # population k's seed is SEED + k
         raise InputError(None, "--seed", f"must leave SEED + {populations - 1} within 0..{MAX_SEED}, got {seed}")
-    config = config_from_options(population, generations, snapshots, restart_after)
-    robot = load_robot_option(robot_path)
+    config = config_from_options(population, generations, snapshots, restart_after, straight)
+    if exact:
+        from gaitkit.cga.config import paper_exact
+
+        for option, value in (("--restart-after", restart_after), ("--model", model), ("--straight", straight or None)):
+            if value is not None:
+                raise InputError(None, option, "cannot be combined with --exact (it sets the paper's)")
+        config, model = paper_exact(config), "paper"
+    robot = load_robot_option(robot_path, model)
     directory = Path(out)
     with ExitStack() as stack:
         # Held to the end: a second run on DIR (or on one of its populations) is refused, and every folder is
@@ -67,7 +80,7 @@ def command(name, robot_path, seed, populations, population, generations, snapsh
             stack.enter_context(claimed(folder))
         if replacing:
             remove_run(directory, keep=folders)
-        _experiment(name, robot, config, seed, populations, directory, physics)
+        _experiment(name, robot, config, seed, populations, directory, physics, exact)
 
 
 @contextmanager
@@ -83,7 +96,7 @@ def _writing(directory):
                                           "run it again with --overwrite") from None
 
 
-def _experiment(name, robot, config, seed, populations, directory, physics):
+def _experiment(name, robot, config, seed, populations, directory, physics, exact=False):
     from gaitkit.cga import checkpoint
     from gaitkit.cga.chromosome import dumps_json
     from gaitkit.cga.experiment import experiment_document, run_paper_experiment
@@ -106,6 +119,7 @@ def _experiment(name, robot, config, seed, populations, directory, physics):
                                                               max(p.stats[-1].best_fitness for p in r.populations)))
     extra = {"gaitkit_version": __version__}
     document = experiment_document(result, __version__)
+    document["exact"] = exact
     with _writing(directory):
         for k in range(populations):
             single = result.run.population_run(k)
@@ -118,8 +132,9 @@ def _experiment(name, robot, config, seed, populations, directory, physics):
     with _writing(directory):
         write_atomic(directory / "experiment.json", dumps_json(sealed(document)))
 
-    click.echo(f"robot: {robot.name} ({robot.source}); {populations} populations x {config.population} "
-               f"x {config.generations} generations, seeds {seed}..{seed + populations - 1}")
+    click.echo(f"robot: {robot.name} ({robot.source}), {robot.profile} model; {populations} populations x "
+               f"{config.population} x {config.generations} generations, seeds {seed}..{seed + populations - 1}"
+               + ("; the paper's algorithm as written (--exact)" if exact else ""))
     click.echo("Figure 4 (model): best gait's distance in 300 activations, mean over the populations")
     click.echo(f"{'generation':>10}  {'mean cm':>8}  " + "  ".join(f"{'pop ' + str(k):>7}"
                                                            for k in range(1, populations + 1)))
@@ -130,6 +145,8 @@ def _experiment(name, robot, config, seed, populations, directory, physics):
         restarts = f"{entry['restarts']} restart{'' if entry['restarts'] == 1 else 's'}"
         click.echo(f"population {k} (seed {population.seed}): {entry['final_distance_cm']:.2f} cm, "
                    f"{verdicts.both(entry['tripod'], entry['class'], explained=False)}; {restarts}")
+    tripods = sum(bool(entry["tripod"]) for entry in document["populations"])
+    click.echo(f"tripods in nature: {tripods} of {populations} (the paper: 5 of 5)")
     click.echo(verdicts.LEGEND)
     if physics:
         click.echo("Figures 4 and 5 (physics): " + ", ".join(str(p) for p in figures))

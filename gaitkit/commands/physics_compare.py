@@ -12,7 +12,7 @@ from pathlib import Path
 
 import click
 
-from ..options import load_robot_option, robot_option
+from ..options import load_robot_option, model_option, robot_option
 
 __all__ = ["Snapshot", "command", "compare_snapshots", "echo_report", "load_snapshots", "physics_report",
            "physics_side", "write_figures"]
@@ -182,7 +182,8 @@ def physics_side(robot, directory):
 @click.command("physics-compare")
 @click.argument("directory", type=click.Path(file_okay=False))
 @robot_option
-def command(directory, robot_path):
+@model_option
+def command(directory, robot_path, model):
     """Play every snapshot gait of the experiment in DIRECTORY in physics and correlate with the model.
 
     Writes DIRECTORY/physics.json, figure-4-physics.svg and figure-5.svg; prints the per-generation means
@@ -190,7 +191,7 @@ def command(directory, robot_path):
     """
     from gaitkit.sim.files import write_atomic
 
-    robot = load_robot_option(robot_path)
+    robot = load_robot_option(robot_path, model)
     report, figures = physics_side(robot, directory)
     write_atomic(Path(directory) / "physics.json", json.dumps(report, indent=2) + "\n")
     echo_report(report)

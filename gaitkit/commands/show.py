@@ -2,7 +2,7 @@
 
 import click
 
-from ..options import gait_argument, load_robot_option, robot_option
+from ..options import gait_argument, load_robot_option, model_option, robot_option
 
 __all__ = ["command", "steady_analysis"]
 
@@ -21,11 +21,12 @@ def steady_analysis(robot, sequence, source):
 @click.command("show")
 @gait_argument
 @robot_option
+@model_option
 @click.option("--png", "png_path", type=click.Path(dir_okay=False), default=None,
               help="Also draw the stance bars over two cycles into this PNG file.")
 @click.option("--svg", "svg_path", type=click.Path(dir_okay=False), default=None,
               help="Also draw them into this SVG file.")
-def command(gait, robot_path, png_path, svg_path):
+def command(gait, robot_path, model, png_path, svg_path):
     """Print GAIT's diagram over one steady-state cycle (legs by the paper's numbers and R1-R3/L1-L3), its
     duty factors, phases, stride, stability margin, whether it is a tripod in nature (the paper's support
     test) and its gait class (by phases) with the evidence."""
@@ -35,7 +36,7 @@ def command(gait, robot_path, png_path, svg_path):
     from ..render.terminal import diagram, metrics
     from ..render.verdicts import chart_title
 
-    robot = load_robot_option(robot_path)
+    robot = load_robot_option(robot_path, model)
     sequence = load_gait(gait)
     analysis = steady_analysis(robot, sequence, gait)
     for path in (png_path, svg_path):

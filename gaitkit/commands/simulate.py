@@ -4,7 +4,7 @@ import json
 
 import click
 
-from ..options import activations_option, gait_argument, load_robot_option, robot_option
+from ..options import activations_option, gait_argument, load_robot_option, model_option, robot_option
 
 __all__ = ["command"]
 
@@ -57,9 +57,10 @@ def report(robot, gait_path, sequence, count):
 @click.command("simulate")
 @gait_argument
 @robot_option
+@model_option
 @activations_option(300)
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
-def command(gait, robot_path, activations, as_json):
+def command(gait, robot_path, model, activations, as_json):
     """Run GAIT on the leg-state model and print the distance and the per-activation state.
 
     Legs on the ground use the paper's numbers; "move" is the movement along the initial heading, "left" the
@@ -67,7 +68,7 @@ def command(gait, robot_path, activations, as_json):
     """
     from ..gaits import load_gait
 
-    robot = load_robot_option(robot_path)
+    robot = load_robot_option(robot_path, model)
     sequence = load_gait(gait)
     result = report(robot, gait, sequence, activations)
     if as_json:

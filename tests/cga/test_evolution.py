@@ -223,7 +223,9 @@ def _same_state(actual, expected):
 
 @pytest.mark.parametrize("change", [{}, {"selection": "universal", "scaling": "window"},
                                     {"selection": "tournament", "tournament_size": 3, "elite": 3},
-                                    {"elite": 0, "gene_crossover": 0.7, "crossover_rate": 0.6}])
+                                    {"elite": 0, "gene_crossover": 0.7, "crossover_rate": 0.6},
+                                    {"elite": 0, "scaling": "window", "gene_evaluation_guard": False},
+                                    {"straight": True}])
 def test_step_is_the_operators_in_order(change):
     # One compiled generation (cga.compiled) against the readable one (evolution.step: the public operators
     # composed), generation after generation, statistics, genomes and Generators.
@@ -278,6 +280,8 @@ def test_the_compiled_draws_are_the_operators_draws_in_order(change):
     {"population": 2, "elite": 0, "restart_after": 3},
     {"population": 3, "tail_length": 0, "cycle_length": 5, "max_repetitions": 3, "restart_after": 4},
     {"crossover_rate": 0.5, "gene_crossover": 1.0, "mutation_rate": 0.3, "affecter_rate": 0.0, "sigma_factor": 0.5},
+    {"elite": 0, "scaling": "window", "gene_evaluation_guard": False, "restart_after": 6},
+    {"straight": True, "restart_after": 4},
 ], ids=lambda change: ",".join(f"{k}={v}" for k, v in change.items()) or "defaults")
 def test_compiled_generations_are_step_after_step(change):
     # cga.compiled.advance draws a stretch's uniforms ahead and splits its work at restarts; the reference is

@@ -209,3 +209,30 @@ def test_activation_bits_above_twelve_are_ignored_as_by_the_model():
     noisy = Genomes(family.activations | (rng.integers(0, 1 << 10, family.activations.shape) << 12),
                     family.repetitions, family.coordinators, family.inhibitors, family.tail_length)
     assert evaluate(robot, noisy).tolist() == evaluate(robot, family).tolist()
+
+
+def test_straight_fitness_is_the_reference_walk_penalised():
+    # The kernel's straight fitness is sim.rules.straight_fitness of the reference walk, row by row, on
+    # chromosomes that turn and drift (a random robot's random chromosomes).
+    rng = np.random.default_rng(23)
+    robot = random_robot(rng)
+    genomes = random_genomes(Layout(), 40, rng)
+    straight = evaluate(robot, genomes, straight=True)
+    plain = evaluate(robot, genomes)
+    for row in range(len(genomes)):
+        sequence = expand(genomes.chromosome(row))
+        assert straight[row] == fitness(robot, sequence, straight=True)
+        assert plain[row] == fitness(robot, sequence)
+    assert (straight <= np.abs(plain)).all() and (straight < plain).any()
+
+
+def test_straight_fitness_formula():
+    from gaitkit.sim.rules import HEADING_UNITS, straight_fitness
+
+    assert straight_fitness(1000, 0, 0) == 1000
+    assert straight_fitness(1000, -30, 0) == 970
+    # A tenth of a radian forfeits a tenth of the distance (rounded down), a whole turn 2 pi times it.
+    tenth = round(0.1 * HEADING_UNITS / (2 * np.pi))
+    assert straight_fitness(1000, 0, tenth) == 1000 - 100
+    assert straight_fitness(-1000, 0, -tenth) == -1000 - 100
+    assert straight_fitness(1000, 0, HEADING_UNITS) == 1000 - 6283

@@ -254,6 +254,49 @@ def test_resume_checks_robot_and_options(tmp_path):
     assert files(out) == before
 
 
+def test_model_and_straight_are_recorded_and_kept_on_resume(tmp_path):
+    out = tmp_path / "run"
+    assert gaitkit("evolve", *SMALL, "--model", "paper", "--straight", "--out", out).returncode == 0
+    best = json.loads((out / "best.json").read_text())
+    assert best["robot"]["model"] == "paper" and best["config"]["straight"] is True
+    sequence = ActivationSequence.from_marked(best["expanded"])
+    paper = default_robot().with_profile("paper")
+    assert best["fitness"] == fitness(paper, sequence, straight=True)
+    before = files(out)
+    for args in (("--model", "gaitkit"), ("--straight",)):
+        result = gaitkit("evolve", "--resume", out, *args)
+        assert result.returncode == 2 and "cannot change on --resume" in result.stderr
+    # Resumed without options, the run continues on the profile and fitness it recorded: the checkpoint's
+    # fitness is evaluated again on them, and would not match on the others.
+    assert gaitkit("evolve", "--resume", out).returncode == 0
+    assert files(out) == before
+
+
+def test_experiment_exact_is_the_paper_algorithm_and_model(tmp_path):
+    out = tmp_path / "exp"
+    result = gaitkit("experiment", "paper", "--exact", "--generations", "5", "--population", "8", "--populations",
+                     "1", "--out", out)
+    assert result.returncode == 0, result.stderr
+    document = json.loads((out / "experiment.json").read_text())
+    assert document["exact"] is True and document["robot"]["model"] == "paper"
+    config = document["config"]
+    assert (config["restart_after"], config["elite"], config["scaling"], config["gene_evaluation_guard"]) == (
+        0, 0, "window", False)
+    assert "paper model" in result.stdout and "tripods in nature:" in result.stdout
+    for args in (("--restart-after", "5"), ("--model", "gaitkit"), ("--straight",)):
+        bad = gaitkit("experiment", "paper", "--exact", *args, "--out", tmp_path / "bad")
+        assert bad.returncode == 2 and "cannot be combined with --exact" in bad.stderr
+    assert not (tmp_path / "bad").exists()
+
+
+def test_model_choices_are_the_profiles():
+    from gaitkit.sim.robot import MODEL_PROFILES
+
+    from gaitkit.options import MODEL_CHOICES
+
+    assert MODEL_CHOICES == MODEL_PROFILES
+
+
 def test_experiment_bad_options_write_nothing(tmp_path):
     for args, words in ((("--populations", "0"), "--populations: must lie in 1..1000, got 0"),
                         (("--populations", "1001"), "--populations: must lie in 1..1000, got 1001"),
