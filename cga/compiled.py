@@ -28,7 +28,7 @@ from .population import REPAIR_UNIFORMS, Genomes, repair_rows
 from .state import State, crown
 from .streams import Streams
 
-__all__ = ["Draws", "History", "Settings", "advance"]
+__all__ = ["Draws", "History", "Settings", "advance", "run_memo"]
 
 
 class Settings(NamedTuple):
@@ -313,10 +313,17 @@ class History:
     restarts: np.ndarray    #: restarts so far
 
 
-def advance(robot, config, state, generators, generations, champion_distances):
+def run_memo():
+    """A memo for :func:`advance` calls on one robot (one lane per thread)."""
+    return new_memo(numba.get_num_threads(), RUN_MEMO_BITS)
+
+
+def advance(robot, config, state, generators, generations, champion_distances, memo=None):
     """``generations`` generations of ``state``, exactly as that many :func:`cga.evolution.step` calls with
     ``Streams(generators)``, each population's Generator left where they would leave it, given the champions'
     300-activation distances now (:func:`cga.evolution.distances`). Returns the state and its :class:`History`.
+    ``memo`` (:func:`run_memo`), if given, must have been used only with ``robot``: a caller keeps one over
+    the calls of a run.
 
     The generations run in compiled code, in stretches no restart can fall inside (a population's stall
     count rises by at most one a generation), on blocks of uniforms drawn in advance: each Generator draws
@@ -326,8 +333,9 @@ def advance(robot, config, state, generators, generations, champion_distances):
     draws = Draws.layout(config, state.genomes.activations.shape[1])
     settings = Settings.of(config)
     tables = kernel_tables(robot)
-    # One memo of the model's plays for the whole call: later generations replay most of what earlier ones played.
-    memo = new_memo(numba.get_num_threads(), RUN_MEMO_BITS)
+    # One memo of the model's plays for the whole call at least: later generations replay most of what earlier
+    # ones played.
+    memo = run_memo() if memo is None else memo
     distances_now = np.array(champion_distances, dtype=np.int64)
     records = [np.empty((generations, populations), dtype=dtype) for dtype in (np.int64, float, np.int64, np.int64)]
     restarts = np.empty((generations, populations), dtype=np.int64)

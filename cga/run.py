@@ -87,6 +87,9 @@ class Run:
         self.robot = robot
         self.config = config
         self._committed = (state, tuple(populations))
+        # The model's memo (sim.kernel.new_memo), kept over the run's chunks: a cache of exact results on this
+        # run's robot, so it changes how fast the run goes, never what it computes.
+        self._memo = None
         self._generators = []
         for population in self.populations:
             generator = np.random.Generator(np.random.PCG64())
@@ -143,8 +146,10 @@ class Run:
             generator.bit_generator.state = population.rng_state
         distances = [p.stats[-1].best_distance for p in self.populations]
         with _interrupts_held():
+            if self._memo is None:
+                self._memo = compiled.run_memo()
             state, history = compiled.advance(self.robot, self.config, self.state, self._generators, generations,
-                                               distances)
+                                               distances, self._memo)
             populations = [Population(p.seed, g.bit_generator.state, p.stats, p.snapshots)
                            for p, g in zip(self.populations, self._generators, strict=True)]
             self._committed = (state, self._recorded(state, populations, history))
