@@ -13,7 +13,8 @@ from gaitkit.sim.robot import default_robot
 
 __all__ = ["bench_cga"]
 
-TARGET_SECONDS = 5.0
+#: Issue 13: the paper experiment within 3 s wall on this 2-core machine.
+TARGET_SECONDS = 3.0
 
 
 def bench_cga():
