@@ -1,5 +1,8 @@
 """Held-out validation of the leg-state model against the physics stand-in, per gait family and robot variant.
 
+`gaitkit physics-compare --families all` is the same report for users (sim.physics.heldout); this script keeps
+the prototyping form, with every gait in one JSON file.
+
     .venv/bin/python scripts/heldout.py [--seed N] [--count K] [--robots nominal,half-rate-R2,...] [--out FILE.json]
 
 For each robot variant (``gaitkit.sim.physics.families.robot_variants``) and each family (``FAMILIES``), K gaits
@@ -15,45 +18,12 @@ import math
 import sys
 import time
 
-import numpy as np
 from gaitkit.sim.model import DISTANCE_ACTIVATIONS
-from gaitkit.sim.physics.compare import model_distances_cm, pearson
+from gaitkit.sim.physics.compare import model_distances_cm
 from gaitkit.sim.physics.families import FAMILIES, ROBOT_VARIANTS, generate, robot_variants
+from gaitkit.sim.physics.heldout import summary
 from gaitkit.sim.physics.simulate import simulate
 from gaitkit.sim.robot import default_robot, load_robot
-
-
-def ranks(values):
-    """Ranks 1..n, ties given the average of the ranks they span."""
-    values = np.asarray(values, dtype=float)
-    order = np.argsort(values, kind="stable")
-    sorted_values = values[order]
-    result = np.empty(len(values))
-    start = 0
-    while start < len(values):
-        end = start
-        while end + 1 < len(values) and sorted_values[end + 1] == sorted_values[start]:
-            end += 1
-        result[order[start:end + 1]] = (start + end) / 2 + 1
-        start = end + 1
-    return result
-
-
-def spearman(xs, ys):
-    """Spearman's rank correlation (Pearson of the average-tie ranks); nan if either side is constant."""
-    return pearson(ranks(xs), ranks(ys))
-
-
-def summary(rows):
-    model = [r["model_cm"] for r in rows]
-    physics = [r["physics"]["distance_cm"] for r in rows]
-    return {
-        "n": len(rows), "pearson": pearson(model, physics), "spearman": spearman(model, physics),
-        "mean_abs_error_cm": float(np.mean(np.abs(np.subtract(model, physics)))) if rows else math.nan,
-        "mean_abs_heading_deg": float(np.mean([abs(r["physics"]["heading_deg"]) for r in rows])) if rows else math.nan,
-        "mean_model_cm": float(np.mean(model)) if rows else math.nan,
-        "mean_physics_cm": float(np.mean(physics)) if rows else math.nan,
-    }
 
 
 def _fmt(value, spec):

@@ -180,19 +180,91 @@ def physics_side(robot, directory):
 
 
 @click.command("physics-compare")
-@click.argument("directory", type=click.Path(file_okay=False))
+@click.argument("directory", type=click.Path(file_okay=False), required=False)
 @robot_option
 @model_option
-def command(directory, robot_path, model):
-    """Play every snapshot gait of the experiment in DIRECTORY in physics and correlate with the model.
+@click.option("--families", "families", default=None,
+              help="Instead of an experiment: the held-out gait families (docs/physics.md), comma-separated, or "
+                   "'all'.")
+@click.option("--seed", type=click.IntRange(min=0, max=2**32 - 1), default=0, show_default=True,
+              help="With --families: the families' seed (below 1000 held out; 1000 and above the tuning set).")
+@click.option("--count", type=click.IntRange(min=1, max=10_000), default=12, show_default=True,
+              help="With --families: gaits per family.")
+@click.option("--robots", default="nominal", show_default=True,
+              help="With --families: comma-separated robot variants of --robot (docs/physics.md).")
+@click.option("-o", "--out", "out", type=click.Path(dir_okay=False), default=None,
+              help="With --families: write the report and every gait's results to this JSON file.")
+def command(directory, robot_path, model, families, seed, count, robots, out):
+    """Play every snapshot gait of the experiment in DIRECTORY in physics and correlate with the model, or
+    with --families the held-out gait families, and report per family.
 
-    Writes DIRECTORY/physics.json, figure-4-physics.svg and figure-5.svg; prints the per-generation means
-    (the paper's Figure 4) and the correlation (its Figure 5).
+    With DIRECTORY: writes DIRECTORY/physics.json, figure-4-physics.svg and figure-5.svg; prints the
+    per-generation means (the paper's Figure 4) and the correlation (its Figure 5). These gaits are in-sample:
+    the model was tuned on converged tripods like them.
+
+    With --families: prints, per robot variant and family, Pearson r and Spearman rho of model against
+    physics, the mean error and the physics' mean heading change, labelled held-out (SEED below 1000) or
+    in-sample (the tuning seeds).
     """
+    from gaitkit.sim.errors import InputError
     from gaitkit.sim.files import write_atomic
 
     robot = load_robot_option(robot_path, model)
+    if families is not None:
+        if directory is not None:
+            raise InputError(None, "--families", "give either DIRECTORY or --families, not both")
+        _families(robot, families, seed, count, robots, out)
+        return
+    if directory is None:
+        raise InputError(None, "DIRECTORY", "missing: give an experiment directory, or --families")
     report, figures = physics_side(robot, directory)
     write_atomic(Path(directory) / "physics.json", json.dumps(report, indent=2) + "\n")
     echo_report(report)
+    click.echo("set: the experiment's own snapshot gaits (in-sample; `--families` reports held-out ones)")
     click.echo("wrote " + ", ".join(str(p) for p in [Path(directory) / "physics.json", *figures]))
+
+
+def _names(text, known, option):
+    from gaitkit.sim.errors import InputError
+
+    names = list(known) if text.strip() == "all" else [n.strip() for n in text.split(",") if n.strip()]
+    for name in names:
+        if name not in known:
+            raise InputError(None, option, f"must name some of {', '.join(known)} (or all), got {name!r}")
+    if not names:
+        raise InputError(None, option, f"must name some of {', '.join(known)} (or all), got {text!r}")
+    return names
+
+
+def _cell(value, width):
+    """A correlation, or "-" where it is undefined (a side constant, or fewer than two gaits)."""
+    return f"{value:{width}.3f}" if value is not None else "-".rjust(width)
+
+
+def _families(robot, families, seed, count, robots, out):
+    """``physics-compare --families``: :func:`sim.physics.heldout.validate`, printed and optionally written."""
+    from gaitkit.sim.files import write_atomic
+    from gaitkit.sim.physics.families import FAMILIES, ROBOT_VARIANTS
+    from gaitkit.sim.physics.heldout import validate
+
+    family_names = _names(families, FAMILIES, "--families")
+    robot_names = _names(robots, ROBOT_VARIANTS, "--robots")
+    report = validate(robot, seed, count, robot_names, family_names)
+    click.echo(f"robot: {robot.name} ({robot.source}), {robot.profile} model; seed {seed}: {report['set']} "
+               f"(models are tuned on seeds {report['tuning_seed']} and above); {count} gaits per family, "
+               f"{report['activations']} activations")
+    for name in robot_names:
+        click.echo(f"\nrobot variant {name}: {ROBOT_VARIANTS[name]}")
+        click.echo(f"{'family':<12} {'n':>4} {'pearson':>8} {'spearman':>8} {'|err| cm':>9} {'|heading|':>9}"
+                   f" {'model cm':>9} {'physics cm':>10}")
+        summaries = report["summary"][name]
+        for family, s in [*summaries["families"].items(), ("pooled", summaries["pooled"])]:
+            click.echo(f"{family:<12} {s['n']:>4} {_cell(s['pearson'], 8)} {_cell(s['spearman'], 8)} "
+                       f"{s['mean_abs_error_cm']:9.1f} {s['mean_abs_heading_deg']:9.1f} "
+                       f"{s['mean_model_cm']:9.1f} {s['mean_physics_cm']:10.1f}")
+    if out is not None:
+        from .. import __version__
+
+        report["gaitkit_version"] = __version__
+        write_atomic(out, json.dumps(report, indent=1) + "\n")
+        click.echo(f"wrote {out}")

@@ -66,7 +66,8 @@ def test_physics_compare_writes_correlation(tmp_path):
     assert snapshots[1]["physics_distance_cm"] == snapshots[3]["physics_distance_cm"] > 200
     assert [row["generation"] for row in report["figure4"]] == [100, 200]
     assert -1 <= report["correlation"] <= 1
-    assert f"{report['correlation']:.3f}" in result.stdout.splitlines()[-2]
+    assert f"{report['correlation']:.3f}" in result.stdout.splitlines()[-3]
+    assert "in-sample" in result.stdout.splitlines()[-2]
     for name in ("figure-4-physics.svg", "figure-5.svg"):
         assert (tmp_path / name).read_text().lstrip().startswith("<?xml")
 
@@ -102,3 +103,17 @@ def test_physics_compare_undefined_correlation_is_null(tmp_path):
     assert result.returncode == 0, result.stderr
     assert json.loads((tmp_path / "physics.json").read_text())["correlation"] is None
     assert "undefined" in result.stdout
+
+
+def test_physics_compare_families_reports_held_out_per_family(tmp_path):
+    out = tmp_path / "heldout.json"
+    result = gaitkit("physics-compare", "--families", "standing,tripod-like", "--count", "2", "--seed", "4", "-o", out)
+    assert result.returncode == 0, result.stderr
+    assert "seed 4: held-out" in result.stdout and "tripod-like" in result.stdout and "pooled" in result.stdout
+    report = json.loads(out.read_text())
+    assert report["set"] == "held-out" and report["summary"]["nominal"]["pooled"]["n"] == 4
+    for args, words in ((("--families", "nope"), "--families: must name some of"),
+                        (("--families", "all", tmp_path), "either DIRECTORY or --families"),
+                        ((), "DIRECTORY: missing")):
+        bad = gaitkit("physics-compare", *args)
+        assert bad.returncode == 2 and words in bad.stderr and bad.stderr.count("\n") == 1
