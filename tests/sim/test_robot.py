@@ -77,7 +77,24 @@ BAD = [
     ("bool is not int", lambda d: d["body"].__setitem__("balance_penalty", True), "body.balance_penalty",
      "integer"),
     ("format", lambda d: d.__setitem__("format", 9), "format", "unsupported"),
+    ("model profile", lambda d: d.__setitem__("model", {"profile": "exact"}), "model.profile",
+     "must be one of paper, gaitkit, got 'exact'"),
+    ("model profile type", lambda d: d.__setitem__("model", {"profile": 1}), "model.profile", "must be one of"),
+    ("tipped above 100", lambda d: d.__setitem__("model", {"tipped_percent": 101}), "model.tipped_percent", "101"),
+    ("tipped not int", lambda d: d.__setitem__("model", {"tipped_percent": 0.5}), "model.tipped_percent",
+     "integer"),
+    ("model unknown key", lambda d: d.__setitem__("model", {"heading": True}), "model.heading", "unknown key"),
+    ("model not a table", lambda d: d.__setitem__("model", 3), "model", "table"),
 ]
+
+
+def test_model_table_sets_profile_and_tipped_share():
+    robot = parse_robot(mutate(lambda d: d.__setitem__("model", {"profile": "paper", "tipped_percent": 0})), "m.toml")
+    assert (robot.profile, robot.tipped_percent) == ("paper", 0)
+    assert default_robot().profile == "gaitkit" and default_robot().tipped_percent == 50
+    assert robot.with_profile("gaitkit").digest == robot.digest
+    with pytest.raises(ValueError, match="got 'x'"):
+        robot.with_profile("x")
 
 
 @pytest.mark.parametrize(("change", "field", "words"), [b[1:] for b in BAD], ids=[b[0] for b in BAD])
