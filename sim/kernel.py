@@ -11,8 +11,8 @@ body's motion in a step depends only on the legs' state and, for where it lands,
   previous pass, the rest of the pass and every remaining whole pass are added without simulating them; with
   the same state facing another way, the previous pass's plays from there are replayed, turned;
 * once an activation leaves the state unchanged without turning the body, so are its remaining repetitions;
-* a step or a straight gene play made from a state it was made from before (in this call, or in any call
-  given the same memo) is taken from a memo, in the body frame.
+* a step, or a gene play that turns the body in its first step at most, made from a state it was made from
+  before (in this call, or in any call given the same memo) is taken from a memo, in the body frame.
 """
 
 import os
@@ -50,8 +50,8 @@ RUN_MEMO_BITS = 15
 _MEMO_SLOTS_PER_ROW = 256
 _CALL_MEMO_BITS = 14
 #: A memo entry: key (two words), state after (two), and the body-frame motion: forward, left, turn for a step;
-#: forward, left for a straight gene play.
-_STEP_ENTRY, _GENE_ENTRY = 7, 6
+#: for a gene play, its first step's forward, left and turn, then the rest's forward and left.
+_STEP_ENTRY, _GENE_ENTRY = 7, 9
 #: Fibonacci hashing's multiplier (2**64 / golden ratio, as a wrapping int64).
 _MIX = np.int64(-7046029254386353131)
 #: Headings equal modulo a revolution face the same way (sim.rules.trig reads the heading's low bits).
@@ -88,7 +88,7 @@ def _unpack(key, u, h, first, up_bits, back_bits):
 
 @numba.njit(cache=True)
 def new_memo(lanes, bits):
-    """Memos of steps and of straight gene plays for :func:`play_rows`: ``lanes`` of them (one per thread, so
+    """Memos of steps and of gene plays for :func:`play_rows`: ``lanes`` of them (one per thread, so
     no two threads write one), of ``2**bits`` slots each. They hold exact results of the model on one robot's
     tables, so a caller may keep them over many calls with those tables (the CGA keeps them over a run): they
     change how fast, never what, play_rows computes."""
@@ -176,9 +176,9 @@ def play_rows(tables, memo, lane, words, repetitions, tail, count, totals, ends,
     # Two memos, both in the body frame, so a play found in one moves the body wherever it faces:
     # * steps, (state, word) -> (state after, forward, left, turn): the expensive part of the model, and
     #   offspring of one generation pass through the same states with the same words;
-    # * straight gene plays, (state, word, repetitions) -> (state after, forward, left) of a play that did not
-    #   turn the body: its steps all faced one heading, so their world displacements add up to that of the
-    #   sum (sim.rules.displacement is linear).
+    # * gene plays, (state, word, repetitions) -> (state after, first step's forward, left and turn, the rest's
+    #   forward and left), of plays whose later steps do not turn the body: those all face one heading, so
+    #   their world displacements add up to that of their sum (sim.rules.displacement is linear).
     # A key is two int64: legs 0-2's numbers, and legs 3-5's with the word and the repetitions (where they
     # fit: the leg numbers take few bits); the state after is packed alike.
     up_bits = _bits(up.shape[1] - 1)
@@ -296,14 +296,26 @@ def play_rows(tables, memo, lane, words, repetitions, tail, count, totals, ends,
                     gained_x, gained_y = _displacement(entry[4], entry[5], cos, sin)
                     if keep and g >= tail:
                         plays[current, n, 0], plays[current, n, 1] = entry[4], entry[5]
-                        plays[current, n, 2], plays[current, n, 3] = 0, left
+                        plays[current, n, 2], plays[current, n, 3] = entry[6], 1
+                        n += 1
+                    if entry[6] != 0:
+                        heading += entry[6]
+                        cos, sin = _trig(heading)
+                    dx, dy = _displacement(entry[7], entry[8], cos, sin)
+                    gained_x += dx
+                    gained_y += dy
+                    if keep and g >= tail and left > 1:
+                        plays[current, n, 0], plays[current, n, 1] = entry[7], entry[8]
+                        plays[current, n, 2], plays[current, n, 3] = 0, left - 1
                         n += 1
                     t += left
                     left = 0
                 else:
                     store = True
-            play_forward = play_left = 0
-            straight = True
+            # A gene play's first step may turn the body (a tripod's swap does), its later steps must not for
+            # the play to be kept: they are then added facing one heading, at once.
+            first_forward = first_left = first_turn = rest_forward = rest_left = 0
+            first = True
             while left:
                 key_low = key_high = slot = 0
                 found = False
@@ -386,24 +398,30 @@ def play_rows(tables, memo, lane, words, repetitions, tail, count, totals, ends,
                 else:
                     gained_x += runs * dx
                     gained_y += runs * dy
-                play_forward += runs * forward
-                play_left += runs * lateral
+                if first:
+                    first_forward, first_left, first_turn = forward, lateral, turn
+                    rest_forward, rest_left = (runs - 1) * forward, (runs - 1) * lateral   # runs > 1: no turn
+                    first = False
+                else:
+                    store &= turn == 0
+                    rest_forward += runs * forward
+                    rest_left += runs * lateral
                 if keep and g >= tail:
                     plays[current, n, 0], plays[current, n, 1] = runs * forward, runs * lateral
                     plays[current, n, 2], plays[current, n, 3] = turn, runs
                     n += 1
                 if turn != 0:
-                    straight = False
                     heading += turn
                     cos, sin = _trig(heading)
                 t += runs
                 left -= runs
-            if store and straight:
+            if store:
                 entry = plays_memo[gene_slot]
                 entry[0], entry[1] = gene_key_low, gene_key_high
                 entry[2] = _pack(u, h, 0, up_bits, back_bits)
                 entry[3] = _pack(u, h, 3, up_bits, back_bits)
-                entry[4], entry[5] = play_forward, play_left
+                entry[4], entry[5], entry[6] = first_forward, first_left, first_turn
+                entry[7], entry[8] = rest_forward, rest_left
             if g >= tail:
                 moved_x += gained_x
                 moved_y += gained_y
