@@ -39,8 +39,8 @@ MAX_POPULATIONS = 1000
 @click.option("--overwrite", is_flag=True, help="Replace an earlier experiment or evolve run in --out DIR.")
 def command(name, robot_path, model, seed, populations, population, generations, snapshots, restart_after, straight,
             out, physics, exact, overwrite):
-    """Run the paper's experiment (5 populations x 64 individuals x 2000 generations) and print, per
-    snapshot generation, the best gaits' mean distance in 300 activations (Figure 4, model side), and
+    """Run the paper's experiment (5 populations x 64 individuals x 2000 generations; the CGA with our
+    additions, or with --exact the paper's algorithm and model as written) and print, per snapshot generation, the best gaits' mean distance in 300 activations (Figure 4, model side), and
     both tripod verdicts of each final gait (tripod in nature, gait class). Writes DIR/population-1 ...
     (each like an evolve DIR) and DIR/experiment.json."""
     from gaitkit.cga.config import MAX_SEED
