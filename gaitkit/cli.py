@@ -35,6 +35,7 @@ COMMANDS = {
     "expand": ("gaitkit.commands.expand", "Print a chromosome file's expanded activation sequence."),
     "evolve": ("gaitkit.commands.evolve", "Evolve a gait with the Cyclic Genetic Algorithm."),
     "experiment": ("gaitkit.commands.experiment", "Run the paper's five-population experiment on the model."),
+    "sweep": ("gaitkit.commands.sweep", "Run a grid of evolve runs (robots, seeds, settings) on Dask."),
 }
 
 
