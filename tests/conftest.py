@@ -59,6 +59,8 @@ SYSTEM = (
     "tests/hdl/test_verilog.py",
     "tests/gaitkit/test_evolve.py::test_resume_after_sigkill_and_ctrl_c_matches_an_uninterrupted_run",
     "tests/gaitkit/test_evolve.py::test_kills_inside_checkpoint_writes_leave_nothing_behind",
+    "tests/gaitkit/test_sweep.py::test_a_killed_worker_loses_nothing_and_changes_nothing",
+    "tests/gaitkit/test_sweep.py::test_a_killed_sweep_run_again_skips_its_finished_runs",
 )
 
 
