@@ -8,6 +8,7 @@ import click
 from gaitkit.cga.config import DEFAULT_SNAPSHOTS, Config
 
 from ..options import load_robot_option, model_option, restart_option, robot_option, straight_option
+from .sweep import scheduler_option
 
 __all__ = ["MAX_POPULATIONS", "command"]
 
@@ -37,8 +38,9 @@ MAX_POPULATIONS = 1000
                    "ours off (no restarts, no elite, no sigma scaling, no guard on Gene-by-Gene Evaluation; "
                    "docs/cga.md lists each with its switch).")
 @click.option("--overwrite", is_flag=True, help="Replace an earlier experiment or evolve run in --out DIR.")
+@scheduler_option
 def command(name, robot_path, model, seed, populations, population, generations, snapshots, restart_after, straight,
-            out, physics, exact, overwrite):
+            out, physics, exact, overwrite, scheduler):
     """Run the paper's experiment (5 populations x 64 individuals x 2000 generations; the CGA with our
     additions, or with --exact the paper's algorithm and model as written) and print, per snapshot generation, the best gaits' mean distance in 300 activations (Figure 4, model side), and
     both tripod verdicts of each final gait (tripod in nature, gait class). Writes DIR/population-1 ...
@@ -80,7 +82,7 @@ def command(name, robot_path, model, seed, populations, population, generations,
             stack.enter_context(claimed(folder))
         if replacing:
             remove_run(directory, keep=folders)
-        _experiment(name, robot, config, seed, populations, directory, physics, exact)
+        _experiment(name, robot, config, seed, populations, directory, physics, exact, scheduler)
 
 
 @contextmanager
@@ -96,7 +98,7 @@ def _writing(directory):
                                           "run it again with --overwrite") from None
 
 
-def _experiment(name, robot, config, seed, populations, directory, physics, exact=False):
+def _experiment(name, robot, config, seed, populations, directory, physics, exact=False, scheduler=None):
     from gaitkit.cga import checkpoint
     from gaitkit.cga.chromosome import dumps_json
     from gaitkit.cga.experiment import experiment_document, run_paper_experiment
@@ -113,10 +115,15 @@ def _experiment(name, robot, config, seed, populations, directory, physics, exac
     for k in range(populations):
         remove_strays(directory / f"population-{k + 1}")
     kernels_ready()
-    progress = Progress(f"experiment {name}", config.generations)
-    result = run_paper_experiment(robot, config, seed, populations,
-                                  progress=lambda r: progress(r.generation,
-                                                              max(p.stats[-1].best_fitness for p in r.populations)))
+    if scheduler is not None:       # each population a Dask task, as gaitkit sweep runs them
+        from .sweep import experiment_populations
+
+        result = experiment_populations(name, robot, config, seed, populations, directory, scheduler)
+    else:
+        progress = Progress(f"experiment {name}", config.generations)
+        result = run_paper_experiment(robot, config, seed, populations,
+                                      progress=lambda r: progress(r.generation, max(p.stats[-1].best_fitness
+                                                                                    for p in r.populations)))
     extra = {"gaitkit_version": __version__}
     document = experiment_document(result, __version__)
     document["exact"] = exact

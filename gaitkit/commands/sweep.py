@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-__all__ = ["SweepProgress", "command", "connected"]
+__all__ = ["SweepProgress", "command", "connected", "experiment_populations", "scheduler_option"]
 
 
 class SweepProgress:
@@ -51,7 +51,22 @@ def connected(stack, scheduler, workers):
                                               f"{' '.join(str(exc).split())}") from None
 
 
+def experiment_populations(name, robot, config, seed, populations, directory, scheduler):
+    """``gaitkit experiment NAME --scheduler ADDRESS``: the populations as tasks on that cluster
+    (:func:`cga.sweep.experiment_on_dask`), with the sweep's progress line."""
+    from gaitkit.cga.sweep import experiment_on_dask
+
+    from .. import __version__
+
+    with ExitStack() as stack:
+        client = connected(stack, scheduler, None)
+        progress = SweepProgress(f"experiment {name}")
+        return experiment_on_dask(client, robot, config, seed, populations, directory, __version__,
+                                  progress=lambda done, total: progress(done, total))
+
+
 def scheduler_option(function):
+    """``--scheduler ADDRESS``: a Dask scheduler to run the runs on."""
     return click.option("--scheduler", default=None, metavar="ADDRESS",
                         help="A Dask scheduler's address (tcp://host:8786) to run on its workers (default: an "
                              "embedded LocalCluster on this machine). See docs/sweep.md.")(function)

@@ -221,3 +221,14 @@ def test_a_malformed_spec_is_one_line_and_exit_2_before_anything_runs(tmp_path, 
     result = gaitkit("sweep", spec, "--out", tmp_path / "out", "--scheduler", "tcp://127.0.0.1:1")
     assert (result.returncode, result.stderr) == (2, f"gaitkit: error: {spec}: {line}\n")
     assert not (tmp_path / "out").exists()
+
+
+def test_experiment_on_a_scheduler_writes_what_it_writes_alone(scheduler, tmp_path):
+    options = ("experiment", "paper", "--populations", 3, "--population", 8, "--generations", 20, "--seed", 4)
+    alone = gaitkit(*options, "--out", tmp_path / "alone")
+    assert alone.returncode == 0, alone.stderr
+    on_dask = gaitkit(*options, "--out", tmp_path / "dask", "--scheduler", scheduler)
+    assert on_dask.returncode == 0, on_dask.stderr
+    assert "experiment paper: 3/3 runs done" in on_dask.stderr
+    assert files(tmp_path / "dask") == files(tmp_path / "alone")
+    assert on_dask.stdout == alone.stdout.replace(str(tmp_path / "alone"), str(tmp_path / "dask"))
