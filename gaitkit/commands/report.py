@@ -158,13 +158,18 @@ def _correlation(xs, ys):
               help="Accept results of an older gaitkit, which carry no digest (their numbers are then taken on "
                    "trust).")
 def command(directory, robot_path, out_dir, trust_unsealed):
-    """Write DIRECTORY/report/report.html (self-contained, images embedded) and its PNGs for an evolve or
-    experiment output directory, and print the page's path."""
+    """Write DIRECTORY/report/report.html (self-contained, images embedded) and its PNGs for an evolve,
+    experiment or sweep output directory, and print the page's path."""
     from gaitkit.sim.files import write_atomic
 
     from .. import __version__
     from ..runs import Experiment, load_output
 
+    if (Path(directory) / "sweep.json").is_file():       # a gaitkit sweep directory
+        from ..sweep_report import write_sweep_report
+
+        click.echo(str(write_sweep_report(Path(directory), out_dir, __version__)))
+        return
     output = load_output(directory, trust_unsealed)
     record_file = output.path / ("experiment.json" if isinstance(output, Experiment) else "best.json")
     record = output.robot if isinstance(output, Experiment) else output.best.robot

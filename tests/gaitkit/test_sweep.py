@@ -183,7 +183,11 @@ generations = 200
         assert files(out / "runs" / name) == lone_evolve(record, tmp_path / "lone" / name), name
 
 
-def test_a_grid_point_with_a_bad_robot_fails_alone_with_its_one_line(scheduler, tmp_path):
+def test_a_grid_point_with_a_bad_robot_fails_alone_and_the_report_shows_it(scheduler, tmp_path):
+    from gaitkit.sim.physics.compare import run_comparison
+    from gaitkit.sim.robot import default_robot
+    from gaitkit.sim.sequence import ActivationSequence
+
     broken = SERVOBOT.replace("max_back = 300 ", 'max_back = "far" ', 1)
     assert broken != SERVOBOT
     spec = write_spec(tmp_path / "spec", """
@@ -192,6 +196,8 @@ seeds = [3]
 [cga]
 population = 8
 generations = 10
+[measure]
+physics = true
 """, [("broken.toml", broken)])
     out = tmp_path / "out"
     result = gaitkit("sweep", spec, "--out", out, "--scheduler", scheduler)
@@ -203,7 +209,16 @@ generations = 10
     rows = (out / "summary.csv").read_text().splitlines()
     assert rows[1].startswith("bundled-gaitkit-default-s3,bundled,gaitkit,default,3,ran,")
     assert rows[2].startswith("broken-own-default-s3,broken.toml,,default,3,failed,,,,,,,,") and line in rows[2]
-    assert (out / "runs" / "bundled-gaitkit-default-s3" / "best.json").is_file()
+    best = json.loads((out / "runs" / "bundled-gaitkit-default-s3" / "best.json").read_text())
+    physics = run_comparison(default_robot(), [ActivationSequence.from_marked(best["expanded"])]).physics_cm[0]
+    assert sweep_json(out)["runs"][0]["physics_distance_cm"] == physics
+
+    report = gaitkit("report", out)
+    assert report.returncode == 0, report.stderr
+    page = (out / "report" / "report.html").read_text()
+    assert "Failed runs" in page and "broken-own-default-s3" in page and "1 best gaits played in physics" in page
+    assert sorted(p.name for p in (out / "report").iterdir()) == ["distances.png", "physics.png", "report.html",
+                                                                  "tripod-rate.png"]
 
 
 @pytest.mark.parametrize(("text", "line"), [
