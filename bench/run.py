@@ -10,6 +10,7 @@ from bench_deap import bench_deap
 from bench_fpga import bench_fpga
 from bench_hdl import bench_hdl
 from bench_physics import bench_physics
+from bench_sweep import bench_sweep
 from gaitkit.sim.batch import total_movement
 from gaitkit.sim.model import simulate
 from gaitkit.sim.robot import default_robot
@@ -47,3 +48,4 @@ if __name__ == "__main__":
     bench_cga()
     bench_deap()
     bench_physics()
+    bench_sweep()

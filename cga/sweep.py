@@ -99,15 +99,15 @@ def check_workers(client, directory):
 def evolve_point(directory, robot, config, seed, version, checkpoint_every, physics=False, lock=True):
     """The task of one grid point, on a worker: evolve (or resume, or find finished) the run in ``directory``
     and measure its best gait. Returns a dict: ``status``, ``resumed_from``, ``fitness``, ``distance_cm``,
-    ``generation``, ``restarts``, ``tripod_in_nature``, ``class``, ``physics_distance_cm`` (with ``physics``)
-    and ``seconds``; or ``{"error": one line}`` for bad input."""
+    ``generation``, ``restarts``, ``tripod_in_nature``, ``class``, ``physics_distance_cm`` (with ``physics``),
+    ``seconds`` and ``cpu_seconds``; or ``{"error": one line}`` for bad input."""
     import numba
     from gaitkit.sim.analysis import analyse
     from gaitkit.sim.model import subunits_to_cm
 
     from .expansion import expand
 
-    started = time.monotonic()
+    started, cpu = time.monotonic(), time.thread_time()
     # One kernel thread: the worker has one core to itself, and two threads on one core wait on each other.
     numba.set_num_threads(1)
     try:
@@ -127,6 +127,7 @@ def evolve_point(directory, robot, config, seed, version, checkpoint_every, phys
 
         result["physics_distance_cm"] = run_comparison(robot, [sequence], nthread=1).physics_cm[0]
     result["seconds"] = time.monotonic() - started
+    result["cpu_seconds"] = time.thread_time() - cpu    # below ``seconds`` when the core was not the task's
     return result
 
 
