@@ -92,11 +92,11 @@ def command(spec, out, scheduler, workers):
     parsed = load_spec(spec)
     directory = Path(out)
     with ExitStack() as stack:
+        client = connected(stack, scheduler, workers)     # first: an unreachable scheduler leaves DIR untouched
         stack.enter_context(claimed(directory))
         # A sweep's directory is continued; any other gaitkit output there is not replaced.
         if not (directory / "sweep.json").is_file() and holds_run(directory):
             raise InputError(directory, None, "holds another gaitkit output (not a sweep): choose another --out")
-        client = connected(stack, scheduler, workers)
         try:
             records = run_sweep(parsed, directory, client, __version__, SweepProgress(), scheduler)
         except KeyboardInterrupt:

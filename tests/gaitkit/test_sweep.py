@@ -247,3 +247,4 @@ def test_experiment_on_a_scheduler_writes_what_it_writes_alone(scheduler, tmp_pa
     assert "experiment paper: 3/3 runs done" in on_dask.stderr
     assert files(tmp_path / "dask") == files(tmp_path / "alone")
     assert on_dask.stdout == alone.stdout.replace(str(tmp_path / "alone"), str(tmp_path / "dask"))
+
