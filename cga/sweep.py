@@ -52,16 +52,44 @@ def connect(scheduler=None, workers=None):
     reached."""
     import logging
 
+    import dask
     from distributed import Client, LocalCluster
 
     if scheduler is not None:
         with Client(scheduler, timeout="10s") as client:
             yield client
         return
-    # No dashboard: its fixed port (8787) would clash with another sweep's on the same machine.
-    with LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                      dashboard_address=None, silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
+    # No dashboard: its fixed port (8787) would clash with another sweep's on the same machine. No
+    # MALLOC_TRIM_THRESHOLD_ for the workers: see _heap_for_the_kernel.
+    with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}), \
+            LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                         dashboard_address=None, silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
         yield client
+
+
+_heap_set = []
+
+
+def _heap_for_the_kernel():
+    """Undo, in this worker process, what ``MALLOC_TRIM_THRESHOLD_`` (which Dask's nanny sets for its workers,
+    to hand freed memory back to the OS) does to the CGA: with it, glibc fixes its mmap threshold at 128 KiB,
+    so the run's arrays of a few hundred KiB are mapped and unmapped every generation. Measured on 64 x 300
+    generations: 0.87 s of CPU without it, 1.32 s with it, 1.00 s with it and the thresholds raised again
+    here (glibc's ``mallopt``; elsewhere nothing to undo)."""
+    if _heap_set or "MALLOC_TRIM_THRESHOLD_" not in os.environ:
+        return
+    _heap_set.append(True)
+    import ctypes
+    import ctypes.util
+
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c"))
+        mallopt = libc.mallopt
+    except (OSError, AttributeError, TypeError):
+        return
+    m_trim_threshold, m_mmap_threshold = -1, -3         # glibc's malloc.h
+    mallopt(m_mmap_threshold, 32 * 1024 * 1024)         # glibc's own upper bound for its dynamic threshold
+    mallopt(m_trim_threshold, 64 * 1024 * 1024)
 
 
 def _worker_view(directory, probe):
@@ -110,6 +138,7 @@ def evolve_point(directory, robot, config, seed, version, checkpoint_every, phys
     started, cpu = time.monotonic(), time.thread_time()
     # One kernel thread: the worker has one core to itself, and two threads on one core wait on each other.
     numba.set_num_threads(1)
+    _heap_for_the_kernel()
     try:
         outcome = evolve_into(directory, robot, config, seed, version, checkpoint_every, lock=lock)
     except InputError as exc:
