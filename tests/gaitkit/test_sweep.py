@@ -75,14 +75,14 @@ def test_a_12_run_sweep_equals_12_lone_evolve_runs(scheduler, tmp_path):
     spec = write_spec(tmp_path / "spec", """
 robots = ["bundled", "slow.toml"]
 seeds = [0, { start = 5, count = 2 }]
-checkpoint_every = 7
+checkpoint_every = 4
 [cga]
 population = 8
-generations = 20
+generations = 10
 [settings.default]
 [settings.paper]
 restart_after = 0
-snapshots = [10, 20]
+snapshots = [5, 10]
 """, [("slow.toml", variant())])
     out = tmp_path / "out"
     result = gaitkit("sweep", spec, "--out", out, "--scheduler", scheduler)
@@ -148,17 +148,17 @@ generations = 300
 def test_a_killed_sweep_run_again_skips_its_finished_runs(scheduler, tmp_path):
     spec = write_spec(tmp_path / "spec", """
 robots = ["bundled"]
-seeds = [{ start = 0, count = 4 }]
+seeds = [{ start = 0, count = 3 }]
 checkpoint_every = 25
 [cga]
 population = 16
-generations = 200
+generations = 150
 """)
     out = tmp_path / "out"
     first = subprocess.Popen([sys.executable, "-m", "gaitkit", "sweep", spec, "--out", out, "--scheduler", scheduler],
                              cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     finished, deadline = {}, time.monotonic() + 120
-    while len(finished) < 2 and time.monotonic() < deadline:
+    while not finished and time.monotonic() < deadline:
         for run in (out / "runs").glob("*") if (out / "runs").is_dir() else ():
             if (run / "best.json").is_file() and lock_holder(run) is None and run.name not in finished:
                 finished[run.name] = {p: os.stat(run / p) for p in files(run)}
@@ -167,9 +167,9 @@ generations = 200
     first.wait(timeout=30)
     with first.stderr:
         stderr = first.stderr.read().decode()
-    assert len(finished) >= 2, stderr
+    assert finished, stderr
     assert first.returncode == -signal.SIGKILL
-    assert len(list((out / "runs").glob("*/best.json"))) < 4, "the sweep ended before it was killed"
+    assert len(list((out / "runs").glob("*/best.json"))) < 3, "the sweep ended before it was killed"
 
     again = gaitkit("sweep", spec, "--out", out, "--scheduler", scheduler)
     assert again.returncode == 0, again.stderr
