@@ -58,11 +58,13 @@ def _recorded_checkpoint(path, robot, config, seed):
     try:
         document = json.loads(text)
         generation = document["generation"]
-        recorded = (document["config"], document["robot"]["sha256"], document["populations"][0]["seed"])
-    except (ValueError, KeyError, TypeError, IndexError) as exc:
+        recorded = (document["config"], document["robot"]["sha256"], document["robot"].get("model", "gaitkit"),
+                    document["populations"][0]["seed"])
+    except (ValueError, KeyError, TypeError, IndexError, AttributeError) as exc:
         raise InputError(path, None, f"not a gaitkit evolve checkpoint: {type(exc).__name__}: {exc}") from None
-    expected = (config.to_json(), robot.digest, seed)
-    for field, got, want in zip(("config", "robot.sha256", "populations[0].seed"), recorded, expected, strict=True):
+    expected = (config.to_json(), robot.digest, robot.profile, seed)
+    fields = ("config", "robot.sha256", "robot.model", "populations[0].seed")
+    for field, got, want in zip(fields, recorded, expected, strict=True):
         if got != want:
             raise InputError(path, field, f"the run there was made with {shown(got)}, this grid point has "
                                           f"{shown(want)}: move it away or choose another --out")

@@ -61,8 +61,7 @@ class Point:
     error: str = None       #: the one-line error that keeps this point from running
 
     def evolve_command(self):
-        """The ``gaitkit evolve`` line that writes this run's directory alone (the lead's ``--model`` for a
-        profile other than the robot file's)."""
+        """The ``gaitkit evolve`` line that writes this run's directory alone."""
         words = ["gaitkit", "evolve"]
         if self.robot_entry != BUNDLED:
             words += ["--robot", self.robot.source if self.robot is not None else self.robot_entry]
@@ -75,8 +74,10 @@ class Point:
                 words += [f"--{name.replace('_', '-')}", str(getattr(self.config, name))]
         if self.config.snapshots != Config(generations=self.config.generations).snapshots:
             words += ["--snapshots", ",".join(map(str, self.config.snapshots))]
+        if self.config.straight:
+            words += ["--straight"]
         others = [f.name for f in fields(Config) if f.name not in ("population", "generations", "snapshots",
-                                                                    "restart_after")
+                                                                    "restart_after", "straight")
                   and getattr(self.config, f.name) != getattr(default, f.name)]
         if others:      # no evolve option sets these: the library (gaitkit.cga.rundir) does
             words += ["# and Config(" + ", ".join(f"{n}={getattr(self.config, n)!r}" for n in others) + ")"]

@@ -74,14 +74,16 @@ def lock_holder(directory):
 def test_a_12_run_sweep_equals_12_lone_evolve_runs(scheduler, tmp_path):
     spec = write_spec(tmp_path / "spec", """
 robots = ["bundled", "slow.toml"]
+profiles = ["paper"]
 seeds = [0, { start = 5, count = 2 }]
 checkpoint_every = 4
 [cga]
 population = 8
 generations = 10
 [settings.default]
-[settings.paper]
+[settings.plain]
 restart_after = 0
+straight = true
 snapshots = [5, 10]
 """, [("slow.toml", variant())])
     out = tmp_path / "out"
@@ -102,8 +104,10 @@ snapshots = [5, 10]
         assert (record["fitness"], record["distance_cm"]) == (best["fitness"], best["distance_cm"])
     summary = (out / "summary.csv").read_text().splitlines()
     assert summary[0].startswith("name,robot,profile,setting,seed,status,fitness,distance_cm")
-    assert len(summary) == 13 and summary[1].startswith("bundled-gaitkit-default-s0,bundled,gaitkit,default,0,ran,")
-    assert "paper: 6/6 runs" in result.stdout
+    assert len(summary) == 13 and summary[1].startswith("bundled-paper-default-s0,bundled,paper,default,0,ran,")
+    assert "plain: 6/6 runs" in result.stdout
+    assert runs[-1]["command"] == (f"gaitkit evolve --robot {tmp_path / 'spec' / 'slow.toml'} --model paper --seed 6 "
+                                   "--population 8 --generations 10 --restart-after 0 --snapshots 5,10 --straight")
 
 
 def test_a_killed_worker_loses_nothing_and_changes_nothing(scheduler, tmp_path):
