@@ -42,9 +42,10 @@ MAX_POPULATIONS = 1000
 def command(name, robot_path, model, seed, populations, population, generations, snapshots, restart_after, straight,
             out, physics, exact, overwrite, scheduler):
     """Run the paper's experiment (5 populations x 64 individuals x 2000 generations; the CGA with our
-    additions, or with --exact the paper's algorithm and model as written) and print, per snapshot generation, the best gaits' mean distance in 300 activations (Figure 4, model side), and
-    both tripod verdicts of each final gait (tripod in nature, gait class). Writes DIR/population-1 ...
-    (each like an evolve DIR) and DIR/experiment.json."""
+    additions, or with --exact the paper's algorithm and model as written) and print, per snapshot
+    generation, the best gaits' mean distance in 300 activations (Figure 4, model side), and both tripod
+    verdicts of each final gait (tripod in nature, gait class). Writes DIR/population-1 ... (each like an
+    evolve DIR) and DIR/experiment.json."""
     from gaitkit.cga.config import MAX_SEED
     from gaitkit.cga.results import claimed, holds_run, remove_run
     from gaitkit.sim.errors import InputError
