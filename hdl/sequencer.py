@@ -2,13 +2,13 @@
 
 from dataclasses import dataclass
 
-from amaranth.hdl import Module, Signal
+from amaranth.hdl import Module, Mux, Signal
 from amaranth.lib import memory, wiring
 from amaranth.lib.wiring import In, Out
 from gaitkit.gait_compiler import CONTROL_NIBBLE, END, LOOP, WORD_WIDTH
 from gaitkit.sim.activation import ACTIVATION_BITS
 
-__all__ = ["RawRom", "Sequencer", "check_words", "loop_target"]
+__all__ = ["RawRom", "Sequencer", "check_words", "loop_target", "used_words"]
 
 
 def loop_target(words):
@@ -38,16 +38,35 @@ def check_words(words, rle):
     return words
 
 
+def used_words(words):
+    """Words from the header through the first END (all of them if there is none): what a LOAD carries."""
+    words = tuple(words)
+    return words.index(END) + 1 if END in words else len(words)
+
+
 class Sequencer(wiring.Component):
-    """A ROM of 16-bit ``words`` (block RAM, synchronous read) and a fetch engine one activation ahead.
+    """A memory of 16-bit ``words`` (block RAM, synchronous read) and a fetch engine one activation ahead.
 
-    From reset it reads from word 1 on: a word with top nibble 0xF is a control word (END jumps to
-    :func:`loop_target`, fixed at elaboration from the words; LOOP and any other control word are skipped),
-    any other word is an activation (its low 12 bits), held for ``count`` advances: 1 in the plain layout,
-    ``(word >> 12) + 1`` in the run-length layout (``rle``). Past the last word the address wraps to 0.
+    From reset it reads from word 1 on: a word with top nibble 0xF is a control word (LOOP records the
+    address after it as the loop start, END jumps there, word 1 if no LOOP came before; any other control
+    word is skipped), any other word is an activation (its low 12 bits), held for ``count`` advances: 1 in
+    the plain layout, ``(word >> 12) + 1`` in the run-length layout (``rle``). Past the last word the
+    address wraps to 0. The loop start is read from the memory as it plays, so a loaded image needs no
+    new gateware.
 
-    The next activation is fetched in a few cycles after each ``advance`` (two cycles per word), so
-    ``advance`` pulses need only be a handful of cycles apart.
+    The next activation is fetched in a few cycles after each ``advance`` (two cycles per word). If an
+    ``advance`` finds none fetched yet (an image whose first activation sits far from word 1: at word 19
+    or later the 36-cycle start-up is not enough), the activation is taken the moment it is fetched,
+    not one activation late.
+
+    With ``loadable``, the memory holds two banks of ``len(words)`` words: the active one plays, the other
+    takes a new image through the write port (:mod:`hdl.loader`). ``load`` (one cycle, after the last
+    word is written) starts fetching the new image at once, and the next ``advance`` switches to it: the
+    activation taken there is the new image's first, whatever is left of the old run. Until then the old
+    image plays on undisturbed. The active bank and its description survive a reset (``reset_less``):
+    after a reset the image that last played starts again from its beginning. ``hold`` and ``run`` take
+    effect at the next ``advance``: while held, no activation is taken and ``held`` is high (the top
+    stops applying activations, so the posture stays); a switch ends a hold.
 
     Members
     -------
@@ -56,32 +75,90 @@ class Sequencer(wiring.Component):
     activation : ``Out(ACTIVATION_BITS)``
         The activation being held; it changes on the cycle after ``advance``, and is 0 before the first.
     address : ``Out(range(len(words)))``
-        The ROM word ``activation`` came from.
+        The word (within its bank) ``activation`` came from.
+
+    Only with ``loadable``:
+
+    write_addr : ``In(range(len(words)))``
+        Word address in the inactive bank.
+    write_data : ``In(WORD_WIDTH)``
+        The word to write.
+    write_en : ``In(1)``
+        Write ``write_data`` at ``write_addr`` of the inactive bank this cycle (never while ``switching``).
+    load : ``In(1)``
+        The inactive bank holds a valid image of ``load_words`` words: switch to it at the next ``advance``.
+    load_words : ``In(range(len(words) + 1))``
+        Its used words (header through END).
+    load_crc : ``In(16)``
+        Its :func:`hdl.protocol.image_crc`.
+    load_rle : ``In(1)``
+        Its layout (the header's bit 0).
+    hold : ``In(1)``
+        Hold the posture from the next ``advance`` on.
+    run : ``In(1)``
+        Play on from the next ``advance``.
+    image_words : ``Out(range(len(words) + 1))``
+        The running image's used words.
+    image_crc : ``Out(16)``
+        The running image's CRC.
+    switching : ``Out(1)``
+        A loaded image waits for the next ``advance``.
+    held : ``Out(1)``
+        The posture is held.
     """
 
-    def __init__(self, words, rle):
+    def __init__(self, words, rle, *, loadable=False):
         words = check_words(words, rle)
+        if not isinstance(loadable, bool):
+            raise TypeError(f"loadable must be a bool, got {loadable!r}")
         self.words = words
         self.rle = rle
         self.depth = len(words)
-        super().__init__({
+        self.loadable = loadable
+        #: Words per bank in the memory: a power of two, so the bank is the address's top bit.
+        self.bank_words = 1 << (self.depth - 1).bit_length()
+        signature = {
             "advance": In(1),
             "activation": Out(ACTIVATION_BITS),
             "address": Out(range(self.depth)),
-        })
+        }
+        if loadable:
+            signature.update({
+                "write_addr": In(range(self.depth)), "write_data": In(WORD_WIDTH), "write_en": In(1),
+                "load": In(1), "load_words": In(range(self.depth + 1)), "load_crc": In(16), "load_rle": In(1),
+                "hold": In(1), "run": In(1),
+                "image_words": Out(range(self.depth + 1)), "image_crc": Out(16), "switching": Out(1),
+                "held": Out(1),
+            })
+        super().__init__(signature)
 
     def elaborate(self, platform):
+        from .protocol import image_crc
+
         m = Module()
-        m.submodules.rom = rom = memory.Memory(shape=WORD_WIDTH, depth=self.depth, init=self.words)
+        banks = 2 if self.loadable else 1
+        init = list(self.words) + [0] * (banks * self.bank_words - self.depth) if self.loadable else self.words
+        m.submodules.rom = rom = memory.Memory(shape=WORD_WIDTH, depth=len(init), init=init)
         read = rom.read_port()
 
+        # The running image, kept through a reset (only a validated image ever becomes active).
+        active_bank = Signal(reset_less=True)
+        active_rle = Signal(init=self.rle, reset_less=True)
+        switching = Signal()
+        next_rle = Signal()
+        fetch_rle = Signal()
+        m.d.comb += fetch_rle.eq(Mux(switching, next_rle, active_rle) if self.loadable else self.rle)
+
         fetch = Signal(range(self.depth), init=1)
+        loop_start = Signal.like(fetch, init=1)
         data_valid = Signal()
         pending = Signal()
         pending_activation = Signal(ACTIVATION_BITS)
         pending_repeats = Signal(WORD_WIDTH - ACTIVATION_BITS)
         pending_address = Signal.like(fetch)
         repeats = Signal.like(pending_repeats)
+        waiting = Signal()      # an advance found nothing fetched: take the next activation at once
+        want = Signal()         # this cycle's advance wants the next activation and none is pending
 
         following = Signal.like(fetch)
         m.d.comb += following.eq(fetch + 1)  # wraps by itself when the depth is a power of two
@@ -89,25 +166,15 @@ class Sequencer(wiring.Component):
             with m.If(fetch == self.depth - 1):
                 m.d.comb += following.eq(0)
 
-        word = read.data
-        m.d.comb += read.addr.eq(fetch)
-        with m.If(~pending):
-            # The read port has one cycle of latency: a word is examined every other cycle.
-            m.d.sync += data_valid.eq(~data_valid)
-            with m.If(data_valid):
-                m.d.sync += fetch.eq(following)
-                with m.If(word == END):
-                    m.d.sync += fetch.eq(loop_target(self.words) % self.depth)
-                with m.Elif(word[ACTIVATION_BITS:] != CONTROL_NIBBLE):
-                    m.d.sync += [
-                        pending.eq(1),
-                        pending_activation.eq(word[:ACTIVATION_BITS]),
-                        pending_repeats.eq(word[ACTIVATION_BITS:] if self.rle else 0),
-                        pending_address.eq(fetch),
-                    ]
+        if self.loadable:
+            bank_bits = (self.bank_words - 1).bit_length()
+            m.d.comb += read.addr.eq(fetch | (active_bank ^ switching) << bank_bits)
+        else:
+            m.d.comb += read.addr.eq(fetch)
 
-        with m.If(self.advance):
-            with m.If(repeats != 0):
+        def take_next(force=False):
+            """Take the pending activation (or, with a run left and not ``force``, repeat the current one)."""
+            with m.If((repeats != 0) & (not force)):
                 m.d.sync += repeats.eq(repeats - 1)
             with m.Elif(pending):
                 m.d.sync += [
@@ -116,4 +183,65 @@ class Sequencer(wiring.Component):
                     repeats.eq(pending_repeats),
                     pending.eq(0),
                 ]
+            with m.Else():
+                m.d.comb += want.eq(1)
+                m.d.sync += waiting.eq(1)
+
+        if not self.loadable:
+            with m.If(self.advance):
+                take_next()
+        else:
+            crc = Signal(16, init=image_crc(self.words[:used_words(self.words)]), reset_less=True)
+            words = Signal(range(self.depth + 1), init=used_words(self.words), reset_less=True)
+            next_crc, next_words = Signal.like(crc), Signal.like(words)
+            held = Signal()
+            hold_pending = Signal()
+            hold_value = Signal()
+            m.d.comb += [self.image_crc.eq(crc), self.image_words.eq(words), self.switching.eq(switching),
+                         self.held.eq(held)]
+            with m.If(self.advance):
+                with m.If(switching):
+                    m.d.sync += [active_bank.eq(~active_bank), active_rle.eq(next_rle), crc.eq(next_crc),
+                                 words.eq(next_words), switching.eq(0), held.eq(0), hold_pending.eq(0)]
+                    take_next(force=True)
+                with m.Elif(hold_pending):
+                    m.d.sync += [held.eq(hold_value), hold_pending.eq(0)]
+                    with m.If(~hold_value):
+                        take_next()
+                with m.Elif(~held):
+                    take_next()
+            with m.If(self.hold | self.run):     # after the advance: a request in its cycle waits for the next
+                m.d.sync += [hold_pending.eq(1), hold_value.eq(self.hold)]
+            bank_bits = (self.bank_words - 1).bit_length()
+            write = rom.write_port()
+            m.d.comb += [write.addr.eq(self.write_addr | ~active_bank << bank_bits), write.data.eq(self.write_data),
+                         write.en.eq(self.write_en)]
+
+        word = read.data
+        with m.If(~pending):
+            # The read port has one cycle of latency: a word is examined every other cycle.
+            m.d.sync += data_valid.eq(~data_valid)
+            with m.If(data_valid):
+                m.d.sync += fetch.eq(following)
+                with m.If(word == END):
+                    m.d.sync += fetch.eq(loop_start)
+                with m.Elif(word == LOOP):
+                    m.d.sync += loop_start.eq(following)
+                with m.Elif(word[ACTIVATION_BITS:] != CONTROL_NIBBLE):
+                    fields = [word[:ACTIVATION_BITS], Mux(fetch_rle, word[ACTIVATION_BITS:], 0), fetch]
+                    with m.If(waiting | want):
+                        m.d.sync += [waiting.eq(0),
+                                     *(t.eq(f) for t, f in zip((self.activation, repeats, self.address), fields,
+                                                               strict=True))]
+                    with m.Else():
+                        m.d.sync += [pending.eq(1),
+                                     *(t.eq(f) for t, f in zip((pending_activation, pending_repeats,
+                                                                pending_address), fields, strict=True))]
+
+        if self.loadable:
+            with m.If(self.load):
+                # Start on the new image at once; the next advance switches to it.
+                m.d.sync += [switching.eq(1), next_rle.eq(self.load_rle), next_crc.eq(self.load_crc),
+                             next_words.eq(self.load_words), fetch.eq(1), loop_start.eq(1), data_valid.eq(0),
+                             pending.eq(0), waiting.eq(0)]
         return m

@@ -85,3 +85,97 @@ def test_bad_words_are_refused():
         Sequencer([0xFA10, 0], 1)
     with pytest.raises(ValueError, match=r"got \(64016,\)$"):
         Sequencer([0xFA10], False)
+
+
+def run_script(dut, script):
+    """Run ``script`` on a loadable sequencer: ``"advance"``, ``("load", image)`` (written word by word into
+    the inactive bank, then ``load``), ``"hold"``, ``"run"``. Returns, per advance, the activation held
+    ``GAP`` cycles after it and the status ``(image_words, image_crc, switching, held)``."""
+    from gaitkit.hdl.protocol import image_crc
+
+    out = []
+
+    async def testbench(ctx):
+        await ctx.tick().repeat(GAP)
+        for step in script:
+            if step == "advance":
+                ctx.set(dut.advance, 1)
+                await ctx.tick()
+                ctx.set(dut.advance, 0)
+                await ctx.tick().repeat(GAP)
+                out.append((ctx.get(dut.activation), (ctx.get(dut.image_words), ctx.get(dut.image_crc),
+                                                      ctx.get(dut.switching), ctx.get(dut.held))))
+            elif step in ("hold", "run"):
+                ctx.set(getattr(dut, step), 1)
+                await ctx.tick()
+                ctx.set(getattr(dut, step), 0)
+            else:
+                image = step[1]
+                for address, word in enumerate(image.words[:image.used]):
+                    ctx.set(dut.write_addr, address)
+                    ctx.set(dut.write_data, word)
+                    ctx.set(dut.write_en, 1)
+                    await ctx.tick()
+                ctx.set(dut.write_en, 0)
+                ctx.set(dut.load_words, image.used)
+                ctx.set(dut.load_crc, image_crc(image.words[:image.used]))
+                ctx.set(dut.load_rle, image.rle)
+                ctx.set(dut.load, 1)
+                await ctx.tick()
+                ctx.set(dut.load, 0)
+                await ctx.tick().repeat(GAP)
+
+    simulator = Simulator(dut)
+    simulator.add_clock(1e-6)
+    simulator.add_testbench(testbench)
+    simulator.run()
+    return out
+
+
+def test_loaded_images_switch_at_the_next_advance():
+    from gaitkit.hdl.protocol import image_crc
+
+    rng = np.random.default_rng(21)
+    images = [compile_sequence(random_sequence(rng, max_tail=5, max_cycle=9), rle=rle, depth=64)
+              for rle in (True, False, True, True)]
+    dut = Sequencer(images[0].words, images[0].rle, loadable=True)
+    script, expected = [], []
+    for index, image in enumerate(images):
+        # Switch mid-run too: the first image is RLE and 7 advances rarely end on a run's end.
+        count = 7 + index
+        if index:
+            script.append(("load", image))
+        script += ["advance"] * count
+        status = (image.used, image_crc(image.words[:image.used]), 0, 0)
+        expected += [(a, status) for a in play(image, count)]
+    assert run_script(dut, script) == expected
+
+
+def test_hold_and_run_take_effect_at_the_next_advance():
+    image = compile_sequence(load_sequence(GAITS[0].parent / "wave.json"))
+    dut = Sequencer(image.words, image.rle, loadable=True)
+    out = run_script(dut, ["advance", "advance", "hold", "advance", "advance", "run", "advance", "advance"])
+    played = play(image, 4)
+    assert [a for a, _ in out] == [played[0], played[1], played[1], played[1], played[2], played[3]]
+    assert [status[3] for _, status in out] == [0, 0, 1, 1, 0, 0]
+
+
+def test_a_first_activation_far_from_word_1_is_not_one_activation_late():
+    # 18 reserved control words push the first activation to word 19: 36 cycles of fetching.
+    words = [0xFA10, *([0xF123] * 18), LOOP, 0x111, 0x222, 0xFFFE, 0, 0, 0]
+    dut = Sequencer(words, False)
+    out = []
+
+    async def testbench(ctx):
+        for _ in range(4):
+            ctx.set(dut.advance, 1)
+            await ctx.tick()
+            ctx.set(dut.advance, 0)
+            await ctx.tick().repeat(60)
+            out.append(ctx.get(dut.activation))
+
+    simulator = Simulator(dut)
+    simulator.add_clock(1e-6)
+    simulator.add_testbench(testbench)
+    simulator.run()
+    assert out == [0x111, 0x222, 0x111, 0x222]
