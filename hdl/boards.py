@@ -161,7 +161,8 @@ class Heartbeat(wiring.Component):
 
 class BoardTop(wiring.Component):
     """The board-level top: the controller, its 12 ``pwm`` bits on the servo pins, and a heartbeat LED
-    driven by servo 0's frames.
+    driven by servo 0's frames; a controller with the download line (``rx`` and ``tx`` ports) gets the
+    board's FTDI serial port.
 
     ``controller`` is any component with a ``pwm`` output of 12 bits in the ``sync`` domain; the platform
     makes that domain from the board clock, its power-on reset and (where the board has one) the reset
@@ -193,14 +194,26 @@ class BoardTop(wiring.Component):
 
     def elaborate(self, platform):
         m = Module()
+        line = "rx" in self.controller.signature.members     # a controller with the download line
         if self.verilog is None:
             m.submodules.controller = self.controller
             pwm = self.controller.pwm
+            if line:
+                rx, tx = self.controller.rx, self.controller.tx
         else:
             platform.add_file(f"{self.verilog_name}.v", self.verilog)
             pwm = Signal(SERVO_COUNT)
-            m.submodules.controller = Instance(self.verilog_name, i_clk=ClockSignal("sync"),
-                                               i_rst=ResetSignal("sync"), o_pwm=pwm)
+            ports = {"i_clk": ClockSignal("sync"), "i_rst": ResetSignal("sync"), "o_pwm": pwm}
+            if line:
+                rx, tx = Signal(init=1), Signal(init=1)
+                ports.update(i_rx=rx, o_tx=tx)
+            m.submodules.controller = Instance(self.verilog_name, **ports)
+        if line:
+            # The board's FTDI serial port: amaranth-boards' "uart" resource on both boards.
+            uart = platform.request("uart", 0, dir={"rx": "-", "tx": "-"})
+            m.submodules.uart_rx = rx_buffer = io.Buffer("i", uart.rx)
+            m.submodules.uart_tx = tx_buffer = io.Buffer("o", uart.tx)
+            m.d.comb += [rx.eq(rx_buffer.i), tx_buffer.o.eq(tx)]
         for servo in range(SERVO_COUNT):
             m.submodules[f"servo_{servo}"] = pin = io.Buffer("o", platform.request("servo", servo, dir="-"))
             m.d.comb += pin.o.eq(pwm[servo])

@@ -48,7 +48,9 @@ def build_report(gait_path, robot, sequence, image, board, result, version):
 @click.option("--seed", type=click.IntRange(min=0, max=MAX_SEED), default=1, show_default=True,
               help="nextpnr's placement seed (Fmax varies a little with it; the same seed, the same bitstream).")
 @click.option("--program", is_flag=True, help="Program the board afterwards (iceprog or openFPGALoader).")
-def command(gait, robot_path, board, out_dir, rle, seed, program):
+@click.option("--no-loader", "no_loader", is_flag=True,
+              help="Leave out the download line (UART and loader, docs/download.md): the gait is fixed.")
+def command(gait, robot_path, board, out_dir, rle, seed, program, no_loader):
     """Build a bitstream playing GAIT on a real board with the YoWASP toolchain from PyPI, and print its
     resource report (also written to OUT/report.json)."""
     from pathlib import Path
@@ -67,7 +69,7 @@ def command(gait, robot_path, board, out_dir, rle, seed, program):
     sequence = load_gait(gait)
     image = compile_sequence(sequence, rle=rle, source=gait)
     target = board_by_name(board)
-    controller = GaitController(robot, image, target.clock_hz, debug=True)
+    controller = GaitController(robot, image, target.clock_hz, debug=True, loader=not no_loader)
     click.echo(f"building {gait} for the {target.title} ...", err=True)
     result = build_bitstream(target, controller, out_dir, seed=seed)
     report = build_report(gait, robot, sequence, image, target, result, __version__)
