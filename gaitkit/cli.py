@@ -9,11 +9,12 @@ import click
 
 from . import __version__
 
-__all__ = ["EXIT_BAD_INPUT", "EXIT_INTERRUPTED", "EXIT_MISMATCH", "EXIT_TOOL_FAILED", "main"]
+__all__ = ["EXIT_BAD_INPUT", "EXIT_DEVICE", "EXIT_INTERRUPTED", "EXIT_MISMATCH", "EXIT_TOOL_FAILED", "main"]
 
 EXIT_MISMATCH = 1
 EXIT_BAD_INPUT = 2
 EXIT_TOOL_FAILED = 3
+EXIT_DEVICE = 4
 EXIT_INTERRUPTED = 130
 
 #: name -> (module, one-line help). Modules import numpy, amaranth and friends; ``--help`` must not.
@@ -35,6 +36,8 @@ COMMANDS = {
     "expand": ("gaitkit.commands.expand", "Print a chromosome file's expanded activation sequence."),
     "evolve": ("gaitkit.commands.evolve", "Evolve a gait with the Cyclic Genetic Algorithm."),
     "experiment": ("gaitkit.commands.experiment", "Run the paper's five-population experiment on the model."),
+    "upload": ("gaitkit.commands.upload", "Send a gait to the running controller over its serial line."),
+    "query": ("gaitkit.commands.query", "Ask the controller on a serial line what it plays."),
 }
 
 
@@ -63,6 +66,7 @@ Exit status:
   {EXIT_MISMATCH}    mismatch: two implementations that must agree did not (e.g. the HDL and the model)
   {EXIT_BAD_INPUT}    bad input: one line names the file or option, the field and the problem
   {EXIT_TOOL_FAILED}    tool failure: an external tool (Yosys, nextpnr, a C++ compiler) is missing or failed
+  {EXIT_DEVICE}    device: the board on the serial port did not answer, or refused the frame (NAK)
   {EXIT_INTERRUPTED}  interrupted (Ctrl-C); evolve keeps a checkpoint: gaitkit evolve --resume DIR"""
 
 
@@ -75,7 +79,7 @@ def cli():
 
 def _exit_code(exc):
     """Map an exception to (exit code, message), or None to let it propagate."""
-    from gaitkit.sim.errors import InputError, MismatchError, ToolchainError
+    from gaitkit.sim.errors import DeviceError, InputError, MismatchError, ToolchainError
 
     if isinstance(exc, InputError):
         return EXIT_BAD_INPUT, exc.line()
@@ -83,6 +87,8 @@ def _exit_code(exc):
         return EXIT_MISMATCH, str(exc)
     if isinstance(exc, ToolchainError):
         return EXIT_TOOL_FAILED, str(exc)
+    if isinstance(exc, DeviceError):
+        return EXIT_DEVICE, str(exc)
     if isinstance(exc, OSError) and exc.filename is not None:
         # A file the user named that no reader or writer turned into an InputError: still one line, bad input.
         return EXIT_BAD_INPUT, f"{exc.filename}: {exc.strerror or exc}"

@@ -1,6 +1,6 @@
 """The exception classes every gaitkit package shares, so the CLI maps each to an exit code once."""
 
-__all__ = ["InputError", "MismatchError", "ToolchainError", "shown"]
+__all__ = ["DeviceError", "InputError", "MismatchError", "ToolchainError", "shown"]
 
 
 def shown(value, limit=60):
@@ -44,3 +44,8 @@ class MismatchError(Exception):
 class ToolchainError(RuntimeError):
     """An external tool (Yosys, nextpnr, a C++ compiler, a programmer) is missing or failed; the message
     says which and how to fix it."""
+
+
+class DeviceError(RuntimeError):
+    """A board on a serial line did not answer, kept answering garbage, or refused a frame (NAK); the
+    message names the port and what happened."""
