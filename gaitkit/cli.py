@@ -38,6 +38,7 @@ COMMANDS = {
     "experiment": ("gaitkit.commands.experiment", "Run the paper's five-population experiment on the model."),
     "upload": ("gaitkit.commands.upload", "Send a gait to the running controller over its serial line."),
     "query": ("gaitkit.commands.query", "Ask the controller on a serial line what it plays."),
+    "sim-board": ("gaitkit.commands.sim_board", "Simulate a board in CXXRTL with its serial line on a pty."),
 }
 
 

@@ -122,11 +122,13 @@ class CxxrtlSimulator:
         return Pulses(cycles, tuple(rises), tuple(widths), held, seconds, cpu_seconds)
 
 
-def compile_simulator(component, work_dir, name="top", verilog_text=None, cache=True):
+def compile_simulator(component, work_dir, name="top", verilog_text=None, cache=True, harness_text=_HARNESS):
     """Convert ``component`` (with a ``pwm`` output, clocked by ``sync``) to Verilog module ``name`` (or
     take ``verilog_text``, that module already converted), then to CXXRTL C++, and compile it with the
     harness in ``work_dir``; returns a :class:`CxxrtlSimulator`. With ``cache`` (the default), a simulator
-    compiled before from the same inputs is taken from :mod:`hdl.simcache` instead (``cached`` says so)."""
+    compiled before from the same inputs is taken from :mod:`hdl.simcache` instead (``cached`` says so).
+    ``harness_text`` is the C++ ``main`` (default: the pulse measurer above; :mod:`hdl.simboard` has another),
+    with the same placeholders."""
     from amaranth.back import verilog
 
     work_dir = Path(work_dir)
@@ -146,7 +148,7 @@ def compile_simulator(component, work_dir, name="top", verilog_text=None, cache=
     # -O3 simulates about 18% faster than -O2 here and compiles as fast; $CXXFLAGS overrides it.
     flags = os.environ.get("CXXFLAGS", "-O3").split()
     verilog_sha256 = hashlib.sha256(verilog_text.encode()).hexdigest()
-    entry = simcache.key(verilog_text, name, width, _HARNESS, compiler_path, flags, cxxrtl_include_dir()) if cache \
+    entry = simcache.key(verilog_text, name, width, harness_text, compiler_path, flags, cxxrtl_include_dir()) if cache \
         else None
     if entry is not None and simcache.lookup(entry, work_dir):
         return CxxrtlSimulator(work_dir / "simulate", width, time.perf_counter() - start, verilog_sha256,
@@ -158,8 +160,10 @@ def compile_simulator(component, work_dir, name="top", verilog_text=None, cache=
         raise ToolchainError(f"{work_dir / 'design.cc'}: no {top} with a clk input; is the design clocked by sync?")
     reset = "top.p_rst.set<bool>(x)" if "p_rst;" in design else "(void)(x)"
     held = "held.push_back(top.p_activation.get<uint64_t>())" if "p_activation;" in design else "(void)0"
-    harness = (_HARNESS.replace("TOP", top).replace("WIDTH", str(width)).replace("HELD_PUSH", held)
-               .replace("RESET_SET(true)", reset.replace("x", "true"))
+    # A design with the download line: its receive pin idles high (a low line would be a break).
+    idle = "; top.p_rx.set<bool>(true)" if "p_rx;" in design else ""
+    harness = (harness_text.replace("TOP", top).replace("WIDTH", str(width)).replace("HELD_PUSH", held)
+               .replace("RESET_SET(true)", reset.replace("x", "true") + idle)
                .replace("RESET_SET(false)", reset.replace("x", "false")))
     (work_dir / "harness.cc").write_text(harness, encoding="utf-8")
     executable = work_dir / "simulate"

@@ -1,0 +1,85 @@
+"""End to end through a real serial API: gaitkit sim-board (the controller's Verilog in CXXRTL at 12 MHz, its
+UART on a pty), gaitkit upload of the tripod and then the wave; the logged PWM frames equal the model's trace
+of the sequence actually played, both switch points included."""
+
+import json
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+from gaitkit.gait_compiler import compile_sequence, play
+from gaitkit.hdl import protocol as p
+from gaitkit.hdl.simboard import SimBoard
+from gaitkit.hdl.top import GaitController
+from gaitkit.sim.robot import default_robot
+from gaitkit.sim.sequence import load_sequence
+from gaitkit.sim.trace import golden_trace
+
+from tests.cli import GAITS, ROOT, gaitkit
+
+
+def image(name):
+    return compile_sequence(load_sequence(GAITS / f"{name}.json"))
+
+
+def crc_of(img):
+    return f"0x{p.image_crc(img.words[:img.used]):04X}"
+
+
+@pytest.fixture(scope="module")
+def controller():
+    return GaitController(default_robot(), image("ripple"), 12_000_000, loader=True)
+
+
+def test_upload_tripod_then_wave_plays_the_models_trace(controller, tmp_path):
+    frames_path = tmp_path / "frames.jsonl"
+    link = tmp_path / "board"
+    seen = []
+    with SimBoard(controller, tmp_path / "work", link, frames=frames_path, on_frame=seen.append):
+        for name in ("tripod", "wave"):
+            result = gaitkit("upload", GAITS / f"{name}.json", "--port", link, "--timeout", "5")
+            assert result.returncode == 0, result.stderr
+            assert f"CRC {crc_of(image(name))}" in result.stdout.splitlines()[-1]
+        mark = len(seen)
+        while len(seen) < mark + 12:
+            time.sleep(0.05)
+    records = [json.loads(line) for line in frames_path.read_text().splitlines()]
+    assert [r["frame"] for r in records] == list(range(len(records)))
+    crcs = [r["image_crc"] for r in records]
+    ripple, tripod, wave = image("ripple"), image("tripod"), image("wave")
+    first, second = crcs.index(crc_of(tripod)), crcs.index(crc_of(wave))
+    # The image CRC changes only at activation boundaries (every 5th frame), once per upload.
+    assert crcs == [crc_of(ripple)] * first + [crc_of(tripod)] * (second - first) + \
+        [crc_of(wave)] * (len(crcs) - second)
+    assert first % 5 == 0 and second % 5 == 0 and 0 < first < second
+    a, b = first // 5, second // 5
+    total = -(-len(records) // 5)
+    played = play(ripple, a) + play(tripod, b - a) + play(wave, total - b)
+    trace = golden_trace(controller.robot, controller.plan, played)
+    step_us = float(controller.plan.step_us)
+    for record in records:
+        expected = [w * step_us for w in trace.widths[record["frame"]]]
+        assert record["widths_us"] == expected, f"frame {record['frame']}"
+
+
+def test_sim_board_command_stops_cleanly_on_sigterm(controller, tmp_path):
+    # The command compiles the same model (the cache has it from the test above) and runs until SIGTERM.
+    link = tmp_path / "board"
+    frames = tmp_path / "frames.jsonl"
+    process = subprocess.Popen([sys.executable, "-m", "gaitkit", "sim-board", "--link", str(link), "--gait",
+                                str(GAITS / "ripple.json"), "--frames", str(frames), "--work-dir",
+                                str(tmp_path / "work")], cwd=ROOT, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 300
+    while not link.is_symlink() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    result = gaitkit("query", "--port", link, "--timeout", "5")
+    assert result.returncode == 0, result.stderr
+    assert f"CRC {crc_of(image('ripple'))}" in result.stdout
+    process.send_signal(signal.SIGTERM)
+    _, stderr = process.communicate(timeout=30)
+    assert process.returncode == 0, stderr
+    assert not link.exists() and not link.is_symlink()
+    records = [json.loads(line) for line in frames.read_text().splitlines()]
+    assert records and all(r["image_crc"] == crc_of(image("ripple")) for r in records)
