@@ -21,9 +21,15 @@ def test_crc_check_value():
 
 
 def test_worked_example_of_docs():
-    # docs/download.md: QUERY is A5 5A 51 00 00 and the CRC of 51 00 00.
-    assert p.frame(p.QUERY).hex(" ") == "a5 5a 51 00 00 " + p.crc16(bytes([0x51, 0, 0])).to_bytes(2, "big").hex(" ")
+    from tests.cli import ROOT
+
+    docs = (ROOT / "docs" / "download.md").read_text(encoding="utf-8")
     image = compile_sequence(load_sequence(GAITS / "tripod.json"))
+    crc = p.image_crc(image.words[:image.used])
+    assert p.crc16(bytes([0x51, 0, 0])) == 0xA562
+    for data in (p.frame(p.QUERY), p.load_frame(image), p.Reply(p.ACK, p.QUERY, 0, p.Status(9, crc, 4, 0, 0)).encode(),
+                 p.Reply(p.NAK, p.LOAD, p.BAD_CRC, p.Status(9, crc, 4, 1, 0)).encode()):
+        assert data.hex(" ") in docs
     data = p.load_frame(image)
     assert data[:5] == bytes([0xA5, 0x5A, 0x4C, 0, 2 * image.used])
     assert data[5:7] == b"\xfa\x10" and data[-4:-2] == b"\xff\xfe"
