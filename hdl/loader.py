@@ -88,7 +88,7 @@ class Loader(wiring.Component):
 
     def __init__(self, depth, timeout_cycles):
         check_count("depth", depth, 2)
-        check_count("timeout_cycles", timeout_cycles, 2)
+        check_count("timeout_cycles", timeout_cycles, 3)
         self.depth = depth
         self.max_length = 2 * depth
         if self.max_length >= 1 << p.MAX_LENGTH_BITS:
@@ -139,7 +139,13 @@ class Loader(wiring.Component):
             m.d.sync += timer.eq(0)
         with m.Else():
             m.d.sync += timer.eq(timer + 1)
-        timed_out = in_body & (timer == self.timeout_cycles - 1)
+        # Registered, to keep the wide compare off the parser's paths (Fmax): high in the timer's last cycle.
+        expired = Signal()
+        m.d.sync += expired.eq(in_body & ~valid & (timer == self.timeout_cycles - 2))
+        timed_out = expired & ~valid
+        # The outputs to the sequencer are registered too (one cycle later, which nothing minds): the CRC
+        # compare and the FSM would otherwise feed the sequencer's fetch engine in the same cycle.
+        m.d.sync += [self.write_en.eq(0), self.load.eq(0), self.hold.eq(0), self.run.eq(0)]
 
         crc_en = Signal()       # the CRC covers the command, the length and the payload
         with m.If(valid & crc_en):
@@ -195,7 +201,7 @@ class Loader(wiring.Component):
                         m.d.sync += word_hi.eq(byte)
                     with m.Else():
                         self._check_word(m, word, count[1:], rle, seen_loop, after_loop, seen_end, bad)
-                        m.d.comb += [self.write_addr.eq(count[1:]), self.write_data.eq(word),
+                        m.d.sync += [self.write_addr.eq(count[1:]), self.write_data.eq(word),
                                      self.write_en.eq((command == p.LOAD) & ~busy)]
             with m.State("crc-hi"):
                 m.d.comb += in_body.eq(1)
@@ -219,11 +225,11 @@ class Loader(wiring.Component):
                             refuse(p.BAD_IMAGE)
                         with m.Else():
                             accept()
-                            m.d.comb += [self.load.eq(1), self.load_words.eq(length[1:]),
+                            m.d.sync += [self.load.eq(1), self.load_words.eq(length[1:]),
                                          self.load_crc.eq(received), self.load_rle.eq(rle)]
                     with m.Elif((length == 0) & ((command == p.QUERY) | (command == p.HOLD) | (command == p.RUN))):
                         accept()
-                        m.d.comb += [self.hold.eq(command == p.HOLD), self.run.eq(command == p.RUN)]
+                        m.d.sync += [self.hold.eq(command == p.HOLD), self.run.eq(command == p.RUN)]
                     with m.Else():
                         refuse(p.BAD_COMMAND)
 
