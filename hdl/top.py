@@ -1,6 +1,6 @@
 """The top level: a sequencer, a servo bank and their shared timebase, for one robot, gait and clock."""
 
-from amaranth.hdl import Module
+from amaranth.hdl import ClockDomain, ClockSignal, DomainRenamer, Module, ResetSignal, Signal
 from amaranth.lib import wiring
 from amaranth.lib.wiring import Out
 from gaitkit.gait_compiler import RomImage
@@ -85,10 +85,29 @@ class GaitController(wiring.Component):
     def elaborate(self, platform):
         m = Module()
         plan = self.plan
-        m.submodules.timebase = timebase = Timebase(plan.cycles_per_step, plan.frame_steps,
-                                                    plan.frames_per_activation)
-        m.submodules.bank = bank = ServoBank(plan)
-        m.submodules.sequencer = sequencer = Sequencer(self.image.words, self.image.rle, loadable=self.loader)
+        # Everything runs in "core": the sync clock, and a reset that waits for a quiet moment, so that a
+        # reset never cuts a pulse short (a servo given a pulse under its calibrated minimum may slam into
+        # its end stop). rst taken mid-pulse is remembered and applied in the frame's dead time, after every
+        # pulse has ended and before the next frame's begin; held while rst stays high; released at once.
+        m.domains.core = ClockDomain("core", local=True)
+        core = DomainRenamer("core")
+        timebase = Timebase(plan.cycles_per_step, plan.frame_steps, plan.frames_per_activation)
+        bank = ServoBank(plan)
+        sequencer = Sequencer(self.image.words, self.image.rle, loadable=self.loader)
+        m.submodules.timebase = core(timebase)
+        m.submodules.bank = core(bank)
+        m.submodules.sequencer = core(sequencer)
+        requested = Signal(reset_less=True)     # rst came while a pulse could be high
+        applying = Signal(reset_less=True)      # the reset is being applied (rst still high)
+        quiet = ~bank.ready | ((timebase.frame_step > plan.max_width) & (timebase.frame_step < plan.frame_steps - 1))
+        rst = ResetSignal("sync")
+        core_rst = Signal()
+        m.d.comb += [
+            ClockSignal("core").eq(ClockSignal("sync")),
+            core_rst.eq((rst | requested) & (quiet | applying)),
+            ResetSignal("core").eq(core_rst),
+        ]
+        m.d.core += [applying.eq(core_rst & rst), requested.eq((requested | rst) & ~core_rst)]
         held = sequencer.held if self.loader else 0
         m.d.comb += [
             timebase.run.eq(bank.ready),
@@ -103,13 +122,13 @@ class GaitController(wiring.Component):
         if self.debug:
             m.d.comb += [self.activation.eq(sequencer.activation), self.address.eq(sequencer.address)]
         if self.loader:
-            self._loader(m, sequencer)
+            self._loader(m, sequencer, core)
         return m
 
-    def _loader(self, m, sequencer):
-        m.submodules.uart_rx = rx = UartRx(self.bit_cycles)
-        m.submodules.uart_tx = tx = UartTx(self.bit_cycles)
-        m.submodules.loader = loader = Loader(len(self.image.words), self.timeout_cycles)
+    def _loader(self, m, sequencer, core):
+        rx, tx = UartRx(self.bit_cycles), UartTx(self.bit_cycles)
+        loader = Loader(len(self.image.words), self.timeout_cycles)
+        m.submodules.uart_rx, m.submodules.uart_tx, m.submodules.loader = core(rx), core(tx), core(loader)
         m.d.comb += [
             rx.rx.eq(self.rx), self.tx.eq(tx.tx),
             loader.rx_data.eq(rx.data), loader.rx_valid.eq(rx.valid),

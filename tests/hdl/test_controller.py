@@ -114,6 +114,42 @@ def test_reset_returns_to_the_start_posture():
         compare(pulses, trace.widths, FrameTiming.of(dut), play(image, 2))
 
 
+def test_a_reset_mid_pulse_never_cuts_a_pulse():
+    # The reset is taken in the frame's dead time: the pulse in progress ends with its full width.
+    robot = default_robot()
+    image = compile_sequence(load_sequence(GAITS[0].parent / "tripod.json"))
+    dut = GaitController(robot, image, CLOCK)
+    harness = Harness(dut)
+    measurer = FrameMeasurer(harness)
+    steps = dut.plan.cycles_per_step
+    frames = frame_count(1)
+    measured, cut = [], []
+
+    async def testbench(ctx):
+        await measurer.measure(ctx, frames)             # frames 0..5; frame 6 comes next
+        while not ctx.get(dut.pwm) & 1:
+            await ctx.changed(dut.pwm)
+        rise = ctx.get(harness.cycles)
+        await ctx.tick().repeat(2 * steps)              # two steps into frame 6's pulse on servo 0
+        ctx.set(harness.domain.rst, 1)
+        for _ in range(5):
+            await ctx.tick()        # (repeat() would raise DomainReset)
+        ctx.set(harness.domain.rst, 0)
+        while ctx.get(dut.pwm) & 1:
+            await ctx.changed(dut.pwm)
+        cut.append(ctx.get(harness.cycles) - rise)
+        measured.append(await measurer.measure(ctx, frames))
+
+    simulator = Simulator(harness)
+    simulator.add_clock(1 / CLOCK)
+    simulator.add_testbench(testbench)
+    simulator.run()
+    trace = golden_trace(robot, dut.plan, play(image, 2))
+    assert cut == [trace.widths[frames][0] * steps]
+    # After it, the gait starts again from the start posture, frame periods exact.
+    compare(measured[0], trace.widths[:frames], FrameTiming(dut.plan), play(image, 1))
+
+
 def test_first_frame_starts_after_the_start_posture_is_written():
     image = compile_sequence(load_sequence(GAITS[0].parent / "tripod.json"))
     dut = GaitController(default_robot(), image, CLOCK)
