@@ -10,7 +10,8 @@ __all__ = ["command", "port_options"]
 def port_options(function):
     """``--port``, ``--baud`` and ``--timeout``, shared with ``gaitkit query``."""
     function = click.option("--timeout", type=FiniteFloatRange(0.01, 60), default=1.0, show_default=True,
-                            help="Seconds to wait for each reply (3 retries follow a missing one).")(function)
+                            help="Seconds to wait for each reply (3 retries follow a missing one), and twice "
+                                 "that (at least 2 s) for an uploaded gait to be switched in.")(function)
     function = click.option("--baud", type=click.IntRange(1200, 3_000_000), default=115_200, show_default=True,
                             help="The line's baud rate (the controller's gateware fixes it).")(function)
     return function
@@ -55,6 +56,7 @@ def command(gait, port, timeout, baud, robot_path, rle, depth, dry_run, output):
     from gaitkit.hdl.link import Link
 
     with Link(port, baud, timeout) as link:
-        status = link.load(image)
+        # A board switches within one activation (100 ms); a simulated one on a busy machine takes longer.
+        status = link.load(image, settle=max(2.0, 2 * timeout))
     click.echo(f"{port}: LOAD {gait} ({image.used} words, CRC 0x{crc:04X}) for {robot.name}: accepted")
     click.echo(f"{port}: {status.line()}")

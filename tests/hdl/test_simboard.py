@@ -77,6 +77,10 @@ def test_sim_board_command_stops_cleanly_on_sigterm(controller, tmp_path):
     result = gaitkit("query", "--port", link, "--timeout", "5")
     assert result.returncode == 0, result.stderr
     assert f"CRC {crc_of(image('ripple'))}" in result.stdout
+    # The log is written beside its name while the board runs: wait for a few frames in it.
+    temporary = frames.with_name(f".{frames.name}.tmp")
+    while (not temporary.exists() or temporary.read_text().count("\n") < 3) and time.monotonic() < deadline:
+        time.sleep(0.1)
     process.send_signal(signal.SIGTERM)
     _, stderr = process.communicate(timeout=30)
     assert process.returncode == 0, stderr
