@@ -105,6 +105,10 @@ class Link:
         while status.switching and time.monotonic() < deadline:
             time.sleep(0.02)
             status = self.query()
+        if not status.switching:
+            # The board reads its status bytes as it sends them: a reply sent across the switch can mix the
+            # old image's CRC with the new one's. No switch is pending any more, so this one is whole.
+            status = self.query()
         if status.switching or status.image_crc != expected:
             raise DeviceError(f"{self.port_name}: LOAD acknowledged, but the board plays the image with CRC "
                               f"0x{status.image_crc:04X}, not 0x{expected:04X}")

@@ -77,9 +77,9 @@ def test_upload_then_query(board):
     crc = p.image_crc(tripod.words[:tripod.used])
     result = gaitkit("upload", GAITS / "tripod.json", "--port", board.name)
     assert result.returncode == 0, result.stderr
-    # The LOAD, then QUERYs until the board has switched (after 50 ms here).
+    # The LOAD, then QUERYs until the board has switched (after 50 ms here), and one more.
     polls = bytes(board.received).count(p.frame(p.QUERY))
-    assert polls >= 1
+    assert polls >= 2
     assert result.stdout.splitlines()[-1] == (f"{board.name}: playing an image of {tripod.used} words, "
                                               f"CRC 0x{crc:04X}; {1 + polls} frames accepted, 0 rejected")
     assert bytes(board.received) == p.load_frame(tripod) + p.frame(p.QUERY) * polls
