@@ -45,23 +45,62 @@ def test_upload_tripod_then_wave_plays_the_models_trace(controller, tmp_path):
         mark = len(seen)
         while len(seen) < mark + 12:
             time.sleep(0.05)
+    check_frames(controller, frames_path, ["ripple", "tripod", "wave"])
+
+
+def check_frames(controller, frames_path, names):
+    """The logged frames show the images ``names`` in turn, each switched in at an activation boundary, and
+    every frame's widths equal the model's trace of the activations actually played."""
     records = [json.loads(line) for line in frames_path.read_text().splitlines()]
     assert [r["frame"] for r in records] == list(range(len(records)))
     crcs = [r["image_crc"] for r in records]
-    ripple, tripod, wave = image("ripple"), image("tripod"), image("wave")
-    first, second = crcs.index(crc_of(tripod)), crcs.index(crc_of(wave))
+    images = [image(name) for name in names]
+    starts = [0] + [crcs.index(crc_of(img)) for img in images[1:]]
+    ends = starts[1:] + [len(crcs)]
     # The image CRC changes only at activation boundaries (every 5th frame), once per upload.
-    assert crcs == [crc_of(ripple)] * first + [crc_of(tripod)] * (second - first) + \
-        [crc_of(wave)] * (len(crcs) - second)
-    assert first % 5 == 0 and second % 5 == 0 and 0 < first < second
-    a, b = first // 5, second // 5
+    assert crcs == [crc_of(img) for img, start, end in zip(images, starts, ends, strict=True)
+                    for _ in range(end - start)]
+    assert all(start % 5 == 0 for start in starts) and starts == sorted(set(starts))
     total = -(-len(records) // 5)
-    played = play(ripple, a) + play(tripod, b - a) + play(wave, total - b)
+    played = []
+    for img, start, end in zip(images, starts, [*starts[1:], 5 * total], strict=True):
+        played += play(img, (end - start) // 5)
     trace = golden_trace(controller.robot, controller.plan, played)
     step_us = float(controller.plan.step_us)
     for record in records:
         expected = [w * step_us for w in trace.widths[record["frame"]]]
         assert record["widths_us"] == expected, f"frame {record['frame']}"
+    return records
+
+
+def test_corrupted_frames_leave_the_gait_undisturbed(controller, tmp_path):
+    import numpy as np
+    import serial
+
+    from tests.hdl.test_loader import corruption_events
+
+    rng = np.random.default_rng(1415)
+    events, _ = corruption_events(rng, None, 40)
+    frames_path = tmp_path / "frames.jsonl"
+    link = tmp_path / "board"
+    replies = []
+    with SimBoard(controller, tmp_path / "work", link, frames=frames_path):
+        port = serial.Serial(str(link), 115_200, timeout=5)
+        pending = bytearray()
+        for event in events[:-len(p.load_frame(image("wave"))) - 1]:     # the campaign's good frame: below
+            if event[0] == "byte":
+                pending.append(event[1])
+            elif event[0] == "gap" and pending:
+                port.write(pending)
+                pending.clear()
+                reply = port.read(p.REPLY_LENGTH + 7)       # every corrupted frame here gets a reply
+                replies.append(p.parse_reply(reply))
+        port.close()
+        result = gaitkit("upload", GAITS / "tripod.json", "--port", link, "--timeout", "5")
+        assert result.returncode == 0, result.stderr
+        time.sleep(0.5)
+    assert len(replies) == 40 and not any(r.ok for r in replies)
+    check_frames(controller, frames_path, ["ripple", "tripod"])
 
 
 def test_sim_board_command_stops_cleanly_on_sigterm(controller, tmp_path):
