@@ -143,9 +143,13 @@ class Loader(wiring.Component):
         expired = Signal()
         m.d.sync += expired.eq(in_body & ~valid & (timer == self.timeout_cycles - 2))
         timed_out = expired & ~valid
-        # The outputs to the sequencer are registered too (one cycle later, which nothing minds): the CRC
-        # compare and the FSM would otherwise feed the sequencer's fetch engine in the same cycle.
-        m.d.sync += [self.write_en.eq(0), self.load.eq(0), self.hold.eq(0), self.run.eq(0)]
+        # The strobes to the sequencer are registered (one cycle later, which nothing minds): the CRC compare
+        # and the FSM would otherwise feed the sequencer's fetch engine in the same cycle. What they qualify
+        # still holds a cycle later (the length and layout registers, and the receiver's last byte, which
+        # stays until the next byte), so only the strobes cost flip-flops.
+        m.d.sync += [self.load.eq(0), self.hold.eq(0), self.run.eq(0)]
+        m.d.comb += [self.load_words.eq(length[1:]), self.load_crc.eq(Cat(byte, received_hi)),
+                     self.load_rle.eq(rle)]
 
         crc_en = Signal()       # the CRC covers the command, the length and the payload
         with m.If(valid & crc_en):
@@ -201,7 +205,7 @@ class Loader(wiring.Component):
                         m.d.sync += word_hi.eq(byte)
                     with m.Else():
                         self._check_word(m, word, count[1:], rle, seen_loop, after_loop, seen_end, bad)
-                        m.d.sync += [self.write_addr.eq(count[1:]), self.write_data.eq(word),
+                        m.d.comb += [self.write_addr.eq(count[1:]), self.write_data.eq(word),
                                      self.write_en.eq((command == p.LOAD) & ~busy)]
             with m.State("crc-hi"):
                 m.d.comb += in_body.eq(1)
@@ -225,8 +229,7 @@ class Loader(wiring.Component):
                             refuse(p.BAD_IMAGE)
                         with m.Else():
                             accept()
-                            m.d.sync += [self.load.eq(1), self.load_words.eq(length[1:]),
-                                         self.load_crc.eq(received), self.load_rle.eq(rle)]
+                            m.d.sync += self.load.eq(1)
                     with m.Elif((length == 0) & ((command == p.QUERY) | (command == p.HOLD) | (command == p.RUN))):
                         accept()
                         m.d.sync += [self.hold.eq(command == p.HOLD), self.run.eq(command == p.RUN)]

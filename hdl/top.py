@@ -99,7 +99,13 @@ class GaitController(wiring.Component):
         m.submodules.sequencer = core(sequencer)
         requested = Signal(reset_less=True)     # rst came while a pulse could be high
         applying = Signal(reset_less=True)      # the reset is being applied (rst still high)
-        quiet = ~bank.ready | ((timebase.frame_step > plan.max_width) & (timebase.frame_step < plan.frame_steps - 1))
+        # Dead time: from the step after the longest pulse to the frame's last step (equalities, no carry chains).
+        dead = Signal()
+        with m.If(timebase.frame_step == plan.max_width + 1):
+            m.d.core += dead.eq(1)
+        with m.If(timebase.frame_step == plan.frame_steps - 1):
+            m.d.core += dead.eq(0)
+        quiet = ~bank.ready | dead
         rst = ResetSignal("sync")
         core_rst = Signal()
         m.d.comb += [
