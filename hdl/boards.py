@@ -9,7 +9,7 @@ and 12 are power and never used.
 
 from dataclasses import dataclass
 
-from amaranth.build import Attrs, Pins, Resource
+from amaranth.build import Attrs, Pins, Resource, Subsignal
 from amaranth.hdl import ClockSignal, Instance, Module, ResetSignal, Signal
 from amaranth.lib import io, wiring
 from amaranth_boards.icebreaker import ICEBreakerPlatform
@@ -17,7 +17,7 @@ from amaranth_boards.icestick import ICEStickPlatform
 from gaitkit.sim.activation import AXES, LEG_LABELS
 from gaitkit.sim.servo import SERVO_COUNT, check_count
 
-__all__ = ["BOARDS", "Board", "BoardTop", "Heartbeat", "board_by_name", "make_platform", "pinout",
+__all__ = ["BOARDS", "Board", "BoardTop", "Heartbeat", "board_by_name", "line_resource", "make_platform", "pinout",
            "pinout_markdown"]
 
 _PMOD_SIGNAL_PINS = (1, 2, 3, 4, 7, 8, 9, 10)
@@ -95,10 +95,19 @@ def board_by_name(name):
         raise ValueError(f"unknown board (known: {', '.join(sorted(BOARDS))}), got {name!r}") from None
 
 
+def line_resource(platform):
+    """``Resource("line", 0)``: the rx and tx pins of the platform's ``uart`` resource (the FTDI serial port)
+    alone, so the download line takes two I/O pins, not the seven of the iCEstick's full RS-232 set."""
+    uart = platform.resources["uart", 0]
+    subsignals = [Subsignal(s.name, *s.ios, *([s.attrs] if s.attrs else [])) for s in uart.ios
+                  if s.name in ("rx", "tx")]
+    return Resource("line", 0, *subsignals, uart.attrs)
+
+
 def make_platform(board):
-    """A fresh platform instance for ``board`` with the servo resources added."""
+    """A fresh platform instance for ``board`` with the servo and download-line resources added."""
     platform = board.platform()
-    platform.add_resources(board.servo_resources())
+    platform.add_resources([*board.servo_resources(), line_resource(platform)])
     return platform
 
 
@@ -210,7 +219,7 @@ class BoardTop(wiring.Component):
             m.submodules.controller = Instance(self.verilog_name, **ports)
         if line:
             # The board's FTDI serial port: amaranth-boards' "uart" resource on both boards.
-            uart = platform.request("uart", 0, dir={"rx": "-", "tx": "-"})
+            uart = platform.request("line", 0, dir={"rx": "-", "tx": "-"})
             m.submodules.uart_rx = rx_buffer = io.Buffer("i", uart.rx)
             m.submodules.uart_tx = tx_buffer = io.Buffer("o", uart.tx)
             m.d.comb += [rx.eq(rx_buffer.i), tx_buffer.o.eq(tx)]

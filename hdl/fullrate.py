@@ -13,7 +13,7 @@ MARGIN_CYCLES = 1000
 
 
 def verify_full_rate(robot, sequence, activations, work_dir, clock_hz=12_000_000, *, rle=False,
-                     source="<sequence>", cache=True):
+                     source="<sequence>", cache=True, loader=None):
     """Play ``activations`` activations of ``sequence`` (a :class:`sim.sequence.ActivationSequence`,
     compiled to a ROM image, run-length with ``rle``; ``source`` names it in errors) on a
     :class:`hdl.top.GaitController` for ``robot`` at ``clock_hz`` in CXXRTL (built in ``work_dir``) and
@@ -23,7 +23,9 @@ def verify_full_rate(robot, sequence, activations, work_dir, clock_hz=12_000_000
 
     Returns ``(Verification, CxxrtlSimulator)`` (see :mod:`hdl.pulses`); raises
     :class:`sim.errors.MismatchError` on the first difference. ``cache``: take a simulator compiled before
-    from the same Verilog from :mod:`hdl.simcache` (and store a new one there).
+    from the same Verilog from :mod:`hdl.simcache` (and store a new one there). ``loader``: with the download
+    line (its receive pin held idle), as ``gaitkit build`` builds it by default; None (the default): whenever
+    ``clock_hz`` can carry the line's 115200 baud (at the boards' 12 MHz, so the text verified is the text built).
     """
     from gaitkit.gait_compiler import compile_sequence, play
     from gaitkit.sim.trace import frame_count, golden_trace
@@ -33,7 +35,15 @@ def verify_full_rate(robot, sequence, activations, work_dir, clock_hz=12_000_000
     from .verilog import TOP_NAME, to_verilog
 
     image = compile_sequence(sequence, rle=rle, source=source)
-    controller = GaitController(robot, image, clock_hz, debug=True)
+    if loader is None:
+        from .uart import DEFAULT_BAUD, divisor
+
+        try:
+            divisor(clock_hz, DEFAULT_BAUD)
+            loader = True
+        except ValueError:
+            loader = False
+    controller = GaitController(robot, image, clock_hz, debug=True, loader=loader)
     plan = controller.plan
     trace = golden_trace(robot, plan, sequence.activations(activations))
     frames = frame_count(activations, plan.frames_per_activation)

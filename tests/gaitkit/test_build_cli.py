@@ -55,7 +55,7 @@ def test_build_writes_bitstream_and_report(built):
     assert 50 < resources["logic_cells"] < cells
     assert resources["block_rams"] >= 1, "the gait's ROM should be in block RAM"
     assert 0 < resources["flip_flops"] <= resources["logic_cells"]
-    assert resources["io_pins"] == 12 + 1 + 1 + (board == "icebreaker")  # servos, LED, clock, button
+    assert resources["io_pins"] == 12 + 1 + 1 + 2 + (board == "icebreaker")  # servos, LED, clock, rx/tx, button
     assert resources["clock_mhz"] == 12.0 and resources["fmax_mhz"] > 12.0
     # The printed report is the JSON's.
     assert f"logic cells  {resources['logic_cells']:5d} / {cells:5d}" in result.stdout
