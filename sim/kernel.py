@@ -33,14 +33,16 @@ if "NUMBA_THREADING_LAYER" not in os.environ:
     numba.config.THREADING_LAYER = "default"
     numba.config.THREADING_LAYER_PRIORITY = ["omp", "workqueue", "tbb"]
 
-# The rules, compiled as they are, inlined into the kernel's loop (no call, no reference counting).
+# The rules, compiled as they are. Those that take arrays are inlined into the kernel's loop (no call, no
+# reference counting); the scalar ones are plain calls, which LLVM inlines as it sees fit: numba's own
+# inlining of a dozen call sites more tripled the kernels' compile time.
 _contact = numba.njit(cache=True, inline="always")(rules.contact)
 _credited = numba.njit(cache=True, inline="always")(rules.credited_movement)
 _motion = numba.njit(cache=True, inline="always")(rules.body_motion)
-_step_motion = numba.njit(cache=True, inline="always")(rules.step_motion)
-_displacement = numba.njit(cache=True, inline="always")(rules.displacement)
-_trig = numba.njit(cache=True, inline="always")(rules.trig)
-_subunits = numba.njit(cache=True, inline="always")(rules.subunits)
+_step_motion = numba.njit(cache=True)(rules.step_motion)
+_displacement = numba.njit(cache=True)(rules.displacement)
+_trig = numba.njit(cache=True)(rules.trig)
+_subunits = numba.njit(cache=True)(rules.subunits)
 
 #: Slots of a run's memos (:func:`new_memo`): a generation's offspring make a few thousand distinct plays, and
 #: a memo kept over a run keeps the plays of every generation before; an entry is one cache line.
@@ -67,7 +69,7 @@ def _bits(largest):
     return bits
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def _pack(u, h, first, up_bits, back_bits):
     """Legs ``first`` to ``first + 2``'s numbers as one integer (half of a memo key or of a state after)."""
     key = 0
@@ -76,7 +78,7 @@ def _pack(u, h, first, up_bits, back_bits):
     return key
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def _unpack(key, u, h, first, up_bits, back_bits):
     """:func:`_pack` undone, into ``u`` and ``h``."""
     for i in range(first + 2, first - 1, -1):
@@ -104,7 +106,7 @@ def call_memo(rows, lanes=1):
     return new_memo(lanes, max(min(_bits(rows * _MEMO_SLOTS_PER_ROW - 1), _CALL_MEMO_BITS), 1))
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def _slot(low, high, bits):
     return ((((low * _MIX) ^ high) * _MIX) >> (64 - bits)) & ((1 << bits) - 1)
 
@@ -371,12 +373,13 @@ def play_rows(tables, memo, lane, words, repetitions, tail, count, totals, ends,
                             h[i] = k
                         if profile == PAPER:
                             forward = _credited(delta, mask, balanced, penalty, weight)
-                        elif half == 0:
-                            forward_0, lateral_0, turn_0 = _motion(feet_x, foot_y, delta, mask, balanced,
-                                                                   body[COM_X], body[COM_Y], tipped, loads)
+                            continue
+                        # One call site: numba inlines the rule wherever it is called.
+                        forward_1, lateral_1, turn_1 = _motion(feet_x, foot_y, delta, mask, balanced, body[COM_X],
+                                                               body[COM_Y], tipped, loads)
+                        if half == 0:
+                            forward_0, lateral_0, turn_0 = forward_1, lateral_1, turn_1
                         else:
-                            forward_1, lateral_1, turn_1 = _motion(feet_x, foot_y, delta, mask, balanced,
-                                                                   body[COM_X], body[COM_Y], tipped, loads)
                             cos_0, sin_0 = _trig(turn_0)
                             forward, lateral, turn = _step_motion(forward_0, lateral_0, turn_0, forward_1,
                                                                   lateral_1, turn_1, cos_0, sin_0)
