@@ -47,7 +47,7 @@ class Progress:
 
 def kernels_ready(stream=None, after=COMPILING_AFTER):
     """Make sure the CGA's compiled kernels are loaded before a run is timed (:func:`cga.run.warm_up`). The
-    first run after an install compiles them, about 45 s on a 2-core machine, with nothing else to show:
+    first run after an install compiles them, about 3 min on a 2-core machine, with nothing else to show:
     if the warm-up is still going after ``after`` seconds, say once what is happening, and when it ends."""
     from gaitkit.cga.run import warm_up
 
@@ -57,7 +57,7 @@ def kernels_ready(stream=None, after=COMPILING_AFTER):
 
     def notice():
         shown.append(True)
-        click.echo("gaitkit: compiling the CGA kernels, once per install (about 45 s on 2 cores) ...", file=stream)
+        click.echo("gaitkit: compiling the CGA kernels, once per install (about 3 min on 2 cores) ...", file=stream)
 
     timer = threading.Timer(after, notice)
     timer.start()
