@@ -8,7 +8,7 @@ robots.
 
 import numba
 import numpy as np
-from gaitkit.sim.kernel import call_memo, kernel_tables, new_memo
+from gaitkit.sim.kernel import MEMO_TYPE, TABLES_TYPE, call_memo, kernel_tables, new_memo
 from gaitkit.sim.kernel import play_batch as _play_words_batch
 from gaitkit.sim.kernel import play_rows as _play_words
 from gaitkit.sim.model import FITNESS_ACTIVATIONS
@@ -21,6 +21,19 @@ __all__ = ["evaluate", "evaluate_sequences", "kernel_tables", "new_memo", "play_
 
 _affect = numba.njit(cache=True)(affect)
 _straight = numba.njit(cache=True)(straight_fitness)
+
+# Declared types, so that each entry point compiles once (see sim.kernel: the CGA calls these with constants).
+_INT, _BOOL = numba.types.int64, numba.types.boolean
+
+
+def _ints(ndim):
+    return numba.types.Array(_INT, ndim, "C")
+
+
+_PLAY_ROWS = numba.void(TABLES_TYPE, MEMO_TYPE, _INT, _ints(2), _ints(2), _ints(1), _ints(1), _INT, _INT, _BOOL,
+                        _ints(1), _ints(1), _ints(2), _ints(1), _INT, _INT)
+_PLAY_BATCH = numba.void(TABLES_TYPE, MEMO_TYPE, _ints(2), _ints(2), _ints(1), _ints(1), _INT, _INT, _BOOL, _ints(1),
+                         _ints(1), _ints(2), _INT)
 
 
 @numba.njit(cache=True)
@@ -36,7 +49,7 @@ def _words(activations, coordinators, inhibitors, order, first, last):
     return words
 
 
-@numba.njit(cache=True)
+@numba.njit(_PLAY_ROWS, cache=True)
 def play_rows(tables, memo, lane, activations, repetitions, coordinators, inhibitors, tail, count, straight, totals,
               rows, traces, order, first, last):
     """Into ``totals[b]``, for each row ``b`` of ``order[first:last]``, the chromosome's movement over ``count``
@@ -51,7 +64,7 @@ def play_rows(tables, memo, lane, activations, repetitions, coordinators, inhibi
             totals[b] = _straight(totals[b], ends[b, 0], ends[b, 1])
 
 
-@numba.njit(cache=True)
+@numba.njit(_PLAY_BATCH, cache=True)
 def play_batch(tables, memo, activations, repetitions, coordinators, inhibitors, tail, count, straight, totals, rows,
                traces, threads):
     """:func:`play_rows` for every row, on ``threads`` threads when the batch is large enough."""

@@ -47,21 +47,22 @@ class Progress:
 
 def kernels_ready(stream=None, after=COMPILING_AFTER):
     """Make sure the CGA's compiled kernels are loaded before a run is timed (:func:`cga.run.warm_up`). The
-    first run after an install compiles them, about 3 min on a 2-core machine, with nothing else to show:
+    first run after an install compiles them, about 70 s on a 2-core machine, with nothing else to show:
     if the warm-up is still going after ``after`` seconds, say once what is happening, and when it ends."""
-    from gaitkit.cga.run import warm_up
-
     stream = stream or sys.stderr
     started = time.monotonic()
     shown = []
 
     def notice():
         shown.append(True)
-        click.echo("gaitkit: compiling the CGA kernels, once per install (about 3 min on 2 cores) ...", file=stream)
+        click.echo("gaitkit: compiling the CGA kernels, once per install (about 70 s on 2 cores) ...", file=stream)
 
     timer = threading.Timer(after, notice)
     timer.start()
     try:
+        # Imported here, under the timer: the kernels' entry points compile (or load) as their modules load.
+        from gaitkit.cga.run import warm_up
+
         warm_up()
     finally:
         timer.cancel()

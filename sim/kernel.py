@@ -24,8 +24,8 @@ from . import rules
 from .legs import COM_X, COM_Y, MARGIN, PENALTY, PROFILE, TIPPED, TOLERANCE, WEIGHT, compile_robot, supported
 from .rules import HEADING_UNITS, PAPER, POSITION_BITS
 
-__all__ = ["PARALLEL_STEPS", "RUN_MEMO_BITS", "call_memo", "kernel_tables", "new_memo", "play_batch", "play_rows",
-           "play_words"]
+__all__ = ["MEMO_TYPE", "PARALLEL_STEPS", "RUN_MEMO_BITS", "TABLES_TYPE", "call_memo", "kernel_tables", "new_memo",
+           "play_batch", "play_rows", "play_words"]
 
 if "NUMBA_THREADING_LAYER" not in os.environ:
     # OpenMP where it loads: a run makes thousands of short parallel calls, and waking numba's own workqueue
@@ -43,6 +43,30 @@ _step_motion = numba.njit(cache=True)(rules.step_motion)
 _displacement = numba.njit(cache=True)(rules.displacement)
 _trig = numba.njit(cache=True)(rules.trig)
 _subunits = numba.njit(cache=True)(rules.subunits)
+
+# The kernel's argument types, declared so that each entry point compiles once. Called from compiled code, a
+# function is compiled anew for every constant it is handed (numba types a literal 100 apart from an int64)
+# and for a prange index (uint64): play_rows was compiled seven times in one run, two thirds of a cold start.
+_INT = numba.types.int64
+
+
+def _ints(ndim):
+    return numba.types.Array(_INT, ndim, "C")
+
+
+#: :func:`kernel_tables`' tuple: :class:`sim.legs.Legs`' fields in order (``support`` holds int8 verdicts);
+#: a test checks it is the type of every robot's tables.
+TABLES_TYPE = numba.types.Tuple((_ints(2), _ints(4), _ints(1), _ints(2), _ints(4), _ints(4), _ints(1), _ints(1),
+                                 _ints(1), _ints(1), numba.types.Array(numba.types.int8, 1, "C"), _ints(1),
+                                 _ints(2)))
+#: :func:`new_memo`'s pair: steps and gene plays, (lanes, slots, entry).
+MEMO_TYPE = numba.types.UniTuple(_ints(3), 2)
+_PLAY_ROWS = numba.void(TABLES_TYPE, MEMO_TYPE, _INT, _ints(2), _ints(2), _INT, _INT, _ints(1), _ints(2), _ints(1),
+                        _ints(2), _ints(1), _INT, _INT)
+_PLAY_BATCH = numba.void(TABLES_TYPE, MEMO_TYPE, _ints(2), _ints(2), _INT, _INT, _ints(1), _ints(2), _ints(1),
+                         _ints(2), _INT)
+_PLAY_PARALLEL = numba.void(TABLES_TYPE, MEMO_TYPE, _ints(2), _ints(2), _INT, _INT, _ints(1), _ints(2), _ints(1),
+                            _ints(2), _ints(1), _INT)
 
 #: Slots of a run's memos (:func:`new_memo`): a generation's offspring make a few thousand distinct plays, and
 #: a memo kept over a run keeps the plays of every generation before; an entry is one cache line.
@@ -129,7 +153,7 @@ def kernel_tables(robot):
     return entry[1]
 
 
-@numba.njit(cache=True)
+@numba.njit(_PLAY_ROWS, cache=True)
 def play_rows(tables, memo, lane, words, repetitions, tail, count, totals, ends, rows, traces, order, first, last):
     """With lane ``lane`` of ``memo`` (:func:`new_memo`), into ``totals[b]``, for each row ``b`` of
     ``order[first:last]``, the distance (subunits, along the initial heading) of the genes ``words[b]`` x
@@ -451,7 +475,7 @@ def _interleaved(count, threads):
     return order
 
 
-@numba.njit(cache=True, parallel=True)
+@numba.njit(_PLAY_PARALLEL, cache=True, parallel=True)
 def _play_parallel(tables, memo, words, repetitions, tail, count, totals, ends, rows, traces, order, threads):
     share = (words.shape[0] + threads - 1) // threads
     for thread in numba.prange(threads):
@@ -463,7 +487,7 @@ def _play_parallel(tables, memo, words, repetitions, tail, count, totals, ends, 
 PARALLEL_STEPS = 20000
 
 
-@numba.njit(cache=True)
+@numba.njit(_PLAY_BATCH, cache=True)
 def play_batch(tables, memo, words, repetitions, tail, count, totals, ends, rows, traces, threads):
     """:func:`play_rows` for every row, on ``threads`` threads (at most the memo's lanes) when the batch is
     large enough; thread k uses lane k."""

@@ -236,3 +236,16 @@ def test_straight_fitness_formula():
     assert straight_fitness(1000, 0, tenth) == 1000 - 100
     assert straight_fitness(-1000, 0, -tenth) == -1000 - 100
     assert straight_fitness(1000, 0, HEADING_UNITS) == 1000 - 6283
+
+
+def test_entry_points_compile_once():
+    """The CGA's compiled generations hand the kernels constants (counts, lanes, a bool); with declared
+    signatures numba holds one compiled version of each entry point, not one per constant (seven of
+    sim.kernel.play_rows once, which doubled a cold start)."""
+    from gaitkit.cga import fitness
+    from gaitkit.cga.run import warm_up
+    from gaitkit.sim import kernel
+
+    warm_up()
+    for entry in (kernel.play_rows, kernel.play_batch, fitness.play_rows, fitness.play_batch):
+        assert len(entry.overloads) == 1, entry.py_func.__qualname__

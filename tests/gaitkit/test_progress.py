@@ -13,7 +13,7 @@ def test_a_slow_warm_up_is_announced_and_its_end_said(monkeypatch):
     stream = io.StringIO()
     progress.kernels_ready(stream, after=0.05)
     lines = stream.getvalue().splitlines()
-    assert lines[0] == "gaitkit: compiling the CGA kernels, once per install (about 3 min on 2 cores) ..."
+    assert lines[0] == "gaitkit: compiling the CGA kernels, once per install (about 70 s on 2 cores) ..."
     assert lines[1].startswith("gaitkit: compiled in ") and len(lines) == 2
 
 

@@ -3,10 +3,11 @@ kind: the rules are one definition (sim/rules.py), run as Python by the referenc
 
 import dataclasses
 
+import numba
 import numpy as np
 import pytest
 from gaitkit.sim.batch import expand, total_movement, walks
-from gaitkit.sim.kernel import play_words
+from gaitkit.sim.kernel import MEMO_TYPE, TABLES_TYPE, call_memo, kernel_tables, play_words
 from gaitkit.sim.model import simulate, walk
 from gaitkit.sim.robot import MODEL_PROFILES, default_robot
 from gaitkit.sim.sequence import ActivationSequence
@@ -94,3 +95,14 @@ def test_movements_are_the_reference_steps():
 
     assert movements(robot, rows).tolist() == [[s.movement for s in simulate(robot, [int(a) for a in row])]
                                                for row in rows]
+
+
+def test_declared_table_type_is_every_robots_tables():
+    """The kernel's entry points are compiled for declared types (one compile each, not one per constant a
+    caller passes): every robot's tables must have exactly the declared type, or its calls would fail."""
+    rng = np.random.default_rng(5)
+    robots = [default_robot(), default_robot().with_profile("paper")] + [random_robot(rng) for _ in range(6)]
+    for robot in robots:
+        assert numba.typeof(kernel_tables(robot)) == TABLES_TYPE
+    assert numba.typeof(call_memo(3, 2)) == MEMO_TYPE
+
