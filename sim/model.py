@@ -171,15 +171,18 @@ def _half_step(robot, profile, up, back, activation, half):
     return new_up, new_back, motion, grounded, mask == 0, balanced
 
 
-def step(robot, state, activation, pose=None):
-    """Apply one activation: Figure 3 at its middle and at its end (the gaitkit profile) or once (the paper's);
-    returns the :class:`Step`, with the pose moved on from ``pose`` (default: the start).
+#: id(robot) -> (robot, its memo of :func:`_activation`): by identity, as :mod:`sim.kernel` keeps its tables
+#: (hashing a robot, every leg's every field, would cost a good part of what the memo saves).
+_MEMOS = {}
+_MEMO_ROBOTS, _MEMO_ENTRIES = 16, 1 << 16
 
-    The activation's motion in the body frame at its start (:func:`sim.rules.step_motion`) moves the pose
-    exactly (:func:`sim.rules.displacement`), facing the heading it had at the activation's start."""
-    profile = profile_number(robot)
+
+def _activation(robot, profile, state, activation):
+    """Figure 3 at the activation's middle and end (the gaitkit profile) or once (the paper's), from ``state``:
+    the state after it, its body-frame motion at its start (:func:`sim.rules.step_motion`), the grounded legs
+    and belly-down at its end, and whether balance held throughout. A pure function of its arguments, so
+    :func:`step` keeps its results per robot: a cyclic gait returns to the same states again and again."""
     up, back = state.up, state.back
-    start = Pose() if pose is None else pose
     balanced = True
     motions = []
     for half in range(1 if profile == PAPER else 2):
@@ -187,12 +190,33 @@ def step(robot, state, activation, pose=None):
                                                                            activation, half)
         motions.append(motion)
         balanced &= half_balanced
-    forward, left, turn = motions[0] if profile == PAPER else step_motion(*motions[0], *motions[1],
-                                                                          *trig(motions[0][2]))
+    motion = motions[0] if profile == PAPER else step_motion(*motions[0], *motions[1], *trig(motions[0][2]))
+    return LegsState(tuple(up), tuple(back)), motion, grounded, belly_down, balanced
+
+
+def step(robot, state, activation, pose=None):
+    """Apply one activation (:func:`_activation`); returns the :class:`Step`, with the pose moved on from
+    ``pose`` (default: the start).
+
+    The activation's motion in the body frame at its start moves the pose exactly
+    (:func:`sim.rules.displacement`), facing the heading it had at the activation's start."""
+    entry = _MEMOS.get(id(robot))
+    if entry is None or entry[0] is not robot:
+        if len(_MEMOS) >= _MEMO_ROBOTS:
+            _MEMOS.clear()
+        entry = _MEMOS[id(robot)] = (robot, {})
+    memo = entry[1]
+    key = (state, activation)
+    result = memo.get(key)
+    if result is None:
+        if len(memo) >= _MEMO_ENTRIES:
+            memo.clear()
+        result = memo[key] = _activation(robot, profile_number(robot), state, activation)
+    after, (forward, left, turn), grounded, belly_down, balanced = result
+    start = Pose() if pose is None else pose
     dx, dy = displacement(forward, left, *trig(start.heading))
     pose = Pose(start.fine_x + dx, start.fine_y + dy, start.heading + turn)
-    return Step(activation, LegsState(tuple(up), tuple(back)), pose, grounded, belly_down, balanced,
-                pose.x - start.x)
+    return Step(activation, after, pose, grounded, belly_down, balanced, pose.x - start.x)
 
 
 def simulate(robot, activations, state=None):

@@ -216,3 +216,27 @@ def test_only_the_classic_tripod_alternation_walks_at_full_speed(robot):
     ranked = sorted(best.items(), key=lambda item: -item[1])
     assert ranked[0][0] == frozenset(((0, 3, 4), (1, 2, 5)))
     assert ranked[0][1] > ranked[1][1]
+
+
+@pytest.mark.parametrize("profile", ["paper", "gaitkit"])
+def test_memoised_steps_are_the_rules_worked_afresh(profile):
+    """step() keeps each (state, activation)'s result per robot: a memoised step must equal Figure 3 worked
+    again from scratch, and equal robots that are different objects must not share entries wrongly."""
+    from gaitkit.sim import model
+
+    from tests.robots import random_robot
+
+    rng = np.random.default_rng(3)
+    robots = [default_robot().with_profile(profile)]
+    robots += [dataclasses.replace(random_robot(rng), profile=profile) for _ in range(3)]
+    for robot in robots:
+        sequence = [int(a) for a in rng.integers(0, 4096, 4)] * 20     # cyclic: later steps come from the memo
+        steps = model.simulate(robot, sequence)
+        state = model.initial_state(robot)
+        for activation, made in zip(sequence, steps, strict=True):
+            after, motion, grounded, belly_down, balanced = model._activation(
+                robot, model.profile_number(robot), state, activation)
+            assert (made.state, made.grounded, made.belly_down, made.balanced) == (after, grounded, belly_down,
+                                                                                    balanced)
+            state = after
+        assert model.simulate(dataclasses.replace(robot), sequence) == steps
