@@ -4,6 +4,7 @@ robot and gait builders are in :mod:`tests.robots` and :mod:`tests.gait_compiler
 import importlib.abc
 import os
 import signal
+import subprocess
 import sys
 
 import pytest
@@ -65,8 +66,34 @@ SYSTEM = (
 )
 
 
+#: What the first use of each toolchain compiles on a fresh machine (numba's kernels, about 70 s on one core;
+#: the WebAssembly Yosys, about 60 s on both; Amaranth's own Yosys and nextpnr, a few s), as commands.
+_WARM_UPS = (
+    [sys.executable, "-c", "from gaitkit.cga.run import warm_up; warm_up()"],
+    [sys.executable, "-c", "from gaitkit.hdl.toolchain import find_tool; import subprocess; "
+                           "subprocess.run([find_tool('yosys'), '-V'], capture_output=True)"],
+    [sys.executable, "-c", "from gaitkit.hdl.toolchain import find_tool; import subprocess; "
+                           "subprocess.run([find_tool('nextpnr-ice40'), '--version'], capture_output=True)"],
+    [sys.executable, "-c", "from amaranth.back import verilog; from amaranth.hdl import Module; "
+                           "verilog.convert(Module(), ports=[])"],
+)
+
+
+def _warm_up_toolchains():
+    """Compile (or, warm, load from their caches: about 2 s) every toolchain once, all at once, before the
+    workers start. Left to the tests, each worker compiles each toolchain on its first use, both at the same
+    time: on a fresh 2-core machine that cost about 90 s of the suite's 5 minutes. A warm-up that fails is
+    ignored: the tests that need the tool report the failure themselves."""
+    warm_ups = [subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                for command in _WARM_UPS]
+    for process in warm_ups:
+        process.wait()
+
+
 def pytest_configure(config):
     config.addinivalue_line("markers", "system: a test of toolchains, installs or killed processes (see conftest)")
+    if not hasattr(config, "workerinput") and not config.option.collectonly:
+        _warm_up_toolchains()
 
 
 def pytest_collection_modifyitems(config, items):
