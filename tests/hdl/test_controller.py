@@ -33,9 +33,11 @@ def activations_for(sequence, limit):
     return min(len(sequence.tail) + len(sequence.cycle) + 1, limit)
 
 
-@pytest.mark.parametrize("rle", [False, True], ids=["plain", "rle"])
-@pytest.mark.parametrize("path", GAITS, ids=[p.stem for p in GAITS])
+@pytest.mark.parametrize(("path", "rle"), [(p, bool(n % 2)) for n, p in enumerate(GAITS)],
+                         ids=[f"{p.stem}-{('plain', 'rle')[n % 2]}" for n, p in enumerate(GAITS)])
 def test_bundled_gaits(path, rle):
+    # Each bundled gait in one layout, the layouts alternating: the random gaits below and the sequencer's own
+    # tests (tests/hdl/test_sequencer.py) cover both layouts on many more images, at a fraction of the cycles.
     sequence = load_sequence(path)
     image = compile_sequence(sequence, rle=rle)
     activations = activations_for(sequence, 4)
@@ -51,7 +53,10 @@ def test_random_gaits_on_random_robots(seed):
     sequence = random_sequence(rng, max_tail=3, max_cycle=4)
     image = compile_sequence(sequence, rle=bool(seed % 2))
     clock = int(rng.choice([60_000, 72_000, 96_000]))
-    verify(GaitController(robot, image, clock), activations_for(sequence, 4))
+    # A robot and a gait change widths and the words played, not the sequencer's timing: three quarters of
+    # the cases hold each activation one 20 ms frame (a fifth of the cycles), the rest the usual 100 ms.
+    activation_us = 100_000 if seed % 4 == 0 else 20_000
+    verify(GaitController(robot, image, clock, activation_us=activation_us), activations_for(sequence, 4))
 
 
 @pytest.mark.parametrize("activation_us", [20_000, 60_000])
