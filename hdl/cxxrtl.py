@@ -150,9 +150,22 @@ def compile_simulator(component, work_dir, name="top", verilog_text=None, cache=
     verilog_sha256 = hashlib.sha256(verilog_text.encode()).hexdigest()
     entry = simcache.key(verilog_text, name, width, harness_text, compiler_path, flags, cxxrtl_include_dir()) if cache \
         else None
-    if entry is not None and simcache.lookup(entry, work_dir):
-        return CxxrtlSimulator(work_dir / "simulate", width, time.perf_counter() - start, verilog_sha256,
-                               cached=True)
+    executable = work_dir / "simulate"
+    if entry is None:
+        _build(work_dir, name, top, width, harness_text, compiler, flags)
+        return CxxrtlSimulator(executable, width, time.perf_counter() - start, verilog_sha256)
+    if not simcache.lookup(entry, work_dir):
+        # Another process may be building this very simulator: wait for it rather than compile it twice.
+        with simcache.building(entry):
+            if not simcache.lookup(entry, work_dir):
+                _build(work_dir, name, top, width, harness_text, compiler, flags)
+                simcache.publish(entry, work_dir)
+                return CxxrtlSimulator(executable, width, time.perf_counter() - start, verilog_sha256)
+    return CxxrtlSimulator(executable, width, time.perf_counter() - start, verilog_sha256, cached=True)
+
+
+def _build(work_dir, name, top, width, harness_text, compiler, flags):
+    """Module ``name``'s Verilog in ``work_dir`` to CXXRTL C++, then compiled with the harness to ``simulate``."""
     run_tool("yosys", ["-q", "-p", f"read_verilog {name}.v; hierarchy -top {name}; write_cxxrtl design.cc"],
              cwd=work_dir, log_path=work_dir / "cxxrtl.log")
     design = (work_dir / "design.cc").read_text(encoding="utf-8")
@@ -166,11 +179,8 @@ def compile_simulator(component, work_dir, name="top", verilog_text=None, cache=
                .replace("RESET_SET(true)", reset.replace("x", "true") + idle)
                .replace("RESET_SET(false)", reset.replace("x", "false")))
     (work_dir / "harness.cc").write_text(harness, encoding="utf-8")
-    executable = work_dir / "simulate"
-    result = subprocess.run([compiler, "-std=c++17", *flags, "-I", str(cxxrtl_include_dir()), "-o", str(executable),
-                             str(work_dir / "harness.cc")], capture_output=True, text=True, check=False)
+    result = subprocess.run([compiler, "-std=c++17", *flags, "-I", str(cxxrtl_include_dir()), "-o",
+                             str(work_dir / "simulate"), str(work_dir / "harness.cc")], capture_output=True,
+                            text=True, check=False)
     if result.returncode != 0:
         raise ToolchainError(f"{compiler} failed to compile {work_dir / 'harness.cc'}:\n{result.stderr[-2000:]}")
-    if entry is not None:
-        simcache.publish(entry, work_dir)
-    return CxxrtlSimulator(executable, width, time.perf_counter() - start, verilog_sha256)

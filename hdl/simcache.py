@@ -8,10 +8,14 @@ is a different entry, so an entry never needs invalidating.
 
 Entries live in ``$GAITKIT_CACHE_DIR``, else ``$XDG_CACHE_HOME/gaitkit``, else ``~/.cache/gaitkit``, under
 ``cxxrtl/<key>/``. An entry is built in a private folder and renamed into place whole, so processes sharing
-the cache never see half an entry; when two build the same one, the first rename wins and the other's copy is
-dropped. The cache only saves time: a folder that cannot be written is not an error.
+the cache never see half an entry. A process about to build an entry holds its lock (:func:`building`), so a
+second process wanting the same simulator meanwhile (two test workers, two terminals) waits and then takes the
+entry instead of compiling it again; should two build it all the same, the first rename wins and the other's
+copy is dropped. The cache only saves time: a folder that cannot be written is not an error.
 """
 
+import contextlib
+import fcntl
 import hashlib
 import importlib.metadata
 import os
@@ -20,7 +24,7 @@ import subprocess
 import tempfile
 from pathlib import Path
 
-__all__ = ["cache_root", "key", "lookup", "publish"]
+__all__ = ["building", "cache_root", "key", "lookup", "publish"]
 
 #: The files of an entry, copied into the caller's work folder on a hit.
 FILES = ("design.cc", "harness.cc", "simulate")
@@ -65,6 +69,22 @@ def lookup(entry_key, work_dir, root=None):
     for name in FILES:
         shutil.copy2(entry / name, Path(work_dir) / name)
     return True
+
+
+@contextlib.contextmanager
+def building(entry_key, root=None):
+    """Hold the entry's build lock (an ``flock`` on ``cxxrtl/<key>.lock``, released by the system however the
+    process ends) for the ``with`` block; without a writable cache folder, hold nothing."""
+    lock_path = _entry(entry_key, root).with_suffix(".lock")
+    try:
+        lock_path.parent.mkdir(parents=True, exist_ok=True)
+        handle = open(lock_path, "a")  # noqa: SIM115 (held open across the yield)
+    except OSError:
+        yield
+        return
+    with handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        yield
 
 
 def publish(entry_key, work_dir, root=None):

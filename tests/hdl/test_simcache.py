@@ -3,6 +3,7 @@
 and entries appear whole or not at all."""
 
 import os
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 from gaitkit.hdl import simcache
@@ -19,18 +20,23 @@ def _same(a, b):
 
 
 def test_a_second_compile_is_a_hit_that_simulates_the_same(tmp_path, monkeypatch):
+    # Both at once, as two test workers or two terminals would: the second waits for the first's build
+    # (simcache.building) and takes its entry instead of compiling it again.
     monkeypatch.setenv("GAITKIT_CACHE_DIR", str(tmp_path / "cache"))
-    first = compile_simulator(StandIn(12_000_000), tmp_path / "one")
-    second = compile_simulator(StandIn(12_000_000), tmp_path / "two")
+    with ThreadPoolExecutor(2) as pool:
+        made = list(pool.map(lambda folder: compile_simulator(StandIn(12_000_000), tmp_path / folder),
+                             ("one", "two")))
+    first, second = sorted(made, key=lambda simulator: simulator.cached)
     assert (first.cached, second.cached) == (False, True)
     assert second.verilog_sha256 == first.verilog_sha256
-    assert sorted(p.name for p in (tmp_path / "two").iterdir()) == ["design.cc", "harness.cc", "simulate", "top.v"]
+    assert sorted(p.name for p in second.executable.parent.iterdir()) == ["design.cc", "harness.cc", "simulate",
+                                                                          "top.v"]
     assert _same(first.run(CYCLES), second.run(CYCLES))
-    entries = list((tmp_path / "cache" / "cxxrtl").iterdir())
+    entries = [p for p in (tmp_path / "cache" / "cxxrtl").iterdir() if p.is_dir()]
     assert len(entries) == 1 and sorted(p.name for p in entries[0].iterdir()) == sorted(simcache.FILES)
     # Another design is another entry; no cache at all compiles and stores nothing.
     other = compile_simulator(StandIn(12_000_000, glitch=(7, 5)), tmp_path / "three")
-    assert not other.cached and len(list((tmp_path / "cache" / "cxxrtl").iterdir())) == 2
+    assert not other.cached and len([p for p in (tmp_path / "cache" / "cxxrtl").iterdir() if p.is_dir()]) == 2
     assert not compile_simulator(StandIn(12_000_000), tmp_path / "four", cache=False).cached
 
 
