@@ -58,7 +58,8 @@ def test_evolve_writes_results_that_the_model_confirms(tmp_path):
     for gait in (out / "best.json", chromosome):
         simulated = gaitkit("simulate", gait, "--json")
         assert json.loads(simulated.stdout)["distance_cm"] == best["distance_cm"]
-    assert json.loads(gaitkit("expand", chromosome).stdout) == best["expanded"]
+    for gait in (chromosome, out / "best.json"):
+        assert json.loads(gaitkit("expand", gait).stdout) == best["expanded"]
 
 
 def test_same_seed_same_bytes(tmp_path):
