@@ -42,7 +42,7 @@ def build_report(gait_path, robot, sequence, image, board, result, version):
 @gait_argument
 @robot_option
 @click.option("--board", type=click.Choice(BOARD_NAMES), required=True, help="The board to build for.")
-@click.option("-o", "--output", "out_dir", type=click.Path(file_okay=False), required=True,
+@click.option("-o", "--out", "--output", "out_dir", type=click.Path(file_okay=False), required=True,
               help="Output folder: gaitkit.bin, report.json, and build/ with every intermediate file and log.")
 @click.option("--rle", is_flag=True, help="Use the run-length ROM layout.")
 @click.option("--seed", type=click.IntRange(min=0, max=MAX_SEED), default=1, show_default=True,

@@ -11,7 +11,7 @@ __all__ = ["command"]
 
 @click.command("compile")
 @gait_argument
-@click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
+@click.option("-o", "--out", "--output", "output", required=True, type=click.Path(dir_okay=False),
               help="Image file to write (.hex, .bin, .ihex/.ihx or .json).")
 @click.option("--format", "fmt", default=None, metavar="hex|bin|ihex|json",
               help="Output format (default: from the output file's suffix).")

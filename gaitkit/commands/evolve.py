@@ -135,7 +135,7 @@ def summary(run):
 @straight_option
 @click.option("--checkpoint-every", type=int, default=CHECKPOINT_EVERY, show_default=True,
               help="Write DIR/checkpoint.json every N generations (and on Ctrl-C).")
-@click.option("--out", "out", type=click.Path(file_okay=False), default=None, help="Output directory DIR.")
+@click.option("-o", "--out", "out", type=click.Path(file_okay=False), default=None, help="Output directory DIR.")
 @click.option("--resume", type=click.Path(file_okay=False), default=None,
               help="Continue the interrupted run in DIR from its checkpoint.")
 @click.option("--overwrite", is_flag=True, help="Replace an earlier run in --out DIR.")

@@ -30,7 +30,7 @@ MAX_POPULATIONS = 1000
                    "the run, and the last).")
 @restart_option
 @straight_option
-@click.option("--out", "out", type=click.Path(file_okay=False), required=True, help="Output directory DIR.")
+@click.option("-o", "--out", "out", type=click.Path(file_okay=False), required=True, help="Output directory DIR.")
 @click.option("--physics", is_flag=True,
               help="Also run every snapshot gait in physics (MuJoCo): Figures 4 and 5, Pearson r in experiment.json.")
 @click.option("--exact", is_flag=True,

@@ -74,7 +74,7 @@ def scheduler_option(function):
 
 @click.command("sweep")
 @click.argument("spec", type=click.Path(dir_okay=False))
-@click.option("--out", "out", type=click.Path(file_okay=False), required=True, help="Output directory DIR.")
+@click.option("-o", "--out", "out", type=click.Path(file_okay=False), required=True, help="Output directory DIR.")
 @scheduler_option
 @click.option("--workers", type=click.IntRange(min=1, max=1024), default=None,
               help="Worker processes of the embedded cluster (default: one per core).")

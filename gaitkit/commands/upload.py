@@ -26,7 +26,8 @@ def port_options(function):
 @click.option("--depth", type=click.IntRange(2, 1 << 15), default=256, show_default=True,
               help="The controller's bank depth in words (the image must fit).")
 @click.option("--dry-run", is_flag=True, help="Send nothing: write the LOAD frame's bytes to -o.")
-@click.option("-o", "--output", type=click.Path(dir_okay=False), default=None, help="With --dry-run: the frame file.")
+@click.option("-o", "--out", "--output", "output", type=click.Path(dir_okay=False), default=None,
+              help="With --dry-run: the frame file.")
 def command(gait, port, timeout, baud, robot_path, rle, depth, dry_run, output):
     """Compile GAIT and send it to the controller on --port (docs/download.md): the board switches to it at
     its next activation boundary, and the command prints what it then plays. Exit status 4 if the board

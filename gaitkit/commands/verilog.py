@@ -21,7 +21,8 @@ __all__ = ["command"]
 @clock_option(12e6)
 @click.option("--rle", is_flag=True, help="Use the run-length ROM layout.")
 @click.option("--no-debug", "no_debug", is_flag=True, help="Leave out the activation and address outputs.")
-@click.option("-o", "--output", type=click.Path(dir_okay=False), required=True, help="Verilog file to write.")
+@click.option("-o", "--out", "--output", "output", type=click.Path(dir_okay=False), required=True,
+              help="Verilog file to write.")
 def command(gait, robot_path, activation_ms, clock_hz, rle, no_debug, output):
     """Write GAIT's controller as Verilog: module gait_top(clk, rst, pwm[11:0], activation[11:0],
     address); see docs/hdl.md for the ports and the Verilator lint flags."""
