@@ -17,29 +17,55 @@ EXIT_TOOL_FAILED = 3
 EXIT_DEVICE = 4
 EXIT_INTERRUPTED = 130
 
-#: name -> (module, one-line help). Modules import numpy, amaranth and friends; ``--help`` must not.
+#: name -> (module, one-line help), in the pipeline's order (as ``--help`` lists them). Modules import numpy,
+#: amaranth and friends; ``--help`` must not.
 COMMANDS = {
-    "simulate": ("gaitkit.commands.simulate", "Run a gait on the leg-state model and print its distance."),
-    "compare": ("gaitkit.commands.compare", "Print distances and both tripod verdicts for several gaits."),
-    "show": ("gaitkit.commands.show", "Draw a gait's stance diagram; print its metrics and tripod verdicts."),
-    "report": ("gaitkit.commands.report", "Write an HTML report of an evolve or experiment directory."),
-    "build": ("gaitkit.commands.build", "Build a bitstream for an iCEBreaker or iCEstick and report it."),
-    "verify": ("gaitkit.commands.verify", "Verify the Verilog at the real clock in CXXRTL against the model."),
-    "compile": ("gaitkit.commands.compile", "Compile a gait to the sequencer's ROM image."),
-    "decode": ("gaitkit.commands.decode", "Print the activation stream a ROM image plays."),
-    "trace": ("gaitkit.commands.trace", "Print the model's predicted servo pulse widths per PWM frame."),
-    "hdl-sim": ("gaitkit.commands.hdl_sim", "Simulate the HDL controller and check it against the model."),
-    "verilog": ("gaitkit.commands.verilog", "Write a gait's controller as Verilog for synthesis."),
-    "physics": ("gaitkit.commands.physics", "Run a gait in physics (MuJoCo stand-in for the robot)."),
-    "physics-compare": ("gaitkit.commands.physics_compare",
-                        "Run an experiment's snapshot gaits in physics; correlate with the model."),
-    "expand": ("gaitkit.commands.expand", "Print a chromosome file's expanded activation sequence."),
     "evolve": ("gaitkit.commands.evolve", "Evolve a gait with the Cyclic Genetic Algorithm."),
     "experiment": ("gaitkit.commands.experiment", "Run the paper's five-population experiment on the model."),
     "sweep": ("gaitkit.commands.sweep", "Run a grid of evolve runs (robots, seeds, settings) on Dask."),
+    "simulate": ("gaitkit.commands.simulate", "Run a gait on the leg-state model and print its distance."),
+    "compare": ("gaitkit.commands.compare", "Print distances and both tripod verdicts for several gaits."),
+    "show": ("gaitkit.commands.show", "Draw a gait's stance diagram; print its metrics and tripod verdicts."),
+    "expand": ("gaitkit.commands.expand", "Print a chromosome file's expanded activation sequence."),
+    "trace": ("gaitkit.commands.trace", "Print the model's predicted servo pulse widths per PWM frame."),
+    "compile": ("gaitkit.commands.compile", "Compile a gait to the sequencer's ROM image."),
+    "decode": ("gaitkit.commands.decode", "Print the activation stream a ROM image plays."),
+    "hdl-sim": ("gaitkit.commands.hdl_sim", "Simulate the HDL controller and check it against the model."),
+    "verilog": ("gaitkit.commands.verilog", "Write a gait's controller as Verilog for synthesis."),
+    "verify": ("gaitkit.commands.verify", "Verify the Verilog at the real clock in CXXRTL against the model."),
+    "build": ("gaitkit.commands.build", "Build a bitstream for an iCEBreaker or iCEstick and report it."),
     "upload": ("gaitkit.commands.upload", "Send a gait to the running controller over its serial line."),
     "query": ("gaitkit.commands.query", "Ask the controller on a serial line what it plays."),
     "sim-board": ("gaitkit.commands.sim_board", "Simulate a board in CXXRTL with its serial line on a pty."),
+    "physics": ("gaitkit.commands.physics", "Run a gait in physics (MuJoCo stand-in for the robot)."),
+    "physics-compare": ("gaitkit.commands.physics_compare",
+                        "Run an experiment's snapshot gaits in physics; correlate with the model."),
+    "report": ("gaitkit.commands.report", "Write an HTML report of an evolve or experiment directory."),
+}
+
+
+#: name -> one example, shown under each command's help with the exit statuses.
+EXAMPLES = {
+    "evolve": "gaitkit evolve --seed 1 -o runs/seed1",
+    "experiment": "gaitkit experiment paper --seed 0 -o runs/paper",
+    "sweep": "gaitkit sweep sweep.toml -o runs/sweep",
+    "simulate": "gaitkit simulate examples/gaits/tripod.json --activations 300",
+    "compare": "gaitkit compare runs/seed1/best.json examples/gaits/*.json",
+    "show": "gaitkit show runs/seed1/best.json",
+    "expand": "gaitkit expand runs/seed1/best.json --hex",
+    "trace": "gaitkit trace examples/gaits/tripod.json --activations 3",
+    "compile": "gaitkit compile runs/seed1/best.json -o gait.hex",
+    "decode": "gaitkit decode gait.hex",
+    "hdl-sim": "gaitkit hdl-sim runs/seed1/best.json --activations 10",
+    "verilog": "gaitkit verilog runs/seed1/best.json -o gait_top.v",
+    "verify": "gaitkit verify runs/seed1/best.json --full-rate --activations 50",
+    "build": "gaitkit build runs/seed1/best.json --board icestick -o build/icestick",
+    "upload": "gaitkit upload runs/seed1/best.json --port /dev/ttyUSB1",
+    "query": "gaitkit query --port /dev/ttyUSB1",
+    "sim-board": "gaitkit sim-board --link /tmp/board",
+    "physics": "gaitkit physics runs/seed1/best.json",
+    "physics-compare": "gaitkit physics-compare --families all --seed 0 -o heldout.json",
+    "report": "gaitkit report runs/seed1",
 }
 
 
@@ -47,13 +73,15 @@ class LazyGroup(click.Group):
     """A group that imports a command's module only when that command runs."""
 
     def list_commands(self, ctx):
-        return sorted(COMMANDS)
+        return list(COMMANDS)
 
     def get_command(self, ctx, name):
         if name not in COMMANDS:
             return None
         module, _ = COMMANDS[name]
-        return importlib.import_module(module).command
+        command = importlib.import_module(module).command
+        command.epilog = f"\b\nExample:\n  {EXAMPLES[name]}\n\n{EPILOG}"
+        return command
 
     def format_commands(self, ctx, formatter):
         rows = [(name, COMMANDS[name][1]) for name in self.list_commands(ctx)]

@@ -90,3 +90,39 @@ def test_an_unmapped_os_error_on_a_named_file_is_one_line_exit_2():
     exc = OSError(errno.ENOSPC, "No space left on device", "out/x.vcd")
     assert _exit_code(exc) == (EXIT_BAD_INPUT, "out/x.vcd: No space left on device")
     assert _exit_code(OSError("no file named")) is None
+
+
+def test_commands_are_listed_in_pipeline_order():
+    from gaitkit.cli import COMMANDS
+
+    listed = [line.split()[0] for line in gaitkit("--help").stdout.split("Commands:")[1].split("Exit status")[0]
+              .splitlines() if line.strip() and line.startswith("  ") and not line.startswith("   ")]
+    assert listed == list(COMMANDS)
+    assert listed.index("evolve") < listed.index("compile") < listed.index("verify") < listed.index("report")
+
+
+def test_every_command_has_an_example_and_the_exit_statuses_that_parse():
+    """Each command's --help ends with one example (which parses: its options exist, its arguments are as
+    many as the command takes) and the exit statuses; every command that writes takes -o/--out."""
+    import shlex
+
+    import click
+
+    from gaitkit.cli import COMMANDS, EXAMPLES, cli
+
+    assert set(EXAMPLES) == set(COMMANDS)
+    for name in COMMANDS:
+        command = cli.get_command(None, name)
+        text = gaitkit(name, "--help").stdout
+        assert f"Example:\n    {EXAMPLES[name]}\n" in text and "Exit status:" in text, name
+        words = shlex.split(EXAMPLES[name])
+        assert words[:2] == ["gaitkit", name]
+        ctx = click.Context(command, info_name=name)
+        values, positional, _ = command.make_parser(ctx).parse_args(words[2:])
+        arguments = [p for p in command.params if isinstance(p, click.Argument)]
+        if not any(p.nargs == -1 for p in arguments):
+            assert len(positional) == 0, (name, positional)
+            assert all(values.get(p.name) is not None for p in arguments), name
+        options = {opt for p in command.params for opt in p.opts}
+        if options & {"--out", "--output"}:
+            assert {"-o", "--out"} <= options, name
