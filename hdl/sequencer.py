@@ -217,8 +217,15 @@ class Sequencer(wiring.Component):
             m.d.comb += [write.addr.eq(self.write_addr | ~active_bank << bank_bits), write.data.eq(self.write_data),
                          write.en.eq(self.write_en)]
 
+        # A write cycle neither reads nor examines a word: a read port never reads where the same cycle
+        # writes, which spares yosys emulating read-first block RAM in soft logic (about 26 flip-flops and
+        # a 16-bit comparator and mux). The engine just stands still that cycle (writes come at most every
+        # other received byte), so a fetch is late by a cycle per write at most.
+        stall = Signal()
+        if self.loadable:
+            m.d.comb += [stall.eq(self.write_en), read.en.eq(~stall)]
         word = read.data
-        with m.If(~pending):
+        with m.If(~pending & ~stall):
             # The read port has one cycle of latency: a word is examined every other cycle.
             m.d.sync += data_valid.eq(~data_valid)
             with m.If(data_valid):
