@@ -27,19 +27,15 @@ __all__ = ["Loader", "crc16_byte"]
 def crc16_byte(crc, byte):
     """The CRC after one more ``byte``, as an Amaranth expression (``crc``, ``byte``: values of 16 and 8 bits).
 
-    A CRC step is linear over GF(2): ``crc16([b], c) = F(c) ^ G(b)``. Each output bit is therefore the XOR
-    of the input bits whose unit vectors set it, found by running :func:`hdl.protocol.crc16` itself on them:
-    a few XORs per bit, where unrolling the shift loop as Muxes would copy the expression 2**8 times.
+    A CRC step is linear over GF(2), so :func:`hdl.protocol.crc16`'s eight shifts of one byte fold into
+    three word-wide XORs of ``x = (crc >> 8) ^ byte`` after ``x ^= x >> 4`` (the polynomial's taps at bits
+    12, 5 and 0): the same gates as the bit-by-bit form once synthesised, but a handful of word operations
+    in a simulator (CXXRTL evaluates every expression every cycle), where 16 separate XOR chains of single
+    bits cost about a hundred.
     """
-    bits = []
-    for out in range(16):
-        terms = [crc[j] for j in range(16) if p.crc16(b"\x00", 1 << j) >> out & 1]
-        terms += [byte[k] for k in range(8) if p.crc16(bytes([1 << k]), 0) >> out & 1]
-        value = terms[0]
-        for term in terms[1:]:
-            value = value ^ term
-        bits.append(value)
-    return Cat(*bits)
+    x = crc[8:] ^ byte
+    x = (x ^ (x >> 4))[:8]
+    return ((crc << 8) ^ (x << 12) ^ (x << 5) ^ x)[:16]
 
 
 class Loader(wiring.Component):
@@ -108,11 +104,13 @@ class Loader(wiring.Component):
         byte, valid = self.rx_data, self.rx_valid
 
         command = Signal(8)
-        length_hi = Signal(8)
         length = Signal(range(self.max_length + 1))
+        # LEN's high byte is kept only as the bits a valid LEN can have, and whether any bit above is set:
+        # the TOO_LONG check is then a compare of len(length) bits, not 16.
+        over = Signal()
         count = Signal(range(self.max_length + 1))
         crc = Signal(16)
-        received_hi = Signal(8)
+        crc_hi_ok = Signal()    # the received CRC's high byte equals the computed one's
         word_hi = Signal(8)
         busy = Signal()
         # The image check, word by word.
@@ -123,7 +121,7 @@ class Loader(wiring.Component):
         # Reply requests (one cycle), taken by the reply engine below.
         reply = Signal()
         reply_ack = Signal()
-        reply_reason = Signal(8)
+        reply_reason = Signal(range(max(p.REASONS) + 1))
         reply_command = Signal(8)
 
         def refuse(reason, cmd=command):
@@ -148,8 +146,9 @@ class Loader(wiring.Component):
         # still holds a cycle later (the length and layout registers, and the receiver's last byte, which
         # stays until the next byte), so only the strobes cost flip-flops.
         m.d.sync += [self.load.eq(0), self.hold.eq(0), self.run.eq(0)]
-        m.d.comb += [self.load_words.eq(length[1:]), self.load_crc.eq(Cat(byte, received_hi)),
-                     self.load_rle.eq(rle)]
+        # An accepted LOAD's CRC is the computed one (it equalled the received one), which stays in ``crc``
+        # until the next frame's sync.
+        m.d.comb += [self.load_words.eq(length[1:]), self.load_crc.eq(crc), self.load_rle.eq(rle)]
 
         crc_en = Signal()       # the CRC covers the command, the length and the payload
         with m.If(valid & crc_en):
@@ -179,19 +178,24 @@ class Loader(wiring.Component):
                 with m.If(timed_out):
                     refuse(p.TIMEOUT)
                 with m.Elif(valid):
-                    m.d.sync += length_hi.eq(byte)
+                    high_bits = len(length) - 8
+                    if high_bits > 0:
+                        m.d.sync += [length[8:].eq(byte[:high_bits]), over.eq(byte[high_bits:] != 0)]
+                    else:
+                        m.d.sync += over.eq(byte != 0)
                     m.next = "length-lo"
             with m.State("length-lo"):
                 m.d.comb += [in_body.eq(1), crc_en.eq(1)]
                 with m.If(timed_out):
                     refuse(p.TIMEOUT)
                 with m.Elif(valid):
-                    with m.If(Cat(byte, length_hi) > self.max_length):
+                    value = Cat(byte, length[8:])
+                    with m.If(over | (value > self.max_length)):
                         refuse(p.TOO_LONG)
                     with m.Else():
-                        m.d.sync += length.eq(Cat(byte, length_hi))
+                        m.d.sync += length.eq(value)
                         m.next = "payload"
-                        with m.If(Cat(byte, length_hi) == 0):
+                        with m.If(value == 0):
                             m.next = "crc-hi"
             with m.State("payload"):
                 m.d.comb += [in_body.eq(1), crc_en.eq(1)]
@@ -212,15 +216,14 @@ class Loader(wiring.Component):
                 with m.If(timed_out):
                     refuse(p.TIMEOUT)
                 with m.Elif(valid):
-                    m.d.sync += received_hi.eq(byte)
+                    m.d.sync += crc_hi_ok.eq(byte == crc[8:])
                     m.next = "crc-lo"
             with m.State("crc-lo"):
                 m.d.comb += in_body.eq(1)
-                received = Cat(byte, received_hi)
                 with m.If(timed_out):
                     refuse(p.TIMEOUT)
                 with m.Elif(valid):
-                    with m.If(received != crc):
+                    with m.If(~crc_hi_ok | (byte != crc[:8])):
                         refuse(p.BAD_CRC)
                     with m.Elif(command == p.LOAD):
                         with m.If(busy):
@@ -270,16 +273,17 @@ class Loader(wiring.Component):
         with m.If(reply & ~ack):
             m.d.sync += rejected.eq(rejected + 1)
 
-        r_kind = Signal(8)
+        # Only as wide as what they hold: ACK or NAK, and a reason code.
+        r_ack = Signal()
         r_command = Signal(8)
-        r_reason = Signal(8)
+        r_reason = Signal(range(max(p.REASONS) + 1))
         index = Signal(range(p.REPLY_LENGTH + 8))
         active = Signal()
         crc = Signal(16)
         words = Signal(16)
         flags = Cat(self.held, self.switching)
         m.d.comb += words.eq(self.image_words)
-        frame = [p.SYNC[0], p.SYNC[1], r_kind, 0, p.REPLY_LENGTH, r_command, r_reason,
+        frame = [p.SYNC[0], p.SYNC[1], Mux(r_ack, p.ACK, p.NAK), 0, p.REPLY_LENGTH, r_command, r_reason,
                  words[8:], words[:8], self.image_crc[8:], self.image_crc[:8], good[8:], good[:8],
                  rejected[8:], rejected[:8], flags, crc[8:], crc[:8]]
         assert len(frame) == p.REPLY_LENGTH + 7
@@ -296,5 +300,5 @@ class Loader(wiring.Component):
                 m.d.sync += active.eq(0)
         with m.If(reply & ~active):
             m.d.sync += [active.eq(1), index.eq(0), crc.eq(p.CRC_INIT),
-                         r_kind.eq(Mux(ack, p.ACK, p.NAK)), r_command.eq(command), r_reason.eq(reason)]
+                         r_ack.eq(ack), r_command.eq(command), r_reason.eq(reason)]
 
