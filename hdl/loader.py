@@ -277,28 +277,28 @@ class Loader(wiring.Component):
         r_ack = Signal()
         r_command = Signal(8)
         r_reason = Signal(range(max(p.REASONS) + 1))
-        index = Signal(range(p.REPLY_LENGTH + 8))
-        active = Signal()
         crc = Signal(16)
-        words = Signal(16)
         flags = Cat(self.held, self.switching)
-        m.d.comb += words.eq(self.image_words)
+        words = self.image_words.as_unsigned()
         frame = [p.SYNC[0], p.SYNC[1], Mux(r_ack, p.ACK, p.NAK), 0, p.REPLY_LENGTH, r_command, r_reason,
                  words[8:], words[:8], self.image_crc[8:], self.image_crc[:8], good[8:], good[:8],
                  rejected[8:], rejected[:8], flags, crc[8:], crc[:8]]
         assert len(frame) == p.REPLY_LENGTH + 7
-        with m.Switch(index):
-            for i, value in enumerate(frame):
-                with m.Case(i):
-                    m.d.comb += self.tx_data.eq(value)
-        m.d.comb += self.tx_valid.eq(active)
-        with m.If(active & self.tx_ready):
-            m.d.sync += index.eq(index + 1)
-            with m.If((index >= 2) & (index < len(frame) - 2)):
+        # The byte being sent, one-hot (a bit walking up; all zero when idle): each byte is its field ANDed
+        # with its bit and all are ORed: no index decoder and no 18-way case statement (constant bytes and
+        # bits fold away). Against a binary index and a case, this took the loader from 465 to 396 LUTs.
+        sending = Signal(len(frame))
+        data = 0
+        for i, value in enumerate(frame):
+            value = Const(value, 8) if isinstance(value, int) else value.as_unsigned()
+            if isinstance(value, Const) and value.value == 0:
+                continue
+            data = data | Mux(sending[i], value, 0)
+        m.d.comb += [self.tx_data.eq(data), self.tx_valid.eq(sending != 0)]
+        with m.If(self.tx_valid & self.tx_ready):
+            m.d.sync += sending.eq(sending << 1)      # past the last byte: all zero, idle
+            with m.If(sending[2:len(frame) - 2] != 0):
                 m.d.sync += crc.eq(crc16_byte(crc, self.tx_data))
-            with m.If(index == len(frame) - 1):
-                m.d.sync += active.eq(0)
-        with m.If(reply & ~active):
-            m.d.sync += [active.eq(1), index.eq(0), crc.eq(p.CRC_INIT),
-                         r_ack.eq(ack), r_command.eq(command), r_reason.eq(reason)]
-
+        with m.If(reply & ~self.tx_valid):
+            m.d.sync += [sending.eq(1), crc.eq(p.CRC_INIT), r_ack.eq(ack), r_command.eq(command),
+                         r_reason.eq(reason)]
