@@ -143,8 +143,8 @@ class Loader(wiring.Component):
         timed_out = expired & ~valid
         # The strobes to the sequencer are registered (one cycle later, which nothing minds): the CRC compare
         # and the FSM would otherwise feed the sequencer's fetch engine in the same cycle. What they qualify
-        # still holds a cycle later (the length and layout registers, and the receiver's last byte, which
-        # stays until the next byte), so only the strobes cost flip-flops.
+        # still holds a cycle later (the length, layout and CRC registers), so only the strobes cost
+        # flip-flops. ``rx_data`` is read only in its ``valid`` cycle.
         m.d.sync += [self.load.eq(0), self.hold.eq(0), self.run.eq(0)]
         # An accepted LOAD's CRC is the computed one (it equalled the received one), which stays in ``crc``
         # until the next frame's sync.

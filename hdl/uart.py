@@ -46,7 +46,8 @@ class UartRx(wiring.Component):
     rx : ``In(1, init=1)``
         The serial line (idle high); asynchronous, synchronised inside.
     data : ``Out(8)``
-        The last byte received, valid from the cycle ``valid`` pulses until the next byte.
+        The last byte received, valid from the cycle ``valid`` pulses until the next character's first
+        data bit (at least a bit and a half later).
     valid : ``Out(1)``
         High for one cycle when a byte with a good stop bit has arrived.
     error : ``Out(1)``
@@ -77,6 +78,9 @@ class UartRx(wiring.Component):
         timer = Signal(range(self.cycles))
         bits = Signal(range(9))
         shift = Signal(8)
+        # The byte is read straight from the shift register, which holds still from the stop bit until
+        # the next character's first data bit: no second 8-bit register.
+        m.d.comb += self.data.eq(shift)
         m.d.sync += [self.valid.eq(0), self.error.eq(0)]
         with m.FSM():
             with m.State("wait-idle"), m.If(line):
@@ -102,7 +106,7 @@ class UartRx(wiring.Component):
                 m.d.sync += timer.eq(timer - 1)
                 with m.If(timer == 0):
                     with m.If(line):
-                        m.d.sync += [self.data.eq(shift), self.valid.eq(1)]
+                        m.d.sync += self.valid.eq(1)
                         m.next = "idle"
                     with m.Else():
                         m.d.sync += self.error.eq(1)
