@@ -118,18 +118,18 @@ class Loader(wiring.Component):
                                                      ("rle", "seen_loop", "after_loop", "seen_end", "bad"))
         timer = Signal(range(self.timeout_cycles + 1))
 
-        # Reply requests (one cycle), taken by the reply engine below.
+        # Reply requests (one cycle), taken by the reply engine below. The command answered is always
+        # ``command``: it is cleared at the sync, so a timeout before the command byte answers command 0.
         reply = Signal()
         reply_ack = Signal()
         reply_reason = Signal(range(max(p.REASONS) + 1))
-        reply_command = Signal(8)
 
-        def refuse(reason, cmd=command):
-            m.d.comb += [reply.eq(1), reply_reason.eq(reason), reply_command.eq(cmd)]
+        def refuse(reason):
+            m.d.comb += [reply.eq(1), reply_reason.eq(reason)]
             m.next = "hunt"
 
         def accept():
-            m.d.comb += [reply.eq(1), reply_ack.eq(1), reply_command.eq(command)]
+            m.d.comb += [reply.eq(1), reply_ack.eq(1)]
             m.next = "hunt"
 
         in_body = Signal()
@@ -168,7 +168,7 @@ class Loader(wiring.Component):
             with m.State("command"):
                 m.d.comb += [in_body.eq(1), crc_en.eq(1)]
                 with m.If(timed_out):
-                    refuse(p.TIMEOUT, Const(0, 8))
+                    m.next = "hunt"
                 with m.Elif(valid):
                     m.d.sync += [command.eq(byte), busy.eq(self.switching), count.eq(0),
                                  rle.eq(0), seen_loop.eq(0), after_loop.eq(0), seen_end.eq(0), bad.eq(0)]
@@ -176,7 +176,7 @@ class Loader(wiring.Component):
             with m.State("length-hi"):
                 m.d.comb += [in_body.eq(1), crc_en.eq(1)]
                 with m.If(timed_out):
-                    refuse(p.TIMEOUT)
+                    m.next = "hunt"
                 with m.Elif(valid):
                     high_bits = len(length) - 8
                     if high_bits > 0:
@@ -187,7 +187,7 @@ class Loader(wiring.Component):
             with m.State("length-lo"):
                 m.d.comb += [in_body.eq(1), crc_en.eq(1)]
                 with m.If(timed_out):
-                    refuse(p.TIMEOUT)
+                    m.next = "hunt"
                 with m.Elif(valid):
                     value = Cat(byte, length[8:])
                     with m.If(over | (value > self.max_length)):
@@ -200,7 +200,7 @@ class Loader(wiring.Component):
             with m.State("payload"):
                 m.d.comb += [in_body.eq(1), crc_en.eq(1)]
                 with m.If(timed_out):
-                    refuse(p.TIMEOUT)
+                    m.next = "hunt"
                 with m.Elif(valid):
                     m.d.sync += count.eq(count + 1)
                     with m.If(count + 1 == length):
@@ -214,14 +214,14 @@ class Loader(wiring.Component):
             with m.State("crc-hi"):
                 m.d.comb += in_body.eq(1)
                 with m.If(timed_out):
-                    refuse(p.TIMEOUT)
+                    m.next = "hunt"
                 with m.Elif(valid):
                     m.d.sync += crc_hi_ok.eq(byte == crc[8:])
                     m.next = "crc-lo"
             with m.State("crc-lo"):
                 m.d.comb += in_body.eq(1)
                 with m.If(timed_out):
-                    refuse(p.TIMEOUT)
+                    m.next = "hunt"
                 with m.Elif(valid):
                     with m.If(~crc_hi_ok | (byte != crc[:8])):
                         refuse(p.BAD_CRC)
@@ -239,7 +239,10 @@ class Loader(wiring.Component):
                     with m.Else():
                         refuse(p.BAD_COMMAND)
 
-        self._replies(m, reply, reply_ack, reply_reason, reply_command)
+        # The timeout's refusal, the same in every state of the frame's body (where alone it can fall due).
+        with m.If(timed_out):
+            m.d.comb += [reply.eq(1), reply_reason.eq(p.TIMEOUT)]
+        self._replies(m, reply, reply_ack, reply_reason, command)
         return m
 
     @staticmethod
