@@ -2,7 +2,7 @@
 
 from dataclasses import dataclass
 
-from amaranth.hdl import Module, Mux, Signal
+from amaranth.hdl import Cat, Module, Mux, Signal
 from amaranth.lib import memory, wiring
 from amaranth.lib.wiring import In, Out
 from gaitkit.gait_compiler import CONTROL_NIBBLE, END, LOOP, WORD_WIDTH
@@ -191,18 +191,35 @@ class Sequencer(wiring.Component):
             with m.If(self.advance):
                 take_next()
         else:
-            crc = Signal(16, init=image_crc(self.words[:used_words(self.words)]), reset_less=True)
-            words = Signal(range(self.depth + 1), init=used_words(self.words), reset_less=True)
-            next_crc, next_words = Signal.like(crc), Signal.like(words)
+            # Each bank's description (its CRC and used words) lives in a block RAM of two entries, written
+            # by ``load`` for the inactive bank and read for the bank active in the next cycle, so the
+            # outputs change in the cycle after the switch, as registers would: 50 flip-flops (the running
+            # and the waiting description) in logic cells otherwise. Like the banks, it survives a reset.
+            words_bits = len(self.image_words)
+            first = used_words(self.words)
+            described = memory.Memory(shape=16 + words_bits, depth=2,
+                                      init=[image_crc(self.words[:first]) | first << 16, 0],
+                                      attrs={"ram_style": "block"})
+            m.submodules.described = described
+            description, describe = described.read_port(), described.write_port()
+            switch = Signal()
+            m.d.comb += [
+                switch.eq(self.advance & switching),
+                describe.addr.eq(~active_bank), describe.data.eq(Cat(self.load_crc, self.load_words)),
+                describe.en.eq(self.load),
+                description.addr.eq(active_bank ^ switch),
+                description.en.eq(~self.load),     # never read where the same cycle writes (see below)
+            ]
             held = Signal()
             hold_pending = Signal()
             hold_value = Signal()
-            m.d.comb += [self.image_crc.eq(crc), self.image_words.eq(words), self.switching.eq(switching),
+            m.d.comb += [self.image_crc.eq(description.data[:16]), self.image_words.eq(description.data[16:]),
+                         self.switching.eq(switching),
                          self.held.eq(held)]
             with m.If(self.advance):
                 with m.If(switching):
-                    m.d.sync += [active_bank.eq(~active_bank), active_rle.eq(next_rle), crc.eq(next_crc),
-                                 words.eq(next_words), switching.eq(0), held.eq(0), hold_pending.eq(0)]
+                    m.d.sync += [active_bank.eq(~active_bank), active_rle.eq(next_rle), switching.eq(0), held.eq(0),
+                                 hold_pending.eq(0)]
                     take_next(force=True)
                 with m.Elif(hold_pending):
                     m.d.sync += [held.eq(hold_value), hold_pending.eq(0)]
@@ -248,7 +265,6 @@ class Sequencer(wiring.Component):
         if self.loadable:
             with m.If(self.load):
                 # Start on the new image at once; the next advance switches to it.
-                m.d.sync += [switching.eq(1), next_rle.eq(self.load_rle), next_crc.eq(self.load_crc),
-                             next_words.eq(self.load_words), fetch.eq(1), loop_start.eq(1), data_valid.eq(0),
-                             pending.eq(0), waiting.eq(0)]
+                m.d.sync += [switching.eq(1), next_rle.eq(self.load_rle), fetch.eq(1), loop_start.eq(1),
+                             data_valid.eq(0), pending.eq(0), waiting.eq(0)]
         return m
