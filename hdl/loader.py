@@ -104,11 +104,16 @@ class Loader(wiring.Component):
         byte, valid = self.rx_data, self.rx_valid
 
         command = Signal(8)
-        length = Signal(range(self.max_length + 1))
-        # LEN's high byte is kept only as the bits a valid LEN can have, and whether any bit above is set:
-        # the TOO_LONG check is then a compare of len(length) bits, not 16.
+        # The payload bytes still to come, counted down from LEN; ``count`` counts the ones received, so at
+        # the CRC it equals LEN (its parity, whether it is 0, and the image's words). LEN's high byte is kept
+        # only as the bits a valid LEN can have, and whether any bit above is set: the TOO_LONG check is
+        # then a compare of len(left) bits, not 16.
+        left = Signal(range(self.max_length + 1))
         over = Signal()
         count = Signal(range(self.max_length + 1))
+        # The next payload byte is the last: registered, so that no carry chain (a compare of count with
+        # LEN) feeds the state machine (it limited Fmax to 42 MHz on the iCEBreaker).
+        last = Signal()
         crc = Signal(16)
         crc_hi_ok = Signal()    # the received CRC's high byte equals the computed one's
         word_hi = Signal(8)
@@ -143,12 +148,12 @@ class Loader(wiring.Component):
         timed_out = expired & ~valid
         # The strobes to the sequencer are registered (one cycle later, which nothing minds): the CRC compare
         # and the FSM would otherwise feed the sequencer's fetch engine in the same cycle. What they qualify
-        # still holds a cycle later (the length, layout and CRC registers), so only the strobes cost
+        # still holds a cycle later (the count, layout and CRC registers), so only the strobes cost
         # flip-flops. ``rx_data`` is read only in its ``valid`` cycle.
         m.d.sync += [self.load.eq(0), self.hold.eq(0), self.run.eq(0)]
         # An accepted LOAD's CRC is the computed one (it equalled the received one), which stays in ``crc``
         # until the next frame's sync.
-        m.d.comb += [self.load_words.eq(length[1:]), self.load_crc.eq(crc), self.load_rle.eq(rle)]
+        m.d.comb += [self.load_words.eq(count[1:]), self.load_crc.eq(crc), self.load_rle.eq(rle)]
 
         crc_en = Signal()       # the CRC covers the command, the length and the payload
         with m.If(valid & crc_en):
@@ -178,9 +183,9 @@ class Loader(wiring.Component):
                 with m.If(timed_out):
                     m.next = "hunt"
                 with m.Elif(valid):
-                    high_bits = len(length) - 8
+                    high_bits = len(left) - 8
                     if high_bits > 0:
-                        m.d.sync += [length[8:].eq(byte[:high_bits]), over.eq(byte[high_bits:] != 0)]
+                        m.d.sync += [left[8:].eq(byte[:high_bits]), over.eq(byte[high_bits:] != 0)]
                     else:
                         m.d.sync += over.eq(byte != 0)
                     m.next = "length-lo"
@@ -189,11 +194,11 @@ class Loader(wiring.Component):
                 with m.If(timed_out):
                     m.next = "hunt"
                 with m.Elif(valid):
-                    value = Cat(byte, length[8:])
+                    value = Cat(byte, left[8:])
                     with m.If(over | (value > self.max_length)):
                         refuse(p.TOO_LONG)
                     with m.Else():
-                        m.d.sync += length.eq(value)
+                        m.d.sync += [left.eq(value), last.eq(value == 1)]
                         m.next = "payload"
                         with m.If(value == 0):
                             m.next = "crc-hi"
@@ -202,8 +207,8 @@ class Loader(wiring.Component):
                 with m.If(timed_out):
                     m.next = "hunt"
                 with m.Elif(valid):
-                    m.d.sync += count.eq(count + 1)
-                    with m.If(count + 1 == length):
+                    m.d.sync += [count.eq(count + 1), left.eq(left - 1), last.eq(left == 2)]
+                    with m.If(last):
                         m.next = "crc-hi"
                     with m.If(~count[0]):
                         m.d.sync += word_hi.eq(byte)
@@ -228,12 +233,12 @@ class Loader(wiring.Component):
                     with m.Elif(command == p.LOAD):
                         with m.If(busy):
                             refuse(p.BUSY)
-                        with m.Elif(length[0] | bad | ~seen_end):
+                        with m.Elif(count[0] | bad | ~seen_end):
                             refuse(p.BAD_IMAGE)
                         with m.Else():
                             accept()
                             m.d.sync += self.load.eq(1)
-                    with m.Elif((length == 0) & ((command == p.QUERY) | (command == p.HOLD) | (command == p.RUN))):
+                    with m.Elif((count == 0) & ((command == p.QUERY) | (command == p.HOLD) | (command == p.RUN))):
                         accept()
                         m.d.sync += [self.hold.eq(command == p.HOLD), self.run.eq(command == p.RUN)]
                     with m.Else():
@@ -267,8 +272,13 @@ class Loader(wiring.Component):
         with m.Elif(control | (~rle & (word[12:] != 0))):
             m.d.sync += bad.eq(1)
 
-    def _replies(self, m, reply, ack, reason, command):
+    def _replies(self, m, request, request_ack, request_reason, command):
         """The reply engine: counters, and one 18-byte reply frame per request while idle."""
+        # The request is registered (the reply starts a cycle later, which nothing minds): the parser's
+        # verdict would otherwise run on through the counters' enables and the latches below in the same
+        # cycle, the iCEBreaker's critical path. ``command`` holds until the next frame's command byte.
+        reply, ack, reason = Signal(), Signal(), Signal.like(request_reason)
+        m.d.sync += [reply.eq(request), ack.eq(request_ack), reason.eq(request_reason)]
         good = Signal(16)
         rejected = Signal(16)
         with m.If(reply & ack):
@@ -297,11 +307,16 @@ class Loader(wiring.Component):
             if isinstance(value, Const) and value.value == 0:
                 continue
             data = data | Mux(sending[i], value, 0)
-        m.d.comb += [self.tx_data.eq(data), self.tx_valid.eq(sending != 0)]
-        with m.If(self.tx_valid & self.tx_ready):
-            m.d.sync += sending.eq(sending << 1)      # past the last byte: all zero, idle
+        # tx_valid from a flip-flop, not an OR of ``sending``'s 18 bits: it feeds the transmitter's ready
+        # and back into ``sending``'s enable, which was the iCEBreaker's critical path.
+        active = Signal()
+        m.d.comb += [self.tx_data.eq(data), self.tx_valid.eq(active)]
+        with m.If(active & self.tx_ready):
+            m.d.sync += sending.eq(sending << 1)      # past the last byte: all zero
             with m.If(sending[2:len(frame) - 2] != 0):
                 m.d.sync += crc.eq(crc16_byte(crc, self.tx_data))
-        with m.If(reply & ~self.tx_valid):
-            m.d.sync += [sending.eq(1), crc.eq(p.CRC_INIT), r_ack.eq(ack), r_command.eq(command),
+            with m.If(sending[len(frame) - 1]):
+                m.d.sync += active.eq(0)
+        with m.If(reply & ~active):
+            m.d.sync += [active.eq(1), sending.eq(1), crc.eq(p.CRC_INIT), r_ack.eq(ack), r_command.eq(command),
                          r_reason.eq(reason)]
