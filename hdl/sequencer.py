@@ -253,14 +253,17 @@ class Sequencer(wiring.Component):
                     m.d.sync += loop_start.eq(following)
                 with m.Elif(word[ACTIVATION_BITS:] != CONTROL_NIBBLE):
                     fields = [word[:ACTIVATION_BITS], Mux(fetch_rle, word[ACTIVATION_BITS:], 0), fetch]
+                    # The pending registers take every activation word (``pending`` says whether they
+                    # count), so that ``advance`` reaches only the flag and the activation, not their
+                    # 25 enables (a critical path of the iCEBreaker build).
+                    m.d.sync += [t.eq(f) for t, f in zip((pending_activation, pending_repeats, pending_address),
+                                                         fields, strict=True)]
                     with m.If(waiting | want):
                         m.d.sync += [waiting.eq(0),
                                      *(t.eq(f) for t, f in zip((self.activation, repeats, self.address), fields,
                                                                strict=True))]
                     with m.Else():
-                        m.d.sync += [pending.eq(1),
-                                     *(t.eq(f) for t, f in zip((pending_activation, pending_repeats,
-                                                                pending_address), fields, strict=True))]
+                        m.d.sync += pending.eq(1)
 
         if self.loadable:
             with m.If(self.load):
