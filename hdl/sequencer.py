@@ -63,8 +63,9 @@ class Sequencer(wiring.Component):
     takes a new image through the write port (:mod:`hdl.loader`). ``load`` (one cycle, after the last
     word is written) starts fetching the new image at once, and the next ``advance`` switches to it: the
     activation taken there is the new image's first, whatever is left of the old run. Until then the old
-    image plays on undisturbed. The active bank and its description survive a reset (``reset_less``):
-    after a reset the image that last played starts again from its beginning. ``hold`` and ``run`` take
+    image plays on undisturbed. The active bank and its description survive a reset (``reset_less``
+    registers, and each bank's CRC and length in a block RAM of their own): after a reset the image that
+    last played starts again from its beginning. ``hold`` and ``run`` take
     effect at the next ``advance``: while held, no activation is taken and ``held`` is high (the top
     stops applying activations, so the posture stays); a switch ends a hold.
 
