@@ -27,19 +27,15 @@ __all__ = ["Loader", "crc16_byte"]
 def crc16_byte(crc, byte):
     """The CRC after one more ``byte``, as an Amaranth expression (``crc``, ``byte``: values of 16 and 8 bits).
 
-    A CRC step is linear over GF(2): ``crc16([b], c) = F(c) ^ G(b)``. Each output bit is therefore the XOR
-    of the input bits whose unit vectors set it, found by running :func:`hdl.protocol.crc16` itself on them:
-    a few XORs per bit, where unrolling the shift loop as Muxes would copy the expression 2**8 times.
+    A CRC step is linear over GF(2), so :func:`hdl.protocol.crc16`'s eight shifts of one byte fold into
+    three word-wide XORs of ``x = (crc >> 8) ^ byte`` after ``x ^= x >> 4`` (the polynomial's taps at bits
+    12, 5 and 0): the same gates as the bit-by-bit form once synthesised, but a handful of word operations
+    in a simulator (CXXRTL evaluates every expression every cycle), where 16 separate XOR chains of single
+    bits cost about a hundred.
     """
-    bits = []
-    for out in range(16):
-        terms = [crc[j] for j in range(16) if p.crc16(b"\x00", 1 << j) >> out & 1]
-        terms += [byte[k] for k in range(8) if p.crc16(bytes([1 << k]), 0) >> out & 1]
-        value = terms[0]
-        for term in terms[1:]:
-            value = value ^ term
-        bits.append(value)
-    return Cat(*bits)
+    x = crc[8:] ^ byte
+    x = (x ^ (x >> 4))[:8]
+    return ((crc << 8) ^ (x << 12) ^ (x << 5) ^ x)[:16]
 
 
 class Loader(wiring.Component):
@@ -108,11 +104,18 @@ class Loader(wiring.Component):
         byte, valid = self.rx_data, self.rx_valid
 
         command = Signal(8)
-        length_hi = Signal(8)
-        length = Signal(range(self.max_length + 1))
+        # The payload bytes still to come, counted down from LEN; ``count`` counts the ones received, so at
+        # the CRC it equals LEN (its parity, whether it is 0, and the image's words). LEN's high byte is kept
+        # only as the bits a valid LEN can have, and whether any bit above is set: the TOO_LONG check is
+        # then a compare of len(left) bits, not 16.
+        left = Signal(range(self.max_length + 1))
+        over = Signal()
         count = Signal(range(self.max_length + 1))
+        # The next payload byte is the last: registered, so that no carry chain (a compare of count with
+        # LEN) feeds the state machine (it limited Fmax to 42 MHz on the iCEBreaker).
+        last = Signal()
         crc = Signal(16)
-        received_hi = Signal(8)
+        crc_hi_ok = Signal()    # the received CRC's high byte equals the computed one's
         word_hi = Signal(8)
         busy = Signal()
         # The image check, word by word.
@@ -120,18 +123,18 @@ class Loader(wiring.Component):
                                                      ("rle", "seen_loop", "after_loop", "seen_end", "bad"))
         timer = Signal(range(self.timeout_cycles + 1))
 
-        # Reply requests (one cycle), taken by the reply engine below.
+        # Reply requests (one cycle), taken by the reply engine below. The command answered is always
+        # ``command``: it is cleared at the sync, so a timeout before the command byte answers command 0.
         reply = Signal()
         reply_ack = Signal()
-        reply_reason = Signal(8)
-        reply_command = Signal(8)
+        reply_reason = Signal(range(max(p.REASONS) + 1))
 
-        def refuse(reason, cmd=command):
-            m.d.comb += [reply.eq(1), reply_reason.eq(reason), reply_command.eq(cmd)]
+        def refuse(reason):
+            m.d.comb += [reply.eq(1), reply_reason.eq(reason)]
             m.next = "hunt"
 
         def accept():
-            m.d.comb += [reply.eq(1), reply_ack.eq(1), reply_command.eq(command)]
+            m.d.comb += [reply.eq(1), reply_ack.eq(1)]
             m.next = "hunt"
 
         in_body = Signal()
@@ -145,11 +148,12 @@ class Loader(wiring.Component):
         timed_out = expired & ~valid
         # The strobes to the sequencer are registered (one cycle later, which nothing minds): the CRC compare
         # and the FSM would otherwise feed the sequencer's fetch engine in the same cycle. What they qualify
-        # still holds a cycle later (the length and layout registers, and the receiver's last byte, which
-        # stays until the next byte), so only the strobes cost flip-flops.
+        # still holds a cycle later (the count, layout and CRC registers), so only the strobes cost
+        # flip-flops. ``rx_data`` is read only in its ``valid`` cycle.
         m.d.sync += [self.load.eq(0), self.hold.eq(0), self.run.eq(0)]
-        m.d.comb += [self.load_words.eq(length[1:]), self.load_crc.eq(Cat(byte, received_hi)),
-                     self.load_rle.eq(rle)]
+        # An accepted LOAD's CRC is the computed one (it equalled the received one), which stays in ``crc``
+        # until the next frame's sync.
+        m.d.comb += [self.load_words.eq(count[1:]), self.load_crc.eq(crc), self.load_rle.eq(rle)]
 
         crc_en = Signal()       # the CRC covers the command, the length and the payload
         with m.If(valid & crc_en):
@@ -169,7 +173,7 @@ class Loader(wiring.Component):
             with m.State("command"):
                 m.d.comb += [in_body.eq(1), crc_en.eq(1)]
                 with m.If(timed_out):
-                    refuse(p.TIMEOUT, Const(0, 8))
+                    m.next = "hunt"
                 with m.Elif(valid):
                     m.d.sync += [command.eq(byte), busy.eq(self.switching), count.eq(0),
                                  rle.eq(0), seen_loop.eq(0), after_loop.eq(0), seen_end.eq(0), bad.eq(0)]
@@ -177,29 +181,34 @@ class Loader(wiring.Component):
             with m.State("length-hi"):
                 m.d.comb += [in_body.eq(1), crc_en.eq(1)]
                 with m.If(timed_out):
-                    refuse(p.TIMEOUT)
+                    m.next = "hunt"
                 with m.Elif(valid):
-                    m.d.sync += length_hi.eq(byte)
+                    high_bits = len(left) - 8
+                    if high_bits > 0:
+                        m.d.sync += [left[8:].eq(byte[:high_bits]), over.eq(byte[high_bits:] != 0)]
+                    else:
+                        m.d.sync += over.eq(byte != 0)
                     m.next = "length-lo"
             with m.State("length-lo"):
                 m.d.comb += [in_body.eq(1), crc_en.eq(1)]
                 with m.If(timed_out):
-                    refuse(p.TIMEOUT)
+                    m.next = "hunt"
                 with m.Elif(valid):
-                    with m.If(Cat(byte, length_hi) > self.max_length):
+                    value = Cat(byte, left[8:])
+                    with m.If(over | (value > self.max_length)):
                         refuse(p.TOO_LONG)
                     with m.Else():
-                        m.d.sync += length.eq(Cat(byte, length_hi))
+                        m.d.sync += [left.eq(value), last.eq(value == 1)]
                         m.next = "payload"
-                        with m.If(Cat(byte, length_hi) == 0):
+                        with m.If(value == 0):
                             m.next = "crc-hi"
             with m.State("payload"):
                 m.d.comb += [in_body.eq(1), crc_en.eq(1)]
                 with m.If(timed_out):
-                    refuse(p.TIMEOUT)
+                    m.next = "hunt"
                 with m.Elif(valid):
-                    m.d.sync += count.eq(count + 1)
-                    with m.If(count + 1 == length):
+                    m.d.sync += [count.eq(count + 1), left.eq(left - 1), last.eq(left == 2)]
+                    with m.If(last):
                         m.next = "crc-hi"
                     with m.If(~count[0]):
                         m.d.sync += word_hi.eq(byte)
@@ -210,33 +219,35 @@ class Loader(wiring.Component):
             with m.State("crc-hi"):
                 m.d.comb += in_body.eq(1)
                 with m.If(timed_out):
-                    refuse(p.TIMEOUT)
+                    m.next = "hunt"
                 with m.Elif(valid):
-                    m.d.sync += received_hi.eq(byte)
+                    m.d.sync += crc_hi_ok.eq(byte == crc[8:])
                     m.next = "crc-lo"
             with m.State("crc-lo"):
                 m.d.comb += in_body.eq(1)
-                received = Cat(byte, received_hi)
                 with m.If(timed_out):
-                    refuse(p.TIMEOUT)
+                    m.next = "hunt"
                 with m.Elif(valid):
-                    with m.If(received != crc):
+                    with m.If(~crc_hi_ok | (byte != crc[:8])):
                         refuse(p.BAD_CRC)
                     with m.Elif(command == p.LOAD):
                         with m.If(busy):
                             refuse(p.BUSY)
-                        with m.Elif(length[0] | bad | ~seen_end):
+                        with m.Elif(count[0] | bad | ~seen_end):
                             refuse(p.BAD_IMAGE)
                         with m.Else():
                             accept()
                             m.d.sync += self.load.eq(1)
-                    with m.Elif((length == 0) & ((command == p.QUERY) | (command == p.HOLD) | (command == p.RUN))):
+                    with m.Elif((count == 0) & ((command == p.QUERY) | (command == p.HOLD) | (command == p.RUN))):
                         accept()
                         m.d.sync += [self.hold.eq(command == p.HOLD), self.run.eq(command == p.RUN)]
                     with m.Else():
                         refuse(p.BAD_COMMAND)
 
-        self._replies(m, reply, reply_ack, reply_reason, reply_command)
+        # The timeout's refusal, the same in every state of the frame's body (where alone it can fall due).
+        with m.If(timed_out):
+            m.d.comb += [reply.eq(1), reply_reason.eq(p.TIMEOUT)]
+        self._replies(m, reply, reply_ack, reply_reason, command)
         return m
 
     @staticmethod
@@ -261,8 +272,13 @@ class Loader(wiring.Component):
         with m.Elif(control | (~rle & (word[12:] != 0))):
             m.d.sync += bad.eq(1)
 
-    def _replies(self, m, reply, ack, reason, command):
+    def _replies(self, m, request, request_ack, request_reason, command):
         """The reply engine: counters, and one 18-byte reply frame per request while idle."""
+        # The request is registered (the reply starts a cycle later, which nothing minds): the parser's
+        # verdict would otherwise run on through the counters' enables and the latches below in the same
+        # cycle, the iCEBreaker's critical path. ``command`` holds until the next frame's command byte.
+        reply, ack, reason = Signal(), Signal(), Signal.like(request_reason)
+        m.d.sync += [reply.eq(request), ack.eq(request_ack), reason.eq(request_reason)]
         good = Signal(16)
         rejected = Signal(16)
         with m.If(reply & ack):
@@ -270,31 +286,37 @@ class Loader(wiring.Component):
         with m.If(reply & ~ack):
             m.d.sync += rejected.eq(rejected + 1)
 
-        r_kind = Signal(8)
+        # Only as wide as what they hold: ACK or NAK, and a reason code.
+        r_ack = Signal()
         r_command = Signal(8)
-        r_reason = Signal(8)
-        index = Signal(range(p.REPLY_LENGTH + 8))
-        active = Signal()
+        r_reason = Signal(range(max(p.REASONS) + 1))
         crc = Signal(16)
-        words = Signal(16)
         flags = Cat(self.held, self.switching)
-        m.d.comb += words.eq(self.image_words)
-        frame = [p.SYNC[0], p.SYNC[1], r_kind, 0, p.REPLY_LENGTH, r_command, r_reason,
+        words = self.image_words.as_unsigned()
+        frame = [p.SYNC[0], p.SYNC[1], Mux(r_ack, p.ACK, p.NAK), 0, p.REPLY_LENGTH, r_command, r_reason,
                  words[8:], words[:8], self.image_crc[8:], self.image_crc[:8], good[8:], good[:8],
                  rejected[8:], rejected[:8], flags, crc[8:], crc[:8]]
         assert len(frame) == p.REPLY_LENGTH + 7
-        with m.Switch(index):
-            for i, value in enumerate(frame):
-                with m.Case(i):
-                    m.d.comb += self.tx_data.eq(value)
-        m.d.comb += self.tx_valid.eq(active)
+        # The byte being sent, one-hot (a bit walking up; all zero when idle): each byte is its field ANDed
+        # with its bit and all are ORed: no index decoder and no 18-way case statement (constant bytes and
+        # bits fold away). Against a binary index and a case, this took the loader from 465 to 396 LUTs.
+        sending = Signal(len(frame))
+        data = 0
+        for i, value in enumerate(frame):
+            value = Const(value, 8) if isinstance(value, int) else value.as_unsigned()
+            if isinstance(value, Const) and value.value == 0:
+                continue
+            data = data | Mux(sending[i], value, 0)
+        # tx_valid from a flip-flop, not an OR of ``sending``'s 18 bits: it feeds the transmitter's ready
+        # and back into ``sending``'s enable, which was the iCEBreaker's critical path.
+        active = Signal()
+        m.d.comb += [self.tx_data.eq(data), self.tx_valid.eq(active)]
         with m.If(active & self.tx_ready):
-            m.d.sync += index.eq(index + 1)
-            with m.If((index >= 2) & (index < len(frame) - 2)):
+            m.d.sync += sending.eq(sending << 1)      # past the last byte: all zero
+            with m.If(sending[2:len(frame) - 2] != 0):
                 m.d.sync += crc.eq(crc16_byte(crc, self.tx_data))
-            with m.If(index == len(frame) - 1):
+            with m.If(sending[len(frame) - 1]):
                 m.d.sync += active.eq(0)
         with m.If(reply & ~active):
-            m.d.sync += [active.eq(1), index.eq(0), crc.eq(p.CRC_INIT),
-                         r_kind.eq(Mux(ack, p.ACK, p.NAK)), r_command.eq(command), r_reason.eq(reason)]
-
+            m.d.sync += [active.eq(1), sending.eq(1), crc.eq(p.CRC_INIT), r_ack.eq(ack), r_command.eq(command),
+                         r_reason.eq(reason)]

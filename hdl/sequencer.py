@@ -2,7 +2,7 @@
 
 from dataclasses import dataclass
 
-from amaranth.hdl import Module, Mux, Signal
+from amaranth.hdl import Cat, Module, Mux, Signal
 from amaranth.lib import memory, wiring
 from amaranth.lib.wiring import In, Out
 from gaitkit.gait_compiler import CONTROL_NIBBLE, END, LOOP, WORD_WIDTH
@@ -63,8 +63,9 @@ class Sequencer(wiring.Component):
     takes a new image through the write port (:mod:`hdl.loader`). ``load`` (one cycle, after the last
     word is written) starts fetching the new image at once, and the next ``advance`` switches to it: the
     activation taken there is the new image's first, whatever is left of the old run. Until then the old
-    image plays on undisturbed. The active bank and its description survive a reset (``reset_less``):
-    after a reset the image that last played starts again from its beginning. ``hold`` and ``run`` take
+    image plays on undisturbed. The active bank and its description survive a reset (``reset_less``
+    registers, and each bank's CRC and length in a block RAM of their own): after a reset the image that
+    last played starts again from its beginning. ``hold`` and ``run`` take
     effect at the next ``advance``: while held, no activation is taken and ``held`` is high (the top
     stops applying activations, so the posture stays); a switch ends a hold.
 
@@ -191,18 +192,35 @@ class Sequencer(wiring.Component):
             with m.If(self.advance):
                 take_next()
         else:
-            crc = Signal(16, init=image_crc(self.words[:used_words(self.words)]), reset_less=True)
-            words = Signal(range(self.depth + 1), init=used_words(self.words), reset_less=True)
-            next_crc, next_words = Signal.like(crc), Signal.like(words)
+            # Each bank's description (its CRC and used words) lives in a block RAM of two entries, written
+            # by ``load`` for the inactive bank and read for the bank active in the next cycle, so the
+            # outputs change in the cycle after the switch, as registers would: 50 flip-flops (the running
+            # and the waiting description) in logic cells otherwise. Like the banks, it survives a reset.
+            words_bits = len(self.image_words)
+            first = used_words(self.words)
+            described = memory.Memory(shape=16 + words_bits, depth=2,
+                                      init=[image_crc(self.words[:first]) | first << 16, 0],
+                                      attrs={"ram_style": "block"})
+            m.submodules.described = described
+            description, describe = described.read_port(), described.write_port()
+            switch = Signal()
+            m.d.comb += [
+                switch.eq(self.advance & switching),
+                describe.addr.eq(~active_bank), describe.data.eq(Cat(self.load_crc, self.load_words)),
+                describe.en.eq(self.load),
+                description.addr.eq(active_bank ^ switch),
+                description.en.eq(~self.load),     # never read where the same cycle writes (see below)
+            ]
             held = Signal()
             hold_pending = Signal()
             hold_value = Signal()
-            m.d.comb += [self.image_crc.eq(crc), self.image_words.eq(words), self.switching.eq(switching),
+            m.d.comb += [self.image_crc.eq(description.data[:16]), self.image_words.eq(description.data[16:]),
+                         self.switching.eq(switching),
                          self.held.eq(held)]
             with m.If(self.advance):
                 with m.If(switching):
-                    m.d.sync += [active_bank.eq(~active_bank), active_rle.eq(next_rle), crc.eq(next_crc),
-                                 words.eq(next_words), switching.eq(0), held.eq(0), hold_pending.eq(0)]
+                    m.d.sync += [active_bank.eq(~active_bank), active_rle.eq(next_rle), switching.eq(0), held.eq(0),
+                                 hold_pending.eq(0)]
                     take_next(force=True)
                 with m.Elif(hold_pending):
                     m.d.sync += [held.eq(hold_value), hold_pending.eq(0)]
@@ -217,8 +235,15 @@ class Sequencer(wiring.Component):
             m.d.comb += [write.addr.eq(self.write_addr | ~active_bank << bank_bits), write.data.eq(self.write_data),
                          write.en.eq(self.write_en)]
 
+        # A write cycle neither reads nor examines a word: a read port never reads where the same cycle
+        # writes, which spares yosys emulating read-first block RAM in soft logic (about 26 flip-flops and
+        # a 16-bit comparator and mux). The engine just stands still that cycle (writes come at most every
+        # other received byte), so a fetch is late by a cycle per write at most.
+        stall = Signal()
+        if self.loadable:
+            m.d.comb += [stall.eq(self.write_en), read.en.eq(~stall)]
         word = read.data
-        with m.If(~pending):
+        with m.If(~pending & ~stall):
             # The read port has one cycle of latency: a word is examined every other cycle.
             m.d.sync += data_valid.eq(~data_valid)
             with m.If(data_valid):
@@ -229,19 +254,21 @@ class Sequencer(wiring.Component):
                     m.d.sync += loop_start.eq(following)
                 with m.Elif(word[ACTIVATION_BITS:] != CONTROL_NIBBLE):
                     fields = [word[:ACTIVATION_BITS], Mux(fetch_rle, word[ACTIVATION_BITS:], 0), fetch]
+                    # The pending registers take every activation word (``pending`` says whether they
+                    # count), so that ``advance`` reaches only the flag and the activation, not their
+                    # 25 enables (a critical path of the iCEBreaker build).
+                    m.d.sync += [t.eq(f) for t, f in zip((pending_activation, pending_repeats, pending_address),
+                                                         fields, strict=True)]
                     with m.If(waiting | want):
                         m.d.sync += [waiting.eq(0),
                                      *(t.eq(f) for t, f in zip((self.activation, repeats, self.address), fields,
                                                                strict=True))]
                     with m.Else():
-                        m.d.sync += [pending.eq(1),
-                                     *(t.eq(f) for t, f in zip((pending_activation, pending_repeats,
-                                                                pending_address), fields, strict=True))]
+                        m.d.sync += pending.eq(1)
 
         if self.loadable:
             with m.If(self.load):
                 # Start on the new image at once; the next advance switches to it.
-                m.d.sync += [switching.eq(1), next_rle.eq(self.load_rle), next_crc.eq(self.load_crc),
-                             next_words.eq(self.load_words), fetch.eq(1), loop_start.eq(1), data_valid.eq(0),
-                             pending.eq(0), waiting.eq(0)]
+                m.d.sync += [switching.eq(1), next_rle.eq(self.load_rle), fetch.eq(1), loop_start.eq(1),
+                             data_valid.eq(0), pending.eq(0), waiting.eq(0)]
         return m
