@@ -1,6 +1,7 @@
 """Full-rate verification: the CXXRTL pulse trace of the controller against the golden per-frame trace.
 
-The pulses are measured by :mod:`hdl.cxxrtl` and compared by :func:`hdl.pulses.compare`, the comparison
+The pulses are measured by :mod:`hdl.cxxrtl` (simulated until the controller's state repeats at a frame boundary,
+the rest proven by the repetition) and compared by :func:`hdl.pulses.compare`, the comparison
 ``gaitkit hdl-sim`` (:mod:`hdl.verify`) makes too, in the same words.
 """
 
@@ -13,7 +14,7 @@ MARGIN_CYCLES = 1000
 
 
 def verify_full_rate(robot, sequence, activations, work_dir, clock_hz=12_000_000, *, rle=False,
-                     source="<sequence>", cache=True, loader=None):
+                     source="<sequence>", cache=True, loader=None, skip=True):
     """Play ``activations`` activations of ``sequence`` (a :class:`sim.sequence.ActivationSequence`,
     compiled to a ROM image, run-length with ``rle``; ``source`` names it in errors) on a
     :class:`hdl.top.GaitController` for ``robot`` at ``clock_hz`` in CXXRTL (built in ``work_dir``) and
@@ -26,6 +27,9 @@ def verify_full_rate(robot, sequence, activations, work_dir, clock_hz=12_000_000
     from the same Verilog from :mod:`hdl.simcache` (and store a new one there). ``loader``: with the download
     line (its receive pin held idle), as ``gaitkit build`` builds it by default; None (the default): whenever
     ``clock_hz`` can carry the line's 115200 baud (at the boards' 12 MHz, so the text verified is the text built).
+    ``skip`` (the default): stop simulating at the first frame whose complete state repeats an earlier frame's,
+    and take the rest from the repetition (:meth:`hdl.cxxrtl.CxxrtlSimulator.run`; the result is the same as
+    simulating every cycle, which ``skip=False`` does; ``Verification.proven_frames`` counts the frames taken).
     """
     from gaitkit.gait_compiler import compile_sequence, play
     from gaitkit.sim.trace import frame_count, golden_trace
@@ -48,6 +52,6 @@ def verify_full_rate(robot, sequence, activations, work_dir, clock_hz=12_000_000
     trace = golden_trace(robot, plan, sequence.activations(activations))
     frames = frame_count(activations, plan.frames_per_activation)
     simulator = compile_simulator(controller, work_dir, TOP_NAME, to_verilog(controller), cache=cache)
-    pulses = simulator.run(frames * plan.frame_cycles + MARGIN_CYCLES)
+    pulses = simulator.run(frames * plan.frame_cycles + MARGIN_CYCLES, frame_cycles=plan.frame_cycles if skip else 0)
     result = compare(pulses, trace.widths[:frames], FrameTiming.of(controller), tuple(play(image, activations)))
     return result, simulator

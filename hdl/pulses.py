@@ -45,8 +45,12 @@ class Pulses:
     held: tuple = ()            #: the ``activation`` output at each falling edge of ``pwm[0]``, if the design has one
     seconds: float = 0.0        #: wall time of the simulation
     cpu_seconds: float = 0.0    #: its CPU time (what an idle machine's wall time would be)
+    simulated_cycles: int | None = None  #: cycles really simulated (None: all ``cycles``); the rest proven
+    repeat: tuple | None = None  #: ``(i, j)``: the state at frame ``j``'s start was frame ``i``'s (see hdl.cxxrtl)
 
     def __post_init__(self):
+        if self.simulated_cycles is None:
+            object.__setattr__(self, "simulated_cycles", self.cycles)
         rises = tuple(_frozen_array(r) for r in self.rises)
         widths = tuple(_frozen_array(w) for w in self.widths)
         if [len(r) for r in rises] != [len(w) for w in widths]:
@@ -58,7 +62,7 @@ class Pulses:
     @property
     def cycles_per_second(self):
         """Simulated cycles per second of wall time."""
-        return self.cycles / self.seconds if self.seconds else float("inf")
+        return self.simulated_cycles / self.seconds if self.seconds else float("inf")
 
 
 @dataclass(frozen=True)
@@ -105,25 +109,39 @@ class Verification:
     frames: int                 #: frames whose twelve pulses were checked
     activations: int            #: whole activations in them (``frames // frames_per_activation``)
     activation_frames: int      #: frames whose held activation was checked against the player (0 if none)
-    cycles: int                 #: cycles simulated
+    cycles: int                 #: cycles measured (simulated, or proven by a repeat)
     clock_hz: int
     seconds: float              #: simulation wall time
     cpu_seconds: float          #: simulation CPU time (what an idle machine's wall time would be)
+    simulated_cycles: int | None = None  #: cycles really simulated (None: all ``cycles``)
+    simulated_frames: int | None = None  #: checked frames lying in the simulated cycles (None: all ``frames``)
+    repeat: tuple | None = None  #: ``(i, j)`` if the simulation stopped at a repeat (:attr:`Pulses.repeat`)
+
+    def __post_init__(self):
+        if self.simulated_cycles is None:
+            object.__setattr__(self, "simulated_cycles", self.cycles)
+        if self.simulated_frames is None:
+            object.__setattr__(self, "simulated_frames", self.frames)
+
+    @property
+    def proven_frames(self):
+        """Checked frames not simulated: their pulses are the repeat's (:mod:`hdl.cxxrtl`)."""
+        return self.frames - self.simulated_frames
 
     @property
     def cycles_per_second(self):
-        """Simulated cycles per second of wall time."""
-        return self.cycles / self.seconds if self.seconds else float("inf")
+        """Simulated cycles per second of wall time (the simulator's speed)."""
+        return self.simulated_cycles / self.seconds if self.seconds else float("inf")
 
     @property
     def cycles_per_cpu_second(self):
         """Simulated cycles per second of CPU time."""
-        return self.cycles / self.cpu_seconds if self.cpu_seconds else float("inf")
+        return self.simulated_cycles / self.cpu_seconds if self.cpu_seconds else float("inf")
 
     @property
     def realtime_ratio(self):
-        """Simulated time over wall time: above 1 is faster than the real board."""
-        return self.cycles_per_second / self.clock_hz
+        """Robot time verified over wall time: above 1 is faster than the real board."""
+        return (self.cycles / self.seconds if self.seconds else float("inf")) / self.clock_hz
 
 
 def servo_name(servo):
@@ -190,5 +208,7 @@ def compare(pulses, expected, timing, played=None):
         frame, servo, problem = min(problems, key=lambda p: (p[0], p[1]))
         where = timing.frame_time(frame) if servo < 0 else f"{timing.frame_time(frame)}, {servo_name(servo)}"
         raise MismatchError(f"{where}: {problem}")
+    # A frame is simulated if the simulation ran to its end; after a repeat, the rest are proven.
+    simulated = frames if pulses.repeat is None else min(frames, pulses.simulated_cycles // period)
     return Verification(frames, frames // plan.frames_per_activation, checked, pulses.cycles, plan.clock_hz,
-                        pulses.seconds, pulses.cpu_seconds)
+                        pulses.seconds, pulses.cpu_seconds, pulses.simulated_cycles, simulated, pulses.repeat)

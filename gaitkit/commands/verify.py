@@ -25,8 +25,12 @@ __all__ = ["command"]
 @click.option("--no-cache", "no_cache", is_flag=True,
               help="Compile the simulator even if one compiled from the same Verilog is cached (in "
                    "$GAITKIT_CACHE_DIR, else ~/.cache/gaitkit), and do not store it.")
+@click.option("--no-skip", "no_skip", is_flag=True,
+              help="Simulate every cycle. By default the simulation stops at the first frame whose complete state "
+                   "(every flip-flop and memory word) repeats an earlier frame's, and the frames after it are the "
+                   "repetition's (the same result, proven rather than simulated).")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
-def command(gait, robot_path, full_rate_mode, activations, clock_hz, rle, keep_dir, no_cache, as_json):
+def command(gait, robot_path, full_rate_mode, activations, clock_hz, rle, keep_dir, no_cache, no_skip, as_json):
     """Verify GAIT's controller at full rate: every 20 ms frame's twelve pulse widths, measured in CXXRTL at
     the real clock, must equal the scalar model's golden trace. Exit 1 names the first differing frame."""
     import tempfile
@@ -41,11 +45,11 @@ def command(gait, robot_path, full_rate_mode, activations, clock_hz, rle, keep_d
     sequence = load_gait(gait)
     if keep_dir is not None:
         result, simulator = verify_full_rate(robot, sequence, activations, keep_dir, clock_hz, rle=rle, source=gait,
-                                             cache=not no_cache)
+                                             cache=not no_cache, skip=not no_skip)
     else:
         with tempfile.TemporaryDirectory(prefix="gaitkit-cxxrtl-") as work_dir:
             result, simulator = verify_full_rate(robot, sequence, activations, work_dir, clock_hz, rle=rle,
-                                                 source=gait, cache=not no_cache)
+                                                 source=gait, cache=not no_cache, skip=not no_skip)
     report = {
         "gait": str(gait),
         "robot": {"name": robot.name, "source": robot.source, "sha256": robot.digest},
@@ -57,6 +61,12 @@ def command(gait, robot_path, full_rate_mode, activations, clock_hz, rle, keep_d
         "frames": result.frames,
         "activation_frames_checked": result.activation_frames,
         "cycles": result.cycles,
+        "skip": not no_skip,
+        "simulated_cycles": result.simulated_cycles,
+        "simulated_frames": result.simulated_frames,
+        "proven_frames": result.proven_frames,
+        "repeat": None if result.repeat is None else {"frame": result.repeat[1], "repeats_frame": result.repeat[0],
+                                                      "period_frames": result.repeat[1] - result.repeat[0]},
         "compile_seconds": round(simulator.compile_seconds, 3),
         "simulator_cached": simulator.cached,
         "simulation_seconds": round(result.seconds, 3),
@@ -73,9 +83,21 @@ def command(gait, robot_path, full_rate_mode, activations, clock_hz, rle, keep_d
     click.echo(f"full-rate OK: {result.frames} frames x 12 servos ({result.activations} activations, "
                f"{robot_seconds:.1f} s of robot time at {clock_hz / 1e6:g} MHz) equal the golden trace; the held "
                f"activation equals the compiler's player in {result.activation_frames} frames")
+    click.echo(f"frames: {_frames_line(result, no_skip)}")
     rate = result.cycles_per_second / 1e6
-    click.echo(f"simulation: {result.cycles:,} cycles in {result.seconds:.2f} s = {rate:.1f} M "
-               f"cycles/s, {result.realtime_ratio:.2f}x real time; CPU {result.cpu_seconds:.2f} s = "
-               f"{result.cycles_per_cpu_second / 1e6:.1f} M cycles/s ("
+    click.echo(f"simulation: {result.simulated_cycles:,} cycles in {result.seconds:.2f} s = {rate:.1f} M "
+               f"cycles/s, CPU {result.cpu_seconds:.2f} s = {result.cycles_per_cpu_second / 1e6:.1f} M cycles/s; "
+               f"{robot_seconds:.1f} s of robot time in {result.seconds:.2f} s = {result.realtime_ratio:.2f}x real "
+               "time ("
                + ("simulator from the cache" if simulator.cached else f"compile {simulator.compile_seconds:.1f} s")
                + ")")
+
+def _frames_line(result, no_skip):
+    """How the frames were covered: simulated, or proven by a repeat of the complete state."""
+    if no_skip:
+        return f"{result.simulated_frames} simulated (every cycle: --no-skip)"
+    if result.repeat is None:
+        return f"{result.simulated_frames} simulated, 0 proven (no frame's state repeated an earlier frame's)"
+    first, again = result.repeat
+    return (f"{result.simulated_frames} simulated, {result.proven_frames} proven by repetition (the complete state "
+            f"at frame {again} equals frame {first}'s: a period of {again - first} frames)")

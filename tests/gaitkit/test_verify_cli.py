@@ -34,7 +34,8 @@ def test_full_rate_text_report():
     assert result.returncode == 0, result.stderr
     lines = result.stdout.strip().splitlines()
     assert lines[0].startswith("full-rate OK: 11 frames x 12 servos (2 activations")
-    assert "cycles/s" in lines[1] and "x real time" in lines[1]
+    assert lines[1] == "frames: 11 simulated, 0 proven (no frame's state repeated an earlier frame's)"
+    assert "cycles/s" in lines[2] and "x real time" in lines[2]
 
 
 def test_mismatch_names_the_frame_and_exits_1(monkeypatch, capsys):
