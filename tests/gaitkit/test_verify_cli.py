@@ -23,6 +23,11 @@ def test_full_rate_matches_the_golden_trace(gait, robot, rle, tmp_path):
     assert (report["activations"], report["frames"]) == (10, 51)
     assert report["activation_frames_checked"] == 50
     assert report["cycles"] == 51 * 240_000 + 1000
+    # The tripod's state repeats at frame 41 (frame 11's), so 10 frames are proven; the wave's only at frame 116.
+    repeat = {"frame": 41, "repeats_frame": 11, "period_frames": 30} if gait == "tripod.json" else None
+    assert report["skip"] is True and report["repeat"] == repeat
+    assert (report["simulated_frames"], report["proven_frames"]) == ((41, 10) if repeat else (51, 0))
+    assert report["simulated_cycles"] == (41 * 240_000 if repeat else report["cycles"])
     assert report["cycles_per_second"] > 0 and report["realtime_ratio"] > 0
     assert (tmp_path / "gait_top.v").read_text().startswith("// gaitkit gait controller: module gait_top")
     assert (tmp_path / "design.cc").is_file()
@@ -36,6 +41,35 @@ def test_full_rate_text_report():
     assert lines[0].startswith("full-rate OK: 11 frames x 12 servos (2 activations")
     assert lines[1] == "frames: 11 simulated, 0 proven (no frame's state repeated an earlier frame's)"
     assert "cycles/s" in lines[2] and "x real time" in lines[2]
+
+
+def test_no_skip_simulates_every_cycle():
+    result = gaitkit("verify", GAITS / "tripod.json", "--full-rate", "--activations", 2, "--no-skip", "--json")
+    assert result.returncode == 0, result.stderr
+    report = json.loads(result.stdout)
+    assert (report["skip"], report["repeat"], report["simulated_frames"], report["proven_frames"]) == (False, None,
+                                                                                                       11, 0)
+    assert report["simulated_cycles"] == report["cycles"] == 11 * 240_000 + 1000
+    text = gaitkit("verify", GAITS / "tripod.json", "--full-rate", "--activations", 2, "--no-skip")
+    assert text.stdout.splitlines()[1] == "frames: 11 simulated (every cycle: --no-skip)"
+
+
+def test_a_proven_frame_that_differs_is_caught(monkeypatch, capsys):
+    """Frame 45 is past the tripod's repeat (frame 41): its pulses are proven, not simulated, and a golden
+    trace differing there must still fail, naming it."""
+    real = trace_module.golden_trace
+
+    def perturbed(robot, plan, activations):
+        trace = real(robot, plan, activations)
+        widths = [list(frame) for frame in trace.widths]
+        widths[45][2] += 1
+        return trace_module.Trace(trace.activations, tuple(map(tuple, widths)), trace.step_us)
+
+    monkeypatch.setattr(trace_module, "golden_trace", perturbed)
+    with pytest.raises(SystemExit) as exit_info:
+        main(["verify", str(GAITS / "tripod.json"), "--full-rate", "--activations", "10"])
+    assert exit_info.value.code == 1
+    assert capsys.readouterr().err.startswith("gaitkit: error: frame 45 (t = 900.0 ms, during activation 9), servo 2 ")
 
 
 def test_mismatch_names_the_frame_and_exits_1(monkeypatch, capsys):

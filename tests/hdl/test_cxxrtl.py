@@ -6,7 +6,10 @@ import re
 
 import numpy as np
 import pytest
-from gaitkit.hdl.cxxrtl import compile_simulator
+from amaranth.hdl import Array, Const, Module, Mux, Signal
+from amaranth.lib import wiring
+from amaranth.lib.wiring import Out
+from gaitkit.hdl.cxxrtl import compile_simulator, hidden_state
 from gaitkit.hdl.pulses import FrameTiming, Pulses, compare, servo_name
 from gaitkit.sim.errors import MismatchError
 from gaitkit.sim.robot import default_robot
@@ -31,9 +34,13 @@ def whole(message):
 
 
 @pytest.fixture(scope="module")
-def clean_trace(tmp_path_factory):
-    simulator = compile_simulator(StandIn(CLOCK_HZ), tmp_path_factory.mktemp("clean"))
-    return simulator.run(FRAMES * PLAN.frame_cycles + 100)
+def clean_simulator(tmp_path_factory):
+    return compile_simulator(StandIn(CLOCK_HZ), tmp_path_factory.mktemp("clean"))
+
+
+@pytest.fixture(scope="module")
+def clean_trace(clean_simulator):
+    return clean_simulator.run(FRAMES * PLAN.frame_cycles + 100)
 
 
 @pytest.fixture(scope="module")
@@ -135,3 +142,118 @@ def test_late_first_pulse_is_a_mismatch():
                                                   "vertical): first pulse only at cycle 240005, after the first frame "
                                                   "(240000 cycles)")):
         compare(pulses, [[1000] * 12] * 2, TIMING)
+
+
+# Proving frames by a repeated state (hdl.cxxrtl's harness with frame_cycles): the result must be exactly what
+# simulating every cycle measures.
+
+F = PLAN.frame_cycles
+
+
+class Cyclic(wiring.Component):
+    """Pulses whose widths cycle through ``period`` patterns, one a 20 ms frame at 12 MHz, and beside them a
+    ``hidden``-bit frame counter that no output depends on: the state repeats every ``lcm(period, 2**hidden)``
+    frames, the outputs every ``period``."""
+
+    def __init__(self, period, hidden=0):
+        self.period, self.hidden = period, hidden
+        super().__init__({"pwm": Out(12)})
+
+    def elaborate(self, platform):
+        m = Module()
+        cycle = Signal(range(F))
+        phase = Signal(range(max(self.period, 2)))
+        end = cycle == F - 1
+        m.d.sync += cycle.eq(Mux(end, 0, cycle + 1))
+        with m.If(end):
+            m.d.sync += phase.eq(Mux(phase == self.period - 1, 0, phase + 1))
+            if self.hidden:
+                counter = Signal(self.hidden)
+                m.d.sync += counter.eq(counter + 1)
+        for s in range(12):
+            table = Array(Const(12_000 + 1200 * s + 600 * p, 18) for p in range(self.period))
+            m.d.comb += self.pwm[s].eq(cycle < table[phase])
+        return m
+
+
+@pytest.fixture(scope="module")
+def cyclic(tmp_path_factory):
+    """Compiled :class:`Cyclic` models, by ``(period, hidden)``."""
+    made = {}
+
+    def simulator(period, hidden=0):
+        if (period, hidden) not in made:
+            made[period, hidden] = compile_simulator(Cyclic(period, hidden), tmp_path_factory.mktemp("cyclic"))
+        return made[period, hidden]
+
+    return simulator
+
+
+def same(a, b):
+    """Two :class:`Pulses` measured the same: every rise, width and held activation, and the cycles covered."""
+    return (a.cycles == b.cycles and a.held == b.held
+            and all(np.array_equal(x, y) for x, y in zip(a.rises + a.widths, b.rises + b.widths, strict=True)))
+
+
+def test_the_state_repeats_only_when_every_register_does(cyclic):
+    """Outputs that repeat every 3 frames, beside a 2-bit counter: the state first repeats at frame 12."""
+    simulator = cyclic(3, hidden=2)
+    cycles = 40 * F + 5
+    skipped = simulator.run(cycles, frame_cycles=F)
+    assert skipped.repeat == (0, 12) and skipped.simulated_cycles == 12 * F
+    full = simulator.run(cycles)
+    assert full.repeat is None and full.simulated_cycles == cycles
+    assert same(skipped, full)
+
+
+def test_a_register_that_never_repeats_is_simulated_in_full(clean_simulator):
+    """The stand-in's widths repeat every 11 frames, but its 16-bit frame counter (which only a glitch would
+    read) does not within the run: nothing may be proven."""
+    cycles = 25 * F + 100
+    skipped = clean_simulator.run(cycles, frame_cycles=F)
+    assert skipped.repeat is None and skipped.simulated_cycles == cycles
+    assert same(skipped, clean_simulator.run(cycles))
+
+
+def test_a_repeat_from_frame_0_to_frame_1(cyclic):
+    simulator = cyclic(1)
+    skipped = simulator.run(7 * F, frame_cycles=F)
+    assert skipped.repeat == (0, 1) and skipped.simulated_cycles == F
+    assert same(skipped, simulator.run(7 * F))
+    assert [len(w) for w in skipped.widths] == [7] * 12
+
+
+@pytest.mark.parametrize("tail", [0, 1, 12_000, 12_001, 12_000 + 1200 * 5 + 1, 30_000, F - 1])
+def test_the_partial_tail_after_the_last_whole_frame(cyclic, tail):
+    """Cycles that end inside a frame, before, during and after its pulses end: a pulse still high at the end
+    is not measured, as when every cycle is simulated."""
+    simulator = cyclic(3, hidden=2)
+    cycles = 14 * F + tail
+    skipped = simulator.run(cycles, frame_cycles=F)
+    assert skipped.repeat == (0, 12)
+    assert same(skipped, simulator.run(cycles))
+
+
+def test_a_run_that_ends_before_the_repeat_is_simulated(cyclic):
+    simulator = cyclic(3, hidden=2)
+    for cycles in (12 * F, 12 * F + 1):
+        skipped = simulator.run(cycles, frame_cycles=F)
+        assert skipped.repeat == (None if cycles == 12 * F else (0, 12))
+        assert same(skipped, simulator.run(cycles))
+
+
+def test_a_period_longer_than_the_window_is_not_found(cyclic):
+    simulator = cyclic(3, hidden=2)
+    assert simulator.run(30 * F, frame_cycles=F, window=11).repeat is None
+    assert simulator.run(30 * F, frame_cycles=F, window=12).repeat == (0, 12)
+
+
+def test_the_debug_information_names_every_committed_member(cyclic):
+    """The build refuses a design whose state the snapshot would not see; here, the model as built, and the
+    same text with one register's debug entry deleted."""
+    design = (cyclic(3, hidden=2).executable.parent / "design.cc").read_text()
+    assert hidden_state(design, "p_top") == []
+    lines = design.splitlines(keepends=True)
+    entry = next(i for i, line in enumerate(lines) if 'items->add(path, "counter"' in line)
+    member = re.search(r", (p_\w+), 0, debug_item::DRIVEN_SYNC", lines[entry]).group(1)
+    assert hidden_state("".join(lines[:entry] + lines[entry + 1:]), "p_top") == [member]
