@@ -8,6 +8,7 @@ from bench_cga import bench_cga
 from bench_compiler import bench_compiler
 from bench_deap import bench_deap
 from bench_fpga import bench_fpga
+from bench_fullrate import bench_fullrate
 from bench_hdl import bench_hdl
 from bench_physics import bench_physics
 from bench_sweep import bench_sweep
@@ -45,6 +46,7 @@ if __name__ == "__main__":
     bench_compiler()
     bench_hdl()
     bench_fpga()
+    bench_fullrate()
     bench_cga()
     bench_deap()
     bench_physics()
