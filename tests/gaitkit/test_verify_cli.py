@@ -1,5 +1,6 @@
 """``gaitkit verify --full-rate``: the controller's Verilog in CXXRTL at the real 12 MHz clock, against the
-golden trace. The tests play 10 activations (51 frames, 1 s of robot time); ``make bench`` plays 300."""
+golden trace. The tests play 10 activations of the tripod (51 frames, 1 s of robot time) and 24 of the wave, a
+few frames past where their state repeats; ``make bench`` plays 300 and 36,000."""
 
 import hashlib
 import json
@@ -12,22 +13,27 @@ from gaitkit.cli import main
 from tests.cli import GAITS, ROOT, gaitkit
 
 
-@pytest.mark.parametrize(("gait", "robot", "rle"), [("tripod.json", None, False), ("wave.json", "servobot.toml", True)])
-def test_full_rate_matches_the_golden_trace(gait, robot, rle, tmp_path):
+@pytest.mark.parametrize(("gait", "robot", "rle", "activations", "repeat"),
+                         [("tripod.json", None, False, 10, (11, 41)),
+                          ("wave.json", "servobot.toml", True, 24, (11, 116))])
+def test_full_rate_matches_the_golden_trace(gait, robot, rle, activations, repeat, tmp_path):
+    """Both gaits past the frame where their state repeats an earlier frame's: the frames after it are proven,
+    not simulated, and must equal the golden trace too."""
     extra = (["--robot", ROOT / "robots" / robot] if robot else []) + (["--rle"] if rle else [])
-    result = gaitkit("verify", GAITS / gait, "--full-rate", "--activations", 10, "--json", "--keep", tmp_path,
-                     *extra)
+    result = gaitkit("verify", GAITS / gait, "--full-rate", "--activations", activations, "--json", "--keep",
+                     tmp_path, *extra)
     assert result.returncode == 0, result.stderr
     report = json.loads(result.stdout)
+    frames = activations * 5 + 1
     assert report["match"] is True and report["rom"] == ("rle" if rle else "plain")
-    assert (report["activations"], report["frames"]) == (10, 51)
-    assert report["activation_frames_checked"] == 50
-    assert report["cycles"] == 51 * 240_000 + 1000
-    # The tripod's state repeats at frame 41 (frame 11's), so 10 frames are proven; the wave's only at frame 116.
-    repeat = {"frame": 41, "repeats_frame": 11, "period_frames": 30} if gait == "tripod.json" else None
-    assert report["skip"] is True and report["repeat"] == repeat
-    assert (report["simulated_frames"], report["proven_frames"]) == ((41, 10) if repeat else (51, 0))
-    assert report["simulated_cycles"] == (41 * 240_000 if repeat else report["cycles"])
+    assert (report["activations"], report["frames"]) == (activations, frames)
+    assert report["activation_frames_checked"] == frames - 1
+    assert report["cycles"] == frames * 240_000 + 1000
+    first, again = repeat
+    assert report["skip"] is True
+    assert report["repeat"] == {"frame": again, "repeats_frame": first, "period_frames": again - first}
+    assert (report["simulated_frames"], report["proven_frames"]) == (again, frames - again)
+    assert report["simulated_cycles"] == again * 240_000
     assert report["cycles_per_second"] > 0 and report["realtime_ratio"] > 0
     assert (tmp_path / "gait_top.v").read_text().startswith("// gaitkit gait controller: module gait_top")
     assert (tmp_path / "design.cc").is_file()

@@ -23,12 +23,12 @@ def test_full_rate_random_robot_and_gait(seed, tmp_path):
     assert result.simulated_frames + result.proven_frames == 41
 
 
-@pytest.mark.parametrize(("gait", "robot", "rle"), [("tripod.json", None, False),
-                                                    ("wave.json", "servobot.toml", True)])
+@pytest.mark.parametrize(("gait", "robot", "rle"), [("tripod.json", None, False)])
 def test_skipping_equals_simulating_every_cycle(gait, robot, rle, tmp_path):
-    """The bundled gaits in both ROM layouts (the CLI tests' designs, so their simulators are cached): 300
-    activations proven from a repeat measure, over the cycles both cover, what simulating every cycle to a
-    partial frame past the repeat measures."""
+    """A bundled gait (the CLI test's design, so its simulator is cached): 300 activations proven from a repeat
+    measure, over the cycles both cover, what simulating every cycle to a partial frame past the repeat
+    measures. (The wave, whose state repeats only at frame 116, would cost 20 s more here: the CLI test checks
+    its proven frames against the golden trace instead.)"""
     robot = default_robot() if robot is None else load_robot(ROOT / "robots" / robot)
     _, simulator = verify_full_rate(robot, load_sequence(GAITS / gait), 1, tmp_path, rle=rle)
     frames = 300 * 5 + 1
