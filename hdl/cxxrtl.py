@@ -296,7 +296,8 @@ def hidden_state(design, top):
     """The members of ``design`` (``write_cxxrtl``'s C++) whose value the top module ``top``'s ``commit()``
     carries from one cycle to the next (its flip-flops and written memories) but its ``debug_info()`` does not
     name: what a snapshot through the debug information would miss (none, with ``-g1`` and above)."""
-    commit = re.search(r"bool commit\(ObserverT &observer\) \{(.*?)\n\t\}", design, re.S)
+    struct = design.find(f"struct {top} ")
+    commit = re.compile(r"bool commit\(ObserverT &observer\) \{(.*?)\n\t\}", re.S).search(design, max(struct, 0))
     info = re.search(rf"void {top}::debug_info\(.*?\n\}}", design, re.S)
     if commit is None or info is None:
         return ["(no commit() or debug_info() found)"]
