@@ -1,5 +1,6 @@
 """``gaitkit verify --full-rate``: the controller's Verilog in CXXRTL at the real 12 MHz clock, against the
-golden trace. The tests play 10 activations (51 frames, 1 s of robot time); ``make bench`` plays 300."""
+golden trace. The tests play 10 activations of the tripod (51 frames, 1 s of robot time) and 24 of the wave, a
+few frames past where their state repeats; ``make bench`` plays 300 and 36,000."""
 
 import hashlib
 import json
@@ -12,17 +13,27 @@ from gaitkit.cli import main
 from tests.cli import GAITS, ROOT, gaitkit
 
 
-@pytest.mark.parametrize(("gait", "robot", "rle"), [("tripod.json", None, False), ("wave.json", "servobot.toml", True)])
-def test_full_rate_matches_the_golden_trace(gait, robot, rle, tmp_path):
+@pytest.mark.parametrize(("gait", "robot", "rle", "activations", "repeat"),
+                         [("tripod.json", None, False, 10, (11, 41)),
+                          ("wave.json", "servobot.toml", True, 24, (11, 116))])
+def test_full_rate_matches_the_golden_trace(gait, robot, rle, activations, repeat, tmp_path):
+    """Both gaits past the frame where their state repeats an earlier frame's: the frames after it are proven,
+    not simulated, and must equal the golden trace too."""
     extra = (["--robot", ROOT / "robots" / robot] if robot else []) + (["--rle"] if rle else [])
-    result = gaitkit("verify", GAITS / gait, "--full-rate", "--activations", 10, "--json", "--keep", tmp_path,
-                     *extra)
+    result = gaitkit("verify", GAITS / gait, "--full-rate", "--activations", activations, "--json", "--keep",
+                     tmp_path, *extra)
     assert result.returncode == 0, result.stderr
     report = json.loads(result.stdout)
+    frames = activations * 5 + 1
     assert report["match"] is True and report["rom"] == ("rle" if rle else "plain")
-    assert (report["activations"], report["frames"]) == (10, 51)
-    assert report["activation_frames_checked"] == 50
-    assert report["cycles"] == 51 * 240_000 + 1000
+    assert (report["activations"], report["frames"]) == (activations, frames)
+    assert report["activation_frames_checked"] == frames - 1
+    assert report["cycles"] == frames * 240_000 + 1000
+    first, again = repeat
+    assert report["skip"] is True
+    assert report["repeat"] == {"frame": again, "repeats_frame": first, "period_frames": again - first}
+    assert (report["simulated_frames"], report["proven_frames"]) == (again, frames - again)
+    assert report["simulated_cycles"] == again * 240_000
     assert report["cycles_per_second"] > 0 and report["realtime_ratio"] > 0
     assert (tmp_path / "gait_top.v").read_text().startswith("// gaitkit gait controller: module gait_top")
     assert (tmp_path / "design.cc").is_file()
@@ -34,7 +45,37 @@ def test_full_rate_text_report():
     assert result.returncode == 0, result.stderr
     lines = result.stdout.strip().splitlines()
     assert lines[0].startswith("full-rate OK: 11 frames x 12 servos (2 activations")
-    assert "cycles/s" in lines[1] and "x real time" in lines[1]
+    assert lines[1] == "frames: 11 simulated, 0 proven (no frame's state repeated an earlier frame's)"
+    assert "cycles/s" in lines[2] and "x real time" in lines[2]
+
+
+def test_no_skip_simulates_every_cycle():
+    result = gaitkit("verify", GAITS / "tripod.json", "--full-rate", "--activations", 2, "--no-skip", "--json")
+    assert result.returncode == 0, result.stderr
+    report = json.loads(result.stdout)
+    assert (report["skip"], report["repeat"], report["simulated_frames"], report["proven_frames"]) == (False, None,
+                                                                                                       11, 0)
+    assert report["simulated_cycles"] == report["cycles"] == 11 * 240_000 + 1000
+    text = gaitkit("verify", GAITS / "tripod.json", "--full-rate", "--activations", 2, "--no-skip")
+    assert text.stdout.splitlines()[1] == "frames: 11 simulated (every cycle: --no-skip)"
+
+
+def test_a_proven_frame_that_differs_is_caught(monkeypatch, capsys):
+    """Frame 45 is past the tripod's repeat (frame 41): its pulses are proven, not simulated, and a golden
+    trace differing there must still fail, naming it."""
+    real = trace_module.golden_trace
+
+    def perturbed(robot, plan, activations):
+        trace = real(robot, plan, activations)
+        widths = [list(frame) for frame in trace.widths]
+        widths[45][2] += 1
+        return trace_module.Trace(trace.activations, tuple(map(tuple, widths)), trace.step_us)
+
+    monkeypatch.setattr(trace_module, "golden_trace", perturbed)
+    with pytest.raises(SystemExit) as exit_info:
+        main(["verify", str(GAITS / "tripod.json"), "--full-rate", "--activations", "10"])
+    assert exit_info.value.code == 1
+    assert capsys.readouterr().err.startswith("gaitkit: error: frame 45 (t = 900.0 ms, during activation 9), servo 2 ")
 
 
 def test_mismatch_names_the_frame_and_exits_1(monkeypatch, capsys):
