@@ -10,6 +10,8 @@ ROOT = Path(__file__).resolve().parents[1]
 TRIPOD = ROOT / "examples" / "gaits" / "tripod.json"
 #: At most this many logic cells on the iCEstick (HX1K: 1280), and Fmax at least this multiple of the clock.
 ICESTICK_CELLS = 300
+#: ... and with the download line (issue 14's goal).
+ICESTICK_LOADER_CELLS = 450
 FMAX_RATIO = 4.0
 #: 300 activations (30 s of robot time) verified in at most this many seconds.
 VERIFY_ACTIVATIONS = 300
@@ -36,15 +38,18 @@ def bench_fpga():
     print(f"fpga/load      {os.getloadavg()[0]:12.2f}    1-minute load average (2 cores: above 1, figures are "
           "pessimistic)")
     with tempfile.TemporaryDirectory(prefix="gaitkit-bench-") as work:
-        for name in ("icestick", "icebreaker"):
+        # As `gaitkit build` builds them (with the download line), and without it (--no-loader).
+        for name, loader in (("icestick", True), ("icebreaker", True), ("icestick", False)):
             board = BOARDS[name]
-            controller = GaitController(robot, image, board.clock_hz, debug=True)
+            controller = GaitController(robot, image, board.clock_hz, debug=True, loader=loader)
             start = time.perf_counter()
-            report = build_bitstream(board, controller, Path(work) / name).report
+            report = build_bitstream(board, controller, Path(work) / f"{name}-{loader}").report
             seconds = time.perf_counter() - start
             cells = f"{report.logic_cells:5d} / {report.logic_cells_available} cells"
             if name == "icestick":
-                cells += f"  (target <= {ICESTICK_CELLS}: {_verdict(report.logic_cells <= ICESTICK_CELLS)})"
+                target = ICESTICK_LOADER_CELLS if loader else ICESTICK_CELLS
+                cells += f"  (target <= {target}: {_verdict(report.logic_cells <= target)})"
+            name = name if loader else f"{name}-no-loader"
             print(f"fpga/{name:10}{cells}")
             print(f"fpga/{name:10}{report.flip_flops:5d} flip-flops, {report.lut4} LUT4, {report.carries} carry, "
                   f"{report.block_rams} block RAMs, {report.io_pins} I/O pins")
