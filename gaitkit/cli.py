@@ -58,7 +58,7 @@ EXAMPLES = {
     "decode": "gaitkit decode gait.hex",
     "hdl-sim": "gaitkit hdl-sim runs/seed1/best.json --activations 10",
     "verilog": "gaitkit verilog runs/seed1/best.json -o gait_top.v",
-    "verify": "gaitkit verify runs/seed1/best.json --full-rate --activations 50",
+    "verify": "gaitkit verify runs/seed1/best.json --activations 50",
     "build": "gaitkit build runs/seed1/best.json --board icestick -o build/icestick",
     "upload": "gaitkit upload runs/seed1/best.json --port /dev/ttyUSB1",
     "query": "gaitkit query --port /dev/ttyUSB1",

@@ -1,4 +1,4 @@
-"""``gaitkit verify --full-rate``: the controller's Verilog at the board's real clock in CXXRTL, frame by frame
+"""``gaitkit verify``: the controller's Verilog at the board's real clock in CXXRTL, frame by frame
 against the model's golden trace."""
 
 import json
@@ -13,8 +13,8 @@ __all__ = ["command"]
 @gait_argument
 @robot_option
 @click.option("--full-rate", "full_rate_mode", is_flag=True,
-              help="Simulate the Verilog at the real clock in CXXRTL (the only mode; `gaitkit hdl-sim` runs "
-                   "Amaranth's simulator at a scaled clock).")
+              help="Accepted for scripts written when it was required: the real clock in CXXRTL is the only mode "
+                   "(`gaitkit hdl-sim` runs Amaranth's simulator at a scaled clock).")
 @activations_option(300)
 @click.option("--clock", "clock_hz", type=click.IntRange(min=1_000_000, max=int(MAX_CLOCK_HZ)),
               default=12_000_000, show_default=True,
@@ -33,14 +33,13 @@ __all__ = ["command"]
 def command(gait, robot_path, full_rate_mode, activations, clock_hz, rle, keep_dir, no_cache, no_skip, as_json):
     """Verify GAIT's controller at full rate: every 20 ms frame's twelve pulse widths, measured in CXXRTL at
     the real clock, must equal the scalar model's golden trace. Exit 1 names the first differing frame."""
+    del full_rate_mode          # the only mode: the flag is accepted and changes nothing
     import tempfile
 
     from gaitkit.hdl.fullrate import verify_full_rate
 
     from ..gaits import load_gait
 
-    if not full_rate_mode:
-        raise click.UsageError("give --full-rate (the scaled-clock simulation is `gaitkit hdl-sim`)")
     robot = load_robot_option(robot_path)
     sequence = load_gait(gait)
     if keep_dir is not None:

@@ -97,9 +97,12 @@ def test_mismatch_names_the_frame_and_exits_1(monkeypatch, capsys):
                                        "cycles)\n")
 
 
-def test_needs_full_rate():
-    result = gaitkit("verify", GAITS / "tripod.json")
-    assert result.returncode == 2 and "--full-rate" in result.stderr
+def test_full_rate_is_the_only_mode_and_its_flag_is_optional():
+    plain = gaitkit("verify", GAITS / "tripod.json", "--activations", 2)
+    flagged = gaitkit("verify", GAITS / "tripod.json", "--full-rate", "--activations", 2)
+    assert plain.returncode == flagged.returncode == 0, plain.stderr
+    assert plain.stdout.splitlines()[0] == flagged.stdout.splitlines()[0]
+    assert plain.stdout.startswith("full-rate OK: 11 frames x 12 servos (2 activations")
 
 
 def test_bad_robot_is_one_line(tmp_path):
