@@ -60,18 +60,23 @@ def test_no_skip_simulates_every_cycle():
     assert text.stdout.splitlines()[1] == "frames: 11 simulated (every cycle: --no-skip)"
 
 
-def test_a_proven_frame_that_differs_is_caught(monkeypatch, capsys):
-    """Frame 45 is past the tripod's repeat (frame 41): its pulses are proven, not simulated, and a golden
-    trace differing there must still fail, naming it."""
+def _perturb_golden_trace(monkeypatch, frame, servo):
+    """Make the model's golden trace one step wider in ``frame`` for ``servo``."""
     real = trace_module.golden_trace
 
     def perturbed(robot, plan, activations):
         trace = real(robot, plan, activations)
-        widths = [list(frame) for frame in trace.widths]
-        widths[45][2] += 1
+        widths = [list(row) for row in trace.widths]
+        widths[frame][servo] += 1
         return trace_module.Trace(trace.activations, tuple(map(tuple, widths)), trace.step_us)
 
     monkeypatch.setattr(trace_module, "golden_trace", perturbed)
+
+
+def test_a_proven_frame_that_differs_is_caught(monkeypatch, capsys):
+    """Frame 45 is past the tripod's repeat (frame 41): its pulses are proven, not simulated, and a golden
+    trace differing there must still fail, naming it."""
+    _perturb_golden_trace(monkeypatch, 45, 2)
     with pytest.raises(SystemExit) as exit_info:
         main(["verify", str(GAITS / "tripod.json"), "--full-rate", "--activations", "10"])
     assert exit_info.value.code == 1
@@ -80,15 +85,7 @@ def test_a_proven_frame_that_differs_is_caught(monkeypatch, capsys):
 
 def test_mismatch_names_the_frame_and_exits_1(monkeypatch, capsys):
     """A golden trace that differs in one frame must be caught by the whole CLI path, naming that frame."""
-    real = trace_module.golden_trace
-
-    def perturbed(robot, plan, activations):
-        trace = real(robot, plan, activations)
-        widths = [list(frame) for frame in trace.widths]
-        widths[23][7] += 1
-        return trace_module.Trace(trace.activations, tuple(map(tuple, widths)), trace.step_us)
-
-    monkeypatch.setattr(trace_module, "golden_trace", perturbed)
+    _perturb_golden_trace(monkeypatch, 23, 7)
     with pytest.raises(SystemExit) as exit_info:
         main(["verify", str(GAITS / "tripod.json"), "--full-rate", "--activations", "6"])
     assert exit_info.value.code == 1
