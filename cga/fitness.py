@@ -8,7 +8,7 @@ robots.
 
 import numba
 import numpy as np
-from gaitkit.sim.kernel import MEMO_TYPE, TABLES_TYPE, call_memo, kernel_tables, new_memo
+from gaitkit.sim.kernel import MEMO_TYPE, TABLES_TYPE, call_memo, int_array, kernel_tables, new_memo
 from gaitkit.sim.kernel import play_batch as _play_words_batch
 from gaitkit.sim.kernel import play_rows as _play_words
 from gaitkit.sim.model import FITNESS_ACTIVATIONS
@@ -23,12 +23,7 @@ _affect = numba.njit(cache=True)(affect)
 _straight = numba.njit(cache=True)(straight_fitness)
 
 # Declared types, so that each entry point compiles once (see sim.kernel: the CGA calls these with constants).
-_INT, _BOOL = numba.types.int64, numba.types.boolean
-
-
-def _ints(ndim):
-    return numba.types.Array(_INT, ndim, "C")
-
+_INT, _BOOL, _ints = numba.types.int64, numba.types.boolean, int_array
 
 _PLAY_ROWS = numba.void(TABLES_TYPE, MEMO_TYPE, _INT, _ints(2), _ints(2), _ints(1), _ints(1), _INT, _INT, _BOOL,
                         _ints(1), _ints(1), _ints(2), _ints(1), _INT, _INT)

@@ -24,8 +24,8 @@ from . import rules
 from .legs import COM_X, COM_Y, MARGIN, PENALTY, PROFILE, TIPPED, TOLERANCE, WEIGHT, compile_robot, supported
 from .rules import HEADING_UNITS, PAPER, POSITION_BITS
 
-__all__ = ["MEMO_TYPE", "PARALLEL_STEPS", "RUN_MEMO_BITS", "TABLES_TYPE", "call_memo", "kernel_tables", "new_memo",
-           "play_batch", "play_rows", "play_words"]
+__all__ = ["MEMO_TYPE", "PARALLEL_STEPS", "RUN_MEMO_BITS", "TABLES_TYPE", "call_memo", "int_array", "kernel_tables",
+           "new_memo", "play_batch", "play_rows", "play_words"]
 
 if "NUMBA_THREADING_LAYER" not in os.environ:
     # OpenMP where it loads: a run makes thousands of short parallel calls, and waking numba's own workqueue
@@ -50,8 +50,12 @@ _subunits = numba.njit(cache=True)(rules.subunits)
 _INT = numba.types.int64
 
 
-def _ints(ndim):
+def int_array(ndim):
+    """The numba type of a C-contiguous int64 array of ``ndim`` dimensions (for declared signatures)."""
     return numba.types.Array(_INT, ndim, "C")
+
+
+_ints = int_array
 
 
 #: :func:`kernel_tables`' tuple: :class:`sim.legs.Legs`' fields in order (``support`` holds int8 verdicts);
