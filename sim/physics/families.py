@@ -57,6 +57,7 @@ from ..activation import (
     vertical_bit,
 )
 from ..robot import parse_robot
+from ..robot_writer import robot_data
 from ..sequence import ActivationSequence
 
 __all__ = ["FAMILIES", "MIRROR_SYMMETRIC_SPLITS", "ROBOT_VARIANTS", "SPLITS", "check_robot", "generate",
@@ -369,20 +370,7 @@ def check_robot(robot):
     The robot is written back to the TOML's structure (every leg field explicit) and parsed again, so every
     invariant :func:`~sim.robot.parse_robot` checks holds (start positions within the throw, positive rates,
     the physics reach beyond half the stroke, ...)."""
-    legs = []
-    for leg in robot.legs:
-        fields = dataclasses.asdict(leg)
-        entry = {"foot": [fields.pop("foot_x"), fields.pop("foot_y")]}
-        entry.update(fields)
-        legs.append(entry)
-    data = {
-        "format": 1, "name": robot.name,
-        "body": {"com": [robot.com_x, robot.com_y], "contact_tolerance": robot.contact_tolerance,
-                 "balance_margin": robot.balance_margin, "balance_penalty": robot.balance_penalty,
-                 "asymmetry_weight": robot.asymmetry_weight},
-        "legs": legs,
-        "physics": dataclasses.asdict(robot.physics),
-    }
+    data = robot_data(robot)
     parsed = parse_robot(data, robot.name)
     if parsed.legs != robot.legs:
         raise ValueError(f"{robot.name}: legs changed in validation")
