@@ -9,9 +9,9 @@ import numpy as np
 __all__ = ["expand", "movements", "total_movement", "walks"]
 
 
-def walks(robot, activations):
+def walks(robot, activations, balance_table=True):
     """The (B, 3) distance, lateral drift (subunits) and heading turned (``sim.rules.HEADING_UNITS``) of each
-    row of a (B, N) activation array."""
+    row of a (B, N) activation array (``balance_table``: see :func:`sim.kernel.kernel_tables`)."""
     from .kernel import play_words
 
     activations = np.asarray(activations, dtype=np.int64)
@@ -21,7 +21,7 @@ def walks(robot, activations):
     # Every activation a tail gene played once; the one-gene cycle after them is never reached.
     words = np.concatenate([activations, np.zeros((batch, 1), dtype=np.int64)], axis=1)
     repetitions = np.ones_like(words)
-    return play_words(robot, words, repetitions, count, count)
+    return play_words(robot, words, repetitions, count, count, balance_table)
 
 
 def movements(robot, activations):

@@ -144,16 +144,20 @@ def _slot(low, high, bits):
 _TABLES = {}
 
 
-def kernel_tables(robot):
-    """The robot as the kernel's tuple of arrays (:class:`sim.legs.Legs`' fields, in order)."""
+def kernel_tables(robot, balance_table=True):
+    """The robot as the kernel's tuple of arrays (:class:`sim.legs.Legs`' fields, in order).
+
+    ``balance_table=False`` leaves out the balance table (the kernel then decides balance case by case): for a
+    robot played only a few times, such as a calibration's candidates, building the table costs 20-50 times
+    what playing a few dozen walks does."""
     from dataclasses import fields
 
-    entry = _TABLES.get(id(robot))
+    entry = _TABLES.get((id(robot), balance_table))
     if entry is None or entry[0] is not robot:
         if len(_TABLES) >= 64:
             _TABLES.clear()
-        legs = compile_robot(robot)
-        entry = _TABLES[id(robot)] = (robot, tuple(getattr(legs, f.name) for f in fields(legs)))
+        legs = compile_robot(robot, None if balance_table else 0)
+        entry = _TABLES[id(robot), balance_table] = (robot, tuple(getattr(legs, f.name) for f in fields(legs)))
     return entry[1]
 
 
@@ -505,9 +509,10 @@ def play_batch(tables, memo, words, repetitions, tail, count, totals, ends, rows
                   batch)
 
 
-def play_words(robot, words, repetitions, tail, count):
+def play_words(robot, words, repetitions, tail, count, balance_table=True):
     """The (B, 3) distance, lateral drift (subunits) and heading turned (:data:`~sim.rules.HEADING_UNITS`) of
-    each row of genes ``words`` x ``repetitions`` (tail genes first) over ``count`` activations."""
+    each row of genes ``words`` x ``repetitions`` (tail genes first) over ``count`` activations
+    (``balance_table``: see :func:`kernel_tables`)."""
     words = np.ascontiguousarray(words, dtype=np.int64)
     repetitions = np.ascontiguousarray(repetitions, dtype=np.int64)
     batch = words.shape[0]
@@ -515,6 +520,6 @@ def play_words(robot, words, repetitions, tail, count):
     ends = np.zeros((batch, 2), dtype=np.int64)
     if batch:
         threads = numba.get_num_threads()
-        play_batch(kernel_tables(robot), call_memo(batch, threads), words, repetitions, tail, count, totals, ends,
-                   np.full(batch, -1, dtype=np.int64), np.zeros((1, 0), dtype=np.int64), threads)
+        play_batch(kernel_tables(robot, balance_table), call_memo(batch, threads), words, repetitions, tail, count,
+                   totals, ends, np.full(batch, -1, dtype=np.int64), np.zeros((1, 0), dtype=np.int64), threads)
     return np.column_stack([totals, ends])

@@ -53,6 +53,7 @@ class Legs:
     support_stride: np.ndarray  #: (64, 6) per mask, each leg's number's stride (0 for legs not grounded)
 
 
+@lru_cache(maxsize=4096)
 def automaton(start, on, off, low, high, profile):
     """Every position a coordinate takes from ``start`` moving by ``on`` (bit 1, clamped at ``high``) or ``off``
     (bit 0, at ``low``) per activation, half by half: the sorted positions at activation boundaries and middles,
@@ -62,6 +63,9 @@ def automaton(start, on, off, low, high, profile):
     holds only those moves (the others, never made, lead nowhere: to the position's own number). Closing over
     every move from every position instead would, for a rate that does not halve evenly, reach nearly every
     position of the throw.
+
+    Cached (a calibration builds thousands of robots that differ in a leg or two): the positions are a tuple and
+    the table is read-only.
     """
     boundaries, moves = {start}, {}
     frontier = [start]
@@ -79,13 +83,14 @@ def automaton(start, on, off, low, high, profile):
     number = {p: k for k, p in enumerate(positions)}
     jumps = np.array([[[number[moves.get((p, bit, half), p)] for half in (0, 1)] for bit in (0, 1)]
                       for p in positions], dtype=np.int64)
-    return positions, jumps
+    jumps.setflags(write=False)
+    return tuple(positions), jumps
 
 
 def _padded(automata):
     """Stack per-leg (positions, jumps) padded to the longest (padding repeats the last position)."""
     size = max(len(p) for p, _ in automata)
-    positions = np.array([p + [p[-1]] * (size - len(p)) for p, _ in automata], dtype=np.int64)
+    positions = np.array([(*p, *[p[-1]] * (size - len(p))) for p, _ in automata], dtype=np.int64)
     jumps = np.zeros((len(automata), size, 2, 2), dtype=np.int64)
     for leg, (_, table) in enumerate(automata):
         jumps[leg, :len(table)] = table

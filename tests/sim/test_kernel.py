@@ -106,3 +106,17 @@ def test_declared_table_type_is_every_robots_tables():
         assert numba.typeof(kernel_tables(robot)) == TABLES_TYPE
     assert numba.typeof(call_memo(3, 2)) == MEMO_TYPE
 
+
+
+
+@pytest.mark.parametrize("variant", ["nominal", "half-rate-R2", "slow-lift-L1", "short-stroke-L"])
+def test_without_the_balance_table_the_kernel_decides_alike(variant):
+    """balance_table=False (calibration's many candidate robots) decides each case as it meets it: the same
+    walks as with the table."""
+    from gaitkit.sim.physics.families import robot_variants
+
+    robot = robot_variants(default_robot())[variant]
+    assert len(kernel_tables(robot)[10]) > 0, "the robot must have a table for the comparison to mean anything"
+    assert len(kernel_tables(robot, balance_table=False)[10]) == 0
+    activations = mixed_words(np.random.default_rng(300), 20, 40)
+    assert walks(robot, activations, balance_table=False).tolist() == walks(robot, activations).tolist()
