@@ -40,6 +40,7 @@ COMMANDS = {
     "physics": ("gaitkit.commands.physics", "Run a gait in physics (MuJoCo stand-in for the robot)."),
     "physics-compare": ("gaitkit.commands.physics_compare",
                         "Run an experiment's snapshot gaits in physics; correlate with the model."),
+    "calibrate": ("gaitkit.commands.calibrate", "Fit the model's rates to walks measured on the robot."),
     "report": ("gaitkit.commands.report", "Write an HTML report of an evolve or experiment directory."),
 }
 
@@ -65,6 +66,7 @@ EXAMPLES = {
     "sim-board": "gaitkit sim-board --link /tmp/board",
     "physics": "gaitkit physics runs/seed1/best.json",
     "physics-compare": "gaitkit physics-compare --families all --seed 0 -o heldout.json",
+    "calibrate": "gaitkit calibrate --robot robots/servobot.toml --measurements walks.csv -o fitted.toml",
     "report": "gaitkit report runs/seed1",
 }
 

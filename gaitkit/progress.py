@@ -14,10 +14,13 @@ COMPILING_AFTER = 1.0
 
 
 class Progress:
-    """Call with ``(generation, best_fitness)``; redraws in place on a terminal, else prints every 10 %."""
+    """Call with ``(generation, best_fitness)``; redraws in place on a terminal, else prints every 10 %.
 
-    def __init__(self, label, total, start=0, stream=None):
+    ``unit`` and ``score`` name the steps and the figure shown (a calibration counts evaluations of a loss)."""
+
+    def __init__(self, label, total, start=0, stream=None, unit="generation", score="best fitness"):
         self.label = label
+        self.unit, self.score = unit, score
         self.total = total
         self.start_generation = start
         self.stream = stream or sys.stderr
@@ -40,8 +43,9 @@ class Progress:
         done = generation - self.start_generation
         rate = done / elapsed if elapsed > 0 else 0.0
         left = (self.total - generation) / rate if rate > 0 else 0.0
-        line = (f"{self.label}: generation {generation}/{self.total}  best fitness {best_fitness}  "
-                f"{rate:.0f} gen/s  {left:.0f} s left")
+        per_second = "gen/s" if self.unit == "generation" else f"{self.unit}s/s"
+        line = (f"{self.label}: {self.unit} {generation}/{self.total}  {self.score} {best_fitness}  "
+                f"{rate:.0f} {per_second}  {left:.0f} s left")
         click.echo(f"\r{line}\033[K" if self.tty else line, file=self.stream, nl=not self.tty or final)
 
 
