@@ -38,8 +38,10 @@ FIT_SPACES = ("rates", "rates+body")
 #: Centimetres of loss per degree of heading error: a 10-degree miss weighs like a 2 cm one, since a turn is
 #: measured less precisely than a distance (and the model's heading is its least certain output).
 HEADING_WEIGHT_CM = 0.2
-#: The prior's weight: moving one rate by a factor e costs what a 4.5 cm error on every walk does.
-PRIOR_WEIGHT = 20.0
+#: The prior's weight (cm^2 per squared log-ratio): halving one rate costs what a 1.7 cm error on every walk does.
+#: Stronger priors kept rates the walks do determine from moving (a half-rate leg fitted at 0.8 of nominal);
+#: with none, rates the walks do not determine wander to the bounds.
+PRIOR_WEIGHT = 4.0
 
 
 @dataclass(frozen=True)
