@@ -10,7 +10,7 @@ import hashlib
 import io
 import math
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from gaitkit.sim.analysis import CLASSES
@@ -196,6 +196,9 @@ def _load_experiment(path, unsealed=False):
         raise InputError(file, "snapshots", "must be a non-empty list of generation numbers")
     mean = _per_snapshot(data, "mean_distance_cm", snapshots, file, required=True)
     physics = _per_snapshot(data, "physics_distance_cm", snapshots, file, required=False)
+    by_snapshot = {}
+    if physics is None and "physics" in data:      # `experiment --physics` / `physics-compare` write this
+        physics, by_snapshot = _physics_side(data["physics"], snapshots, file)
     populations = data.get("populations")
     if not isinstance(populations, list) or not populations:
         raise InputError(file, "populations", "must be a non-empty list")
@@ -215,9 +218,48 @@ def _load_experiment(path, unsealed=False):
         folder = path / f"population-{index}"
         if not (folder / "best.json").is_file():
             raise InputError(folder, None, "missing population directory (no best.json)")
-        runs.append(load_evolve(folder, unsealed))
+        run = load_evolve(folder, unsealed)
+        if by_snapshot:
+            run = _with_physics(run, index, by_snapshot)
+        runs.append(run)
     check_sealed(data, file, (1, 2), unsealed)
     return Experiment(path, tuple(snapshots), mean, physics, tuple(populations), tuple(runs), _robot(data, file))
+
+
+def _physics_side(side, snapshots, file):
+    """From an experiment's ``physics`` object: generation -> mean physics distance (its ``figure4``), and
+    (population, generation) -> the snapshot's physics distance (its ``snapshots``)."""
+    if not isinstance(side, dict):
+        raise InputError(file, "physics", "must be an object")
+    rows, entries = side.get("figure4"), side.get("snapshots")
+    if not isinstance(rows, list) or not all(isinstance(r, dict) for r in rows):
+        raise InputError(file, "physics.figure4", "must be a list of objects")
+    if not isinstance(entries, list) or not all(isinstance(e, dict) for e in entries):
+        raise InputError(file, "physics.snapshots", "must be a list of objects")
+    mean = {}
+    for index, row in enumerate(rows):
+        field = f"physics.figure4[{index}]"
+        mean[_integer(row, "generation", file, field)] = float(_number(row, "physics_cm", file, field))
+    missing = [g for g in snapshots if g not in mean]
+    if missing:
+        raise InputError(file, "physics.figure4", f"has no row for snapshot generation {missing[0]}")
+    by_snapshot = {}
+    for index, entry in enumerate(entries):
+        field = f"physics.snapshots[{index}]"
+        key = (_integer(entry, "population", file, field), _integer(entry, "generation", file, field))
+        by_snapshot[key] = float(_number(entry, "physics_distance_cm", file, field))
+    return {g: mean[g] for g in snapshots}, by_snapshot
+
+
+def _with_physics(run, population, by_snapshot):
+    """``run`` (population ``population``, counted from 1) with each snapshot's (and so the best's, when it is
+    one) physics distance from the experiment's record."""
+    def given(result):
+        physics = by_snapshot.get((population, result.generation))
+        return result if physics is None or result.physics_distance_cm is not None else \
+            replace(result, physics_distance_cm=physics)
+
+    return replace(run, best=given(run.best), snapshots={g: given(r) for g, r in run.snapshots.items()})
 
 
 def _per_snapshot(data, key, snapshots, file, required):

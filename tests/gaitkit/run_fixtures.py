@@ -104,6 +104,28 @@ def write_experiment_dir(path, robot, seeds=(1, 2, 3), generations=30, snapshots
             "mean_distance_cm": {str(g): float(np.mean(v)) for g, v in distances.items()},
             "populations": populations, "robot": _robot_record(robot)}
     if physics:
-        data["physics_distance_cm"] = {str(g): float(np.mean(v)) for g, v in physical.items()}
+        data["physics"] = _physics_side(path, robot, snapshots, physical)
     (path / "experiment.json").write_text(json.dumps(sealed(data)))
     return data
+
+
+def _physics_side(path, robot, generations, physical):
+    """The ``physics`` object ``experiment --physics`` writes (by its own function), with the lenient model's
+    distances standing in for the physics'."""
+    from gaitkit.sim.physics.compare import Comparison, pearson
+    from gaitkit.sim.physics.simulate import PhysicsResult
+
+    from gaitkit.commands.physics_compare import Snapshot, physics_report
+
+    snapshots, physics_cm = [], []
+    for index in range(1, len(physical[generations[0]]) + 1):
+        for g in generations:
+            data = json.loads((path / f"population-{index}" / "snapshots" / f"gen-{g:06d}.json").read_text())
+            snapshots.append(Snapshot(None, index, g, ActivationSequence.from_marked(data["expanded"]),
+                                      data["distance_cm"]))
+            physics_cm.append(physical[g][index - 1])
+    model_cm = [s.model_cm for s in snapshots]
+    results = [PhysicsResult(p, 0.0, 0.0, True, 1.0, p) for p in physics_cm]
+    comparison = Comparison(tuple(model_cm), tuple(physics_cm), tuple(results), pearson(model_cm, physics_cm),
+                            DISTANCE_ACTIVATIONS)
+    return physics_report(robot, snapshots, comparison, {"gaitkit": "test"})

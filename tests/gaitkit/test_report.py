@@ -178,3 +178,20 @@ def test_evolve_dir_without_snapshots(tmp_path, capsys):
     assert capsys.readouterr().out.strip() == str(tmp_path / "out" / "report.html")
     assert "No snapshots recorded." in (tmp_path / "out" / "report.html").read_text()
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["fitness.png", "gait-run.png", "report.html"]
+
+
+@pytest.mark.parametrize(("damage", "field"), [
+    (lambda side: side["figure4"].pop(), "physics.figure4: has no row for snapshot generation"),
+    (lambda side: side["snapshots"][2].update(physics_distance_cm="far"), "physics.snapshots[2].physics_distance_cm"),
+    (lambda side: side.pop("snapshots"), "physics.snapshots: must be a list of objects"),
+])
+def test_bad_physics_side_is_one_line_naming_the_field(tmp_path, experiment, damage, field):
+    import shutil
+
+    copy = tmp_path / "copy"
+    shutil.copytree(experiment, copy)
+    data = json.loads((copy / "experiment.json").read_text())
+    damage(data["physics"])
+    (copy / "experiment.json").write_text(json.dumps(sealed(data)))
+    result = gaitkit("report", copy)
+    assert result.returncode == 2 and field in result.stderr and result.stderr.count("\n") == 1, result.stderr
