@@ -46,6 +46,7 @@ def build_report(output, robot, note, version):
     """(file name -> PNG bytes, HTML text, warning lines) of the report for an :class:`~gaitkit.runs.Experiment` or
     :class:`~gaitkit.runs.EvolveRun`, the gaits analysed on ``robot``."""
     from gaitkit.sim.activation import LEG_LABELS
+    from gaitkit.sim.model import subunits_to_cm
 
     from ..render import html, verdicts
     from ..render.plots import fitness_chart, gait_chart, generations_chart, scatter_chart
@@ -97,13 +98,15 @@ def build_report(output, robot, note, version):
                             f"{analysis.classification}")
         margin = "-" if analysis.min_margin_mm is None else round(analysis.min_margin_mm, 1)
         stride = "-" if analysis.stride_period is None else f"{analysis.stride_period:g}"
-        rows.append([label, run.best.seed, run.best.generation, run.best.fitness, round(run.best.distance_cm, 2),
+        rows.append([label, run.best.seed, run.best.generation, round(subunits_to_cm(run.best.fitness), 2),
+                     round(run.best.distance_cm, 2),
                      round(analysis.distance_cm, 2), verdicts.yes_no(analysis.tripod_in_nature),
                      analysis.classification, stride,
                      *(round(d, 2) for d in analysis.duty), analysis.min_legs_in_stance, margin])
 
     blocks.append(html.heading("Summary"))
-    blocks.append(html.table(["run", "seed", "generation", "fitness", "distance cm (recorded)", "distance cm (model)",
+    blocks.append(html.table(["run", "seed", "generation", "fitness (cm in 100 activations)",
+                              "distance cm (recorded)", "distance cm (model)",
                               verdicts.IN_NATURE, verdicts.GAIT_CLASS, "stride", *(f"duty {x}" for x in LEG_LABELS),
                               "min stance", "min margin mm"], rows))
     blocks.append(html.paragraph(verdicts.LEGEND))
@@ -120,7 +123,8 @@ def build_report(output, robot, note, version):
             table_rows.append(cells + ([round(physics[i], 2)] if physics else []))
         blocks.append(html.table(header, table_rows))
         if physics is None:
-            blocks.append(html.paragraph("No physics distances recorded (experiment.json has no physics_distance_cm)."))
+            blocks.append(html.paragraph("No physics distances recorded: gaitkit physics-compare DIR (or experiment "
+                                         "--physics) walks the snapshot gaits in physics."))
     else:
         blocks.append(html.paragraph("No snapshots recorded."))
     pairs = [(label, result.distance_cm, result.physics_distance_cm) for label, run in runs
@@ -136,7 +140,7 @@ def build_report(output, robot, note, version):
     blocks.append(html.heading("Best gaits"))
     blocks += gait_blocks
     kind = "experiment" if experiment else "evolve run"
-    return images, html.page(f"gaitkit report: {kind} {output.path.name}", blocks), warnings
+    return images, html.page(f"gaitkit report: {kind} in {output.path}", blocks), warnings
 
 
 def _correlation(xs, ys):

@@ -113,8 +113,17 @@ def scatter_chart(points, correlation, fmt="png"):
     axes = figure.add_subplot()
     labels = sorted({label for label, _, _ in points})
     for label, colour in zip(labels, _colours(len(labels)), strict=True):
-        mine = [(m, p) for lab, m, p in points if lab == label]
-        axes.plot([m for m, _ in mine], [p for _, p in mine], "o", color=colour, label=label)
+        # Converged populations record one gait at many snapshots: equal points are drawn once, their area
+        # growing with how many they are, and the count written beside them, so that none hides another.
+        counts = {}
+        for lab, m, p in points:
+            if lab == label:
+                counts[round(m, 1), round(p, 1)] = counts.get((round(m, 1), round(p, 1)), 0) + 1
+        xs, ys = [m for m, _ in counts], [p for _, p in counts]
+        axes.scatter(xs, ys, s=[30 * n for n in counts.values()], color=colour, alpha=0.6, label=label)
+        for (m, p), n in counts.items():
+            if n > 1:
+                axes.annotate(f"x{n}", (m, p), textcoords="offset points", xytext=(6, 4), fontsize=7)
     values = [v for _, m, p in points for v in (m, p)]
     low, high = min(values), max(values)
     axes.plot([low, high], [low, high], color="#a0aec0", linewidth=1, linestyle=":", label="equal")
