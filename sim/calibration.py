@@ -25,7 +25,7 @@ import numpy as np
 from .model import heading_degrees, subunits_to_cm
 
 __all__ = ["BODY_PARAMETERS", "FIT_SPACES", "HEADING_WEIGHT_CM", "PRIOR_WEIGHT", "RATE_FIELDS", "RATE_RANGE", "Fit",
-           "Space", "errors", "fit", "predict", "summarise"]
+           "Space", "errors", "fit", "measured", "predict", "summarise"]
 
 #: The per-leg rates fitted, in the robot file's names.
 RATE_FIELDS = ("rate_up", "rate_down", "rate_back", "rate_forward")
@@ -127,14 +127,14 @@ def predict(robot, walks, balance_table=False):
     return out
 
 
-def _measured(walks):
+def measured(walks):
     """(n, 3) measurements with NaN where a walk's lateral drift or heading was not measured."""
     return np.array([[math.nan if v is None else v for v in walk.measured()] for walk in walks], dtype=float)
 
 
 def errors(robot, walks):
     """(n, 3) model minus measured: distance, lateral (cm), heading (degrees); NaN where not measured."""
-    return predict(robot, walks) - _measured(walks)
+    return predict(robot, walks) - measured(walks)
 
 
 def summarise(robot, walks):
@@ -184,13 +184,13 @@ def fit(robot, walks, rng, kind="rates", evaluations=3000, prior=PRIOR_WEIGHT, p
     if isinstance(evaluations, bool) or not isinstance(evaluations, int) or evaluations < 1:
         raise ValueError(f"evaluations must be a positive integer, got {evaluations!r}")
     space = Space.of(robot, kind)
-    measured = _measured(walks)
+    truth = measured(walks)
     cache = {}
 
     def loss(x):
         values = tuple(space.rounded(x))
         if values not in cache:
-            error = predict(_robot_at(robot, space.names, values), walks) - measured
+            error = predict(_robot_at(robot, space.names, values), walks) - truth
             cache[values] = float(_loss_terms(error).mean())
         return cache[values] + prior * float(np.square(np.clip(x, space.lower, space.upper)).sum())
 
