@@ -5,9 +5,13 @@ import json
 
 import click
 
-from ..options import MAX_CLOCK_HZ, activations_option, gait_argument, load_robot_option, robot_option
+from ..options import activations_option, clock_option, gait_argument, load_robot_option, robot_option
 
 __all__ = ["command"]
+
+#: The slowest clock the full-rate harness takes: 12 cycles per microsecond need at least a megahertz.
+MIN_CLOCK_HZ = 1_000_000
+
 
 @click.command("verify")
 @gait_argument
@@ -16,9 +20,7 @@ __all__ = ["command"]
               help="Accepted for scripts written when it was required: the real clock in CXXRTL is the only mode "
                    "(`gaitkit hdl-sim` runs Amaranth's simulator at a scaled clock).")
 @activations_option(300)
-@click.option("--clock", "clock_hz", type=click.IntRange(min=1_000_000, max=int(MAX_CLOCK_HZ)),
-              default=12_000_000, show_default=True,
-              help="Clock frequency in Hz (the boards' 12 MHz).")
+@clock_option(12e6)
 @click.option("--rle", is_flag=True, help="Use the run-length ROM layout.")
 @click.option("--keep", "keep_dir", type=click.Path(file_okay=False), default=None,
               help="Keep the Verilog, the generated C++ and the simulator in this folder.")
@@ -34,6 +36,12 @@ def command(gait, robot_path, full_rate_mode, activations, clock_hz, rle, keep_d
     """Verify GAIT's controller at full rate: every 20 ms frame's twelve pulse widths, measured in CXXRTL at
     the real clock, must equal the scalar model's golden trace. Exit 1 names the first differing frame."""
     del full_rate_mode          # the only mode: the flag is accepted and changes nothing
+    from gaitkit.sim.errors import InputError
+
+    # One --clock for every command (a float, as hdl-sim and build take it); the simulator counts whole cycles.
+    if clock_hz != int(clock_hz) or clock_hz < MIN_CLOCK_HZ:
+        raise InputError("--clock", None, f"must be a whole number of Hz, at least {MIN_CLOCK_HZ:g}, got {clock_hz:g}")
+    clock_hz = int(clock_hz)
     import tempfile
 
     from gaitkit.hdl.fullrate import verify_full_rate

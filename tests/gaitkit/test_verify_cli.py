@@ -116,3 +116,12 @@ def test_missing_compiler_is_a_tool_failure(tmp_path):
     assert result.returncode == 3
     assert result.stderr.strip().splitlines()[-1] == (f"gaitkit: error: no C++ compiler '{tmp_path / 'no-such-g++'}' "
                                                       "found (set $CXX, or install g++)")
+
+
+@pytest.mark.parametrize("clock", ["12000000.5", "5e5"])
+def test_clock_is_a_float_like_every_commands_but_a_whole_number_of_hz(clock):
+    """--clock is one type across commands (``12e6`` is accepted, as hdl-sim and build take it); the harness
+    counts whole cycles, so a fraction of a hertz or less than 1 MHz is bad input before anything compiles."""
+    result = gaitkit("verify", GAITS / "tripod.json", "--clock", clock, "--activations", 1)
+    assert result.returncode == 2
+    assert result.stderr.startswith("gaitkit: error: --clock: must be a whole number of Hz, at least 1e+06")
