@@ -25,7 +25,11 @@ def versions():
 @robot_option
 @activations_option(300)
 @json_option
-def command(gait, robot_path, activations, as_json):
+@click.option("--path", "path_png", type=click.Path(dir_okay=False), default=None,
+              help="Also draw the top view of the body's path and the feet's footprints to this PNG (or .svg).")
+@click.option("--animate", "animate_gif", type=click.Path(dir_okay=False), default=None,
+              help="Also write a GIF of the walk seen from above, one frame per activation, in real time.")
+def command(gait, robot_path, activations, as_json, path_png, animate_gif):
     """Run GAIT in physics (MuJoCo, generated from the robot TOML) and print how far it walked.
 
     Distance is along the heading after settling, lateral drift positive to the robot's left, heading
@@ -34,6 +38,7 @@ def command(gait, robot_path, activations, as_json):
     import dataclasses
 
     from gaitkit.sim.batch import expand, total_movement
+    from gaitkit.sim.files import check_writable
     from gaitkit.sim.model import subunits_to_cm
     from gaitkit.sim.physics.simulate import UPRIGHT_TILT_DEG, simulate
 
@@ -41,7 +46,11 @@ def command(gait, robot_path, activations, as_json):
 
     robot = load_robot_option(robot_path)
     sequence = load_gait(gait)
+    for target in filter(None, (path_png, animate_gif)):
+        check_writable(target)
     result = simulate(robot, [sequence], activations)[0]
+    if path_png or animate_gif:
+        _draw(robot, sequence, activations, gait, path_png, animate_gif)
     model_cm = subunits_to_cm(int(total_movement(robot, expand([sequence], activations))[0]))
     if as_json:
         report = {
@@ -63,3 +72,24 @@ def command(gait, robot_path, activations, as_json):
     click.echo(f"heading change: {result.heading_deg:9.2f} deg (positive: turned left)")
     click.echo(f"walked:         {result.walked_cm:9.2f} cm along its own (turning) heading")
     click.echo(f"upright:        {'yes' if result.upright else 'NO'} (largest tilt {result.max_tilt_deg:.1f} deg)")
+
+
+def _draw(robot, sequence, activations, gait, path_png, animate_gif):
+    """The top-view chart and animation of the walk (sim.physics.track, gaitkit.render.track)."""
+    from pathlib import Path
+
+    from gaitkit.sim.files import write_atomic
+    from gaitkit.sim.physics.simulate import PhysicsRobot
+    from gaitkit.sim.physics.track import track
+
+    from ..render.track import track_animation, track_chart
+
+    walked = track(PhysicsRobot(robot, nthread=1), sequence.activations(activations))
+    title = f"{Path(gait).name} in physics ({robot.name})"
+    if path_png:
+        fmt = "svg" if str(path_png).lower().endswith(".svg") else "png"
+        write_atomic(path_png, track_chart(walked, title, fmt))
+        click.echo(f"wrote {path_png}")
+    if animate_gif:
+        write_atomic(animate_gif, track_animation(walked, title))
+        click.echo(f"wrote {animate_gif}")

@@ -117,3 +117,24 @@ def test_physics_compare_families_reports_held_out_per_family(tmp_path):
                         ((), "DIRECTORY: missing")):
         bad = gaitkit("physics-compare", *args)
         assert bad.returncode == 2 and words in bad.stderr and bad.stderr.count("\n") == 1
+
+
+def test_path_chart_and_animation(tmp_path):
+    from PIL import Image
+
+    chart, gif = tmp_path / "path.png", tmp_path / "walk.gif"
+    result = gaitkit("physics", GAITS / "ripple.json", "--activations", 8, "--path", chart, "--animate", gif)
+    assert result.returncode == 0, result.stderr
+    assert f"wrote {chart}" in result.stdout and f"wrote {gif}" in result.stdout
+    with Image.open(chart) as image:
+        assert image.format == "PNG" and image.size[0] >= 500
+    with Image.open(gif) as animation:
+        assert animation.format == "GIF" and animation.n_frames == 9      # the start and one per activation
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["path.png", "walk.gif"]
+
+
+def test_unwritable_animation_is_bad_input_before_anything_runs(tmp_path):
+    (tmp_path / "a-file").write_text("")
+    result = gaitkit("physics", GAITS / "tripod.json", "--animate", tmp_path / "a-file" / "x.gif",
+                     "--activations", 3)
+    assert result.returncode == 2 and result.stderr.count("\n") == 1 and "x.gif" in result.stderr
