@@ -42,9 +42,10 @@ def _runs(output):
     return [("run", output)]
 
 
-def build_report(output, robot, note, version):
+def build_report(output, robot, note, version, physics=True):
     """(file name -> PNG bytes, HTML text, warning lines) of the report for an :class:`~gaitkit.runs.Experiment` or
-    :class:`~gaitkit.runs.EvolveRun`, the gaits analysed on ``robot``."""
+    :class:`~gaitkit.runs.EvolveRun`, the gaits analysed on ``robot``; with ``physics``, the best gait is also
+    walked in physics and drawn from above."""
     from gaitkit.sim.activation import LEG_LABELS
     from gaitkit.sim.model import subunits_to_cm
 
@@ -137,10 +138,33 @@ def build_report(output, robot, note, version):
         blocks.append(html.image(images["figure5.png"], "model against physics distance"))
         blocks.append(html.paragraph(f"{len(pairs)} gaits with a recorded physics distance; correlation "
                                      + ("undefined" if correlation is None else f"{correlation:.3f}") + "."))
+    if physics:
+        blocks += _physics_path(robot, runs, images)
     blocks.append(html.heading("Best gaits"))
     blocks += gait_blocks
     kind = "experiment" if experiment else "evolve run"
     return images, html.page(f"gaitkit report: {kind} in {output.path}", blocks), warnings
+
+
+def _physics_path(robot, runs, images):
+    """The best gait of the fittest run walked in physics for 300 activations: its top view (path.png)."""
+    from gaitkit.sim.model import DISTANCE_ACTIVATIONS
+    from gaitkit.sim.physics.simulate import PhysicsRobot
+    from gaitkit.sim.physics.track import track
+
+    from ..render import html
+    from ..render.track import track_chart
+
+    label, run = max(runs, key=lambda entry: entry[1].best.fitness)
+    walked = track(PhysicsRobot(robot, nthread=1), run.best.sequence.activations(DISTANCE_ACTIVATIONS))
+    images["path.png"] = track_chart(walked, f"{label}: best gait in physics")
+    x, y = walked.body_cm[-1]
+    return [html.heading("The best gait in physics, from above"),
+            html.image(images["path.png"], "top view of the body's path and the feet's footprints in physics"),
+            html.paragraph(f"{label}'s best gait, {DISTANCE_ACTIVATIONS} activations in the MuJoCo stand-in: "
+                           f"{x:.1f} cm along the starting heading (the model: {run.best.distance_cm:.1f} cm), "
+                           f"{y:+.1f} cm to the left, turned {walked.heading_deg[-1]:+.1f} degrees. Footprints "
+                           "are where each foot stood; arrows mark the heading every 10 activations.")]
 
 
 def _correlation(xs, ys):
@@ -161,7 +185,9 @@ def _correlation(xs, ys):
 @click.option("--trust-unsealed", is_flag=True,
               help="Accept results of an older gaitkit, which carry no digest (their numbers are then taken on "
                    "trust).")
-def command(directory, robot_path, out_dir, trust_unsealed):
+@click.option("--no-physics", "no_physics", is_flag=True,
+              help="Leave out the best gait's walk in physics (its top view; about a second).")
+def command(directory, robot_path, out_dir, trust_unsealed, no_physics):
     """Write DIRECTORY/report/report.html (self-contained, images embedded) and its PNGs for an evolve,
     experiment or sweep output directory, and print the page's path."""
     from gaitkit.sim.files import write_atomic
@@ -178,7 +204,7 @@ def command(directory, robot_path, out_dir, trust_unsealed):
     record_file = output.path / ("experiment.json" if isinstance(output, Experiment) else "best.json")
     record = output.robot if isinstance(output, Experiment) else output.best.robot
     robot, note = resolve_robot(record, record_file, robot_path)
-    images, page, warnings = build_report(output, robot, note, __version__)
+    images, page, warnings = build_report(output, robot, note, __version__, physics=not no_physics)
     target = Path(out_dir) if out_dir else output.path / "report"
     for name, data in images.items():
         write_atomic(target / name, data)

@@ -42,14 +42,16 @@ def test_experiment_report(experiment, tmp_path):
     assert external_references(text) == []
     parser = Images()
     parser.feed(text)
-    assert len(parser.images) == 3 + 3 and all(src.startswith("data:image/png;base64,") for src in parser.images)
-    for name in ("fitness.png", "figure4.png", "figure5.png", "gait-population-1.png", "gait-population-3.png"):
+    assert len(parser.images) == 4 + 3 and all(src.startswith("data:image/png;base64,") for src in parser.images)
+    for name in ("fitness.png", "figure4.png", "figure5.png", "path.png", "gait-population-1.png",
+                 "gait-population-3.png"):
         image = np.asarray(Image.open(out / name).convert("RGB"))
         assert image.shape[0] >= 300 and image.shape[1] >= 500 and image.std() > 10
     recorded = json.loads((experiment / "experiment.json").read_text())
     for generation in recorded["snapshots"]:
         assert f"<td>{round(recorded['mean_distance_cm'][str(generation)], 2)}</td>" in text
     assert "physics cm" in text and "duty R1" in text and "Model vs physics" in text
+    assert "The best gait in physics, from above" in text and "cm along the starting heading" in text
     assert text.count("static stability margin: ") == 3 and "  leg 5 L3  " in text
     # Each gait's metrics and chart title name both tripod verdicts.
     assert text.count("\ntripod in nature: ") == text.count("\ngait class: ") == 3
@@ -195,3 +197,12 @@ def test_bad_physics_side_is_one_line_naming_the_field(tmp_path, experiment, dam
     (copy / "experiment.json").write_text(json.dumps(sealed(data)))
     result = gaitkit("report", copy)
     assert result.returncode == 2 and field in result.stderr and result.stderr.count("\n") == 1, result.stderr
+
+
+def test_no_physics_leaves_out_the_walk(tmp_path):
+    run = tmp_path / "run"
+    write_evolve_dir(run, default_robot(), seed=5, generations=4, snapshots=(4,))
+    result = gaitkit("report", run, "--no-physics")
+    assert result.returncode == 0, result.stderr
+    assert "from above" not in (run / "report" / "report.html").read_text()
+    assert not (run / "report" / "path.png").exists()
