@@ -5,7 +5,7 @@ Every function returns the image's bytes; matplotlib is imported inside them so 
 
 from gaitkit.sim.activation import LEG_COUNT, LEG_LABELS
 
-__all__ = ["FORMATS", "fitness_chart", "gait_chart", "generations_chart", "scatter_chart"]
+__all__ = ["FORMATS", "fitness_chart", "gait_chart", "gait_figure", "generations_chart", "scatter_chart"]
 
 FORMATS = ("png", "svg")
 _STANCE_COLOUR = "#2b6cb0"
@@ -34,7 +34,13 @@ def _encode(figure, fmt):
 
 
 def gait_chart(analysis, title, fmt="png", cycles=2):
-    """Stance bars per leg over ``cycles`` steady-state cycles, with a legend; ``title`` on top."""
+    """:func:`gait_figure` as PNG or SVG bytes."""
+    return _encode(gait_figure(analysis, title, cycles), fmt)
+
+
+def gait_figure(analysis, title, cycles=2):
+    """Stance bars per leg over ``cycles`` steady-state cycles, with a legend; ``title`` on top (a matplotlib
+    ``Figure``, not attached to pyplot)."""
     from matplotlib.patches import Patch
 
     figure = _figure(8, 3.2)
@@ -56,7 +62,7 @@ def gait_chart(analysis, title, fmt="png", cycles=2):
     axes.legend(handles=[Patch(color=_STANCE_COLOUR, label="stance"),
                          Patch(facecolor=_SWING_COLOUR, edgecolor="#a0aec0", label="swing")],
                 loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False)
-    return _encode(figure, fmt)
+    return figure
 
 
 def fitness_chart(runs, fmt="png"):

@@ -10,7 +10,7 @@ from gaitkit.sim.activation import LEG_COUNT, LEG_LABELS
 
 from .plots import _colours, _encode, _figure
 
-__all__ = ["track_animation", "track_chart"]
+__all__ = ["track_animation", "track_chart", "track_figure"]
 
 #: Heading marks along the path, one per this many activations.
 _MARK_EVERY = 10
@@ -21,7 +21,13 @@ def _samples_per_activation(track):
 
 
 def track_chart(track, title, fmt="png"):
-    """The body's path (heading marks every 10 activations) over the feet's footprints (where each foot stood)."""
+    """:func:`track_figure` as PNG or SVG bytes."""
+    return _encode(track_figure(track, title), fmt)
+
+
+def track_figure(track, title):
+    """The body's path (heading marks every 10 activations) over the feet's footprints (where each foot stood),
+    as a matplotlib ``Figure``."""
     figure = _figure(6, 5)
     axes = figure.add_subplot()
     for leg, colour in zip(range(LEG_COUNT), _colours(LEG_COUNT), strict=True):
@@ -47,7 +53,7 @@ def track_chart(track, title, fmt="png"):
     axes.set_aspect("equal", adjustable="datalim")
     axes.grid(alpha=0.3)
     axes.legend(fontsize=7, loc="best")
-    return _encode(figure, fmt)
+    return figure
 
 
 def track_animation(track, title, fps=10):
