@@ -54,8 +54,12 @@ _ACTIVATION_FIELDS = tuple(f"activations_{d}" for d in _RATE_DIRECTIONS)
 _DEFAULTS_KEYS = frozenset(_LEG_INT_FIELDS + _RATE_FIELDS + _ACTIVATION_FIELDS)
 _LEG_KEYS = _DEFAULTS_KEYS | {"foot", "note"}
 _BODY_KEYS = frozenset({"com", "contact_tolerance", "balance_margin", "balance_penalty", "asymmetry_weight"})
-_TOP_KEYS = frozenset({"format", "name", "description", "body", "defaults", "legs", "model", "physics"})
+_TOP_KEYS = frozenset({"format", "name", "description", "body", "defaults", "legs", "model", "physics",
+                       "servo_controller"})
 _MODEL_KEYS = frozenset({"profile", "tipped_percent"})
+_SERVO_CONTROLLER_KEYS = frozenset({"channels"})
+#: A servo controller's highest channel number plus one (the SSC-32's 32; docs/robot-format.md).
+CONTROLLER_CHANNELS = 32
 #: The model profiles (docs/model.md): the paper's Figure 3 as written, and gaitkit's planar model (default).
 MODEL_PROFILES = ("paper", "gaitkit")
 
@@ -144,6 +148,8 @@ class Robot:
     physics: Physics = Physics()  #: the ``[physics]`` table, for the MuJoCo stand-in
     profile: str = "gaitkit"    #: the model's rules, one of :data:`MODEL_PROFILES` (``[model] profile``)
     tipped_percent: int = 50    #: how much of its feet's motion a body out of balance makes (``[model]``)
+    #: servo ``s`` (``2 * leg + axis``) -> its channel on a hobby servo controller (``[servo_controller]``)
+    channels: tuple = tuple(range(2 * LEG_COUNT))
 
     def with_profile(self, profile):
         """A copy whose model follows ``profile`` (one of :data:`MODEL_PROFILES`); ``None`` keeps this one."""
@@ -225,6 +231,9 @@ def parse_robot(data, source="<robot>"):
     if profile not in MODEL_PROFILES:
         raise InputError(source, "model.profile", f"must be one of {', '.join(MODEL_PROFILES)}, got {shown(profile)}")
     tipped = check.integer(model, "tipped_percent", "model.", required=False, default=50)
+    controller = check.table(data, "servo_controller", "", required=False)
+    check.keys(controller, _SERVO_CONTROLLER_KEYS, "servo_controller.")
+    channels = check.channels(controller)
     half_throw = max(leg.max_back for leg in legs) / 2
     if physics.leg_reach_mm * 10 <= half_throw:
         raise InputError(source, "physics.leg_reach_mm",
@@ -232,7 +241,7 @@ def parse_robot(data, source="<robot>"):
     return Robot(name=name, com_x=com_x, com_y=com_y, contact_tolerance=tolerance, balance_margin=margin,
                  balance_penalty=penalty, asymmetry_weight=weight, legs=legs, source=str(source),
                  digest=hashlib.sha256(repr(sorted(data.items())).encode()).hexdigest(), physics=physics,
-                 profile=profile, tipped_percent=tipped)
+                 profile=profile, tipped_percent=tipped, channels=channels)
 
 
 class _Checker:
@@ -286,6 +295,22 @@ class _Checker:
         for index, coordinate in enumerate(value):
             self.in_range(f"{prefix}{key}[{index}]", key, coordinate)
         return value[0], value[1]
+
+    def channels(self, table):
+        """``[servo_controller] channels``: twelve distinct channel numbers, servo by servo (default 0..11)."""
+        field = "servo_controller.channels"
+        if "channels" not in table:
+            return tuple(range(2 * LEG_COUNT))
+        value = table["channels"]
+        if (not isinstance(value, list) or len(value) != 2 * LEG_COUNT
+                or any(isinstance(v, bool) or not isinstance(v, int) for v in value)):
+            self.fail(field, f"must be a list of {2 * LEG_COUNT} integers (one per servo), got {shown(value)}")
+        for index, channel in enumerate(value):
+            if not 0 <= channel < CONTROLLER_CHANNELS:
+                self.fail(f"{field}[{index}]", f"must lie in [0, {CONTROLLER_CHANNELS - 1}], got {shown(channel)}")
+            if value.index(channel) != index:
+                self.fail(f"{field}[{index}]", f"channel {channel} is already servo {value.index(channel)}'s")
+        return tuple(value)
 
     def physics(self, table):
         self.keys(table, _PHYSICS_BOUNDS, "physics.")

@@ -28,6 +28,7 @@ def robot_data(robot):
         "model": {"profile": robot.profile, "tipped_percent": robot.tipped_percent},
         "legs": legs,
         "physics": dataclasses.asdict(robot.physics),
+        "servo_controller": {"channels": list(robot.channels)},
     }
 
 
@@ -41,6 +42,7 @@ def robot_toml(robot, comments=()):
     for index, leg in enumerate(data["legs"]):
         lines += ["", f"[[legs]]  # leg {index}", *(f"{key} = {_value(value)}" for key, value in leg.items())]
     lines += ["", "[physics]", *(f"{key} = {_value(value)}" for key, value in data["physics"].items())]
+    lines += ["", "[servo_controller]", f"channels = {_value(data['servo_controller']['channels'])}"]
     return "\n".join(lines) + "\n"
 
 

@@ -85,7 +85,23 @@ BAD = [
      "integer"),
     ("model unknown key", lambda d: d.__setitem__("model", {"heading": True}), "model.heading", "unknown key"),
     ("model not a table", lambda d: d.__setitem__("model", 3), "model", "table"),
+    ("channels too few", lambda d: d.__setitem__("servo_controller", {"channels": list(range(11))}),
+     "servo_controller.channels", "a list of 12 integers"),
+    ("channels bool", lambda d: d.__setitem__("servo_controller", {"channels": [True] + list(range(1, 12))}),
+     "servo_controller.channels", "a list of 12 integers"),
+    ("channel 32", lambda d: d.__setitem__("servo_controller", {"channels": [*range(11), 32]}),
+     "servo_controller.channels[11]", "[0, 31], got 32"),
+    ("channel twice", lambda d: d.__setitem__("servo_controller", {"channels": [*range(11), 3]}),
+     "servo_controller.channels[11]", "channel 3 is already servo 3's"),
+    ("controller unknown key", lambda d: d.__setitem__("servo_controller", {"baud": 9600}),
+     "servo_controller.baud", "unknown key"),
 ]
+
+
+def test_servo_controller_channels_map_servos():
+    channels = [16, 17, 18, 19, 20, 21, 0, 1, 2, 3, 4, 5]
+    robot = parse_robot(mutate(lambda d: d.__setitem__("servo_controller", {"channels": channels})), "m.toml")
+    assert robot.channels == tuple(channels) and default_robot().channels == tuple(range(12))
 
 
 def test_model_table_sets_profile_and_tipped_share():
