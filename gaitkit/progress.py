@@ -16,11 +16,13 @@ COMPILING_AFTER = 1.0
 class Progress:
     """Call with ``(generation, best_fitness)``; redraws in place on a terminal, else prints every 10 %.
 
-    ``unit`` and ``score`` name the steps and the figure shown (a calibration counts evaluations of a loss)."""
+    ``unit`` and ``score`` name the steps and the figure shown (a calibration counts evaluations of a loss; None:
+    no figure). ``after``: nothing is shown before this many seconds, so a job that ends sooner prints nothing."""
 
-    def __init__(self, label, total, start=0, stream=None, unit="generation", score="best fitness"):
+    def __init__(self, label, total, start=0, stream=None, unit="generation", score="best fitness", after=0.0):
         self.label = label
         self.unit, self.score = unit, score
+        self.after, self.printed = after, False
         self.total = total
         self.start_generation = start
         self.stream = stream or sys.stderr
@@ -29,9 +31,11 @@ class Progress:
         self.shown = 0.0
         self.next_tenth = start + max(1, total // 10)
 
-    def __call__(self, generation, best_fitness):
+    def __call__(self, generation, best_fitness=None):
         now = time.monotonic()
         final = generation >= self.total
+        if now - self.started < self.after and not (final and self.printed):
+            return
         if self.tty:
             if now - self.shown < 0.1 and not final:
                 return
@@ -44,9 +48,10 @@ class Progress:
         rate = done / elapsed if elapsed > 0 else 0.0
         left = (self.total - generation) / rate if rate > 0 else 0.0
         per_second = "gen/s" if self.unit == "generation" else f"{self.unit}s/s"
-        line = (f"{self.label}: {self.unit} {generation}/{self.total}  {self.score} {best_fitness}  "
-                f"{rate:.0f} {per_second}  {left:.0f} s left")
+        score = "" if self.score is None else f"{self.score} {best_fitness}  "
+        line = f"{self.label}: {self.unit} {generation}/{self.total}  {score}{rate:.0f} {per_second}  {left:.0f} s left"
         click.echo(f"\r{line}\033[K" if self.tty else line, file=self.stream, nl=not self.tty or final)
+        self.printed = True
 
 
 def kernels_ready(stream=None, after=COMPILING_AFTER):

@@ -48,7 +48,10 @@ def command(gait, robot_path, activations, as_json, path_png, animate_gif):
     sequence = load_gait(gait)
     for target in filter(None, (path_png, animate_gif)):
         check_writable(target)
-    result = simulate(robot, [sequence], activations)[0]
+    from ..progress import Progress
+
+    progress = Progress("physics", activations, unit="activation", score=None, after=2.0)
+    result = simulate(robot, [sequence], activations, progress=lambda done, total: progress(done))[0]
     if path_png or animate_gif:
         _draw(robot, sequence, activations, gait, path_png, animate_gif)
     model_cm = subunits_to_cm(int(total_movement(robot, expand([sequence], activations))[0]))

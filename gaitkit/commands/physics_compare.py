@@ -63,7 +63,7 @@ def load_snapshots(directory):
     return snapshots
 
 
-def compare_snapshots(robot, snapshots, nthread=None):
+def compare_snapshots(robot, snapshots, nthread=None, progress=None):
     """Run every snapshot in physics; checks that the model distances are this robot's."""
     from gaitkit.sim.errors import InputError
     from gaitkit.sim.physics.compare import model_distances_cm, run_comparison
@@ -73,7 +73,7 @@ def compare_snapshots(robot, snapshots, nthread=None):
         if abs(snapshot.model_cm - model_cm) > _ROUNDING_CM:
             raise InputError(snapshot.path, "distance_cm",
                              f"{snapshot.model_cm} is not the model's {model_cm} on {robot.source} (another robot?)")
-    return run_comparison(robot, sequences, nthread=nthread)
+    return run_comparison(robot, sequences, nthread=nthread, progress=progress)
 
 
 def _figure4_rows(snapshots, comparison):
@@ -171,10 +171,15 @@ def _draw_figure5(axes, rows, snapshots, report):
 
 def physics_side(robot, directory):
     """The whole physics side of an experiment directory: its report (JSON-ready) and the figures' paths."""
+    from gaitkit.sim.model import DISTANCE_ACTIVATIONS
+
+    from ..progress import Progress
     from .physics import versions
 
     snapshots = load_snapshots(directory)
-    comparison = compare_snapshots(robot, snapshots)
+    distinct = len({s.sequence for s in snapshots})
+    progress = Progress(f"physics ({distinct} gaits)", DISTANCE_ACTIVATIONS, unit="activation", score=None, after=2.0)
+    comparison = compare_snapshots(robot, snapshots, progress=lambda done, total: progress(done))
     report = physics_report(robot, snapshots, comparison, versions())
     return report, write_figures(report, directory)
 

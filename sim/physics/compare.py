@@ -40,15 +40,16 @@ def model_distances_cm(robot, sequences, count=DISTANCE_ACTIVATIONS):
     return tuple(subunits_to_cm(int(t)) for t in total_movement(robot, expand(list(sequences), count)))
 
 
-def run_comparison(robot, sequences, count=DISTANCE_ACTIVATIONS, nthread=None):
-    """Play every sequence on the leg-state model and in physics for ``count`` activations."""
+def run_comparison(robot, sequences, count=DISTANCE_ACTIVATIONS, nthread=None, progress=None):
+    """Play every sequence on the leg-state model and in physics for ``count`` activations (``progress``: see
+    :meth:`sim.physics.simulate.PhysicsRobot.run`)."""
     from .simulate import simulate
 
     sequences = list(sequences)
     model_cm = model_distances_cm(robot, sequences, count)
     # Snapshots repeat once a population has converged; results are deterministic, so each gait runs once.
     unique = list(dict.fromkeys(sequences))
-    played = dict(zip(unique, simulate(robot, unique, count, nthread), strict=True))
+    played = dict(zip(unique, simulate(robot, unique, count, nthread, progress), strict=True))
     results = tuple(played[s] for s in sequences)
     physics_cm = tuple(r.distance_cm for r in results)
     return Comparison(model_cm, physics_cm, results, pearson(model_cm, physics_cm), count)

@@ -97,8 +97,9 @@ class PhysicsRobot:
             out[:, 2 * leg + 1] = np.where(back, self._swing[leg, 0], self._swing[leg, 1])
         return out
 
-    def run(self, activation_rows):
-        """Play each row of activations (all rows the same length) from the settled state."""
+    def run(self, activation_rows, progress=None):
+        """Play each row of activations (all rows the same length) from the settled state; ``progress(done,
+        total)`` is called after each chunk of activations (all rows advance together)."""
         import numpy as np
         from mujoco import rollout
 
@@ -132,6 +133,8 @@ class PhysicsRobot:
                                + (pose[:, 1] - previous[:, 1]) * np.sin(previous[:, 3]))
                     previous = pose
                 state = states[:, -1].copy()
+                if progress is not None:
+                    progress(min(first + _CHUNK_ACTIVATIONS, count), count)
         end = _pose(state)
         heading = np.unwrap(np.stack(yaw_samples, axis=1), axis=1)
         results = []
@@ -164,6 +167,7 @@ def _tilt_deg(states):
     return np.degrees(np.arccos(np.clip(1 - 2 * (qx * qx + qy * qy), -1.0, 1.0)))
 
 
-def simulate(robot, sequences, count=DISTANCE_ACTIVATIONS, nthread=None):
-    """:class:`PhysicsResult` of each :class:`~sim.sequence.ActivationSequence` over ``count`` activations."""
-    return PhysicsRobot(robot, nthread).run([s.activations(count) for s in sequences])
+def simulate(robot, sequences, count=DISTANCE_ACTIVATIONS, nthread=None, progress=None):
+    """:class:`PhysicsResult` of each :class:`~sim.sequence.ActivationSequence` over ``count`` activations
+    (``progress``: see :meth:`PhysicsRobot.run`)."""
+    return PhysicsRobot(robot, nthread).run([s.activations(count) for s in sequences], progress)

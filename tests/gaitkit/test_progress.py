@@ -37,3 +37,21 @@ def test_the_warm_up_runs_the_compiled_path_in_a_fresh_process():
             "print(all(len(k.signatures) > 0 for k in kernels))")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert result.stdout.strip() == "True", result.stderr
+
+
+def test_a_short_job_prints_nothing_and_a_long_one_its_steps_and_end(monkeypatch):
+    clock = [100.0]
+    monkeypatch.setattr(progress.time, "monotonic", lambda: clock[0])
+    quick, slow = io.StringIO(), io.StringIO()
+    short = progress.Progress("physics", 10, stream=quick, unit="activation", score=None, after=2.0)
+    for done in range(1, 11):
+        clock[0] += 0.1
+        short(done)
+    assert quick.getvalue() == ""
+    long = progress.Progress("physics", 10, stream=slow, unit="activation", score=None, after=2.0)
+    for done in range(1, 11):
+        clock[0] += 1.0
+        long(done)
+    lines = slow.getvalue().splitlines()
+    assert lines[0] == "physics: activation 2/10  1 activations/s  8 s left"
+    assert lines[-1] == "physics: activation 10/10  1 activations/s  0 s left" and len(lines) == 9
