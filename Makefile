@@ -17,7 +17,8 @@ $(STAMP): pyproject.toml
 
 # The whole pipeline on the bundled default robot: evolve a gait, compare and show it, compile its ROM image,
 # simulate the HDL cycle-accurately against the model, verify the Verilog at the real clock in CXXRTL, build an
-# iCEstick bitstream, walk it in the MuJoCo physics stand-in, and write the HTML report. Everything lands under $(OUT)/.
+# iCEstick bitstream, walk it in the MuJoCo physics stand-in (and animate it), and write the HTML report, whose
+# summary shows each step's result. Everything lands under $(OUT)/.
 BEST = $(OUT)/evolve/best.json
 run: $(STAMP)
 	rm -rf $(OUT)
@@ -26,9 +27,9 @@ run: $(STAMP)
 	$(GAITKIT) show $(BEST)
 	$(MAKE) --no-print-directory bitstream-image GAIT=$(BEST) IMAGE_DIR=$(OUT)/image
 	$(GAITKIT) hdl-sim $(BEST) --activations 10
-	$(GAITKIT) verify $(BEST) --full-rate --activations 50
+	$(GAITKIT) verify $(BEST) --activations 50 -o $(OUT)/verify.json
 	$(GAITKIT) build $(BEST) --board icestick -o $(OUT)/bitstream-icestick
-	$(GAITKIT) physics $(BEST)
+	$(GAITKIT) physics $(BEST) --animate $(OUT)/walk.gif --activations 100
 	$(GAITKIT) report $(OUT)/evolve
 
 lint: $(STAMP)

@@ -76,6 +76,7 @@ def build_report(output, robot, note, version, physics=True):
     blocks = [html.paragraph(f"Output directory: {output.path}"),
               html.paragraph(f"Robot: {robot.name} ({robot.source}, sha256 {robot.digest}); "
                              f"report by gaitkit {version}.")]
+    summary_at = len(blocks)        # the pipeline's summary goes here once the physics walk is known
     if note:
         blocks.append(html.paragraph(note, "warning"))
     rows, gait_blocks, warnings = [], [], []
@@ -138,8 +139,11 @@ def build_report(output, robot, note, version, physics=True):
         blocks.append(html.image(images["figure5.png"], "model against physics distance"))
         blocks.append(html.paragraph(f"{len(pairs)} gaits with a recorded physics distance; correlation "
                                      + ("undefined" if correlation is None else f"{correlation:.3f}") + "."))
+    walked = None
     if physics:
-        blocks += _physics_path(robot, runs, images)
+        path_blocks, walked = _physics_path(robot, runs, images)
+        blocks += path_blocks
+    blocks[summary_at:summary_at] = _pipeline_summary(output, robot, runs, walked)
     blocks.append(html.heading("Best gaits"))
     blocks += gait_blocks
     kind = "experiment" if experiment else "evolve run"
@@ -164,7 +168,81 @@ def _physics_path(robot, runs, images):
             html.paragraph(f"{label}'s best gait, {DISTANCE_ACTIVATIONS} activations in the MuJoCo stand-in: "
                            f"{x:.1f} cm along the starting heading (the model: {run.best.distance_cm:.1f} cm), "
                            f"{y:+.1f} cm to the left, turned {walked.heading_deg[-1]:+.1f} degrees. Footprints "
-                           "are where each foot stood; arrows mark the heading every 10 activations.")]
+                           "are where each foot stood; arrows mark the heading every 10 activations.")], walked
+
+
+def _pipeline_summary(output, robot, runs, walked):
+    """The summary at the top: the best gait from the model to the board, as far as the pipeline went.
+
+    Besides the run itself it reads, in the output directory and its parent (the layout ``make run`` writes),
+    ``verify.json`` (``gaitkit verify -o``) and every ``bitstream-*/report.json`` (``gaitkit build``)."""
+    import hashlib
+    import os
+
+    from gaitkit.gait_compiler import compile_sequence
+    from gaitkit.sim.model import subunits_to_cm
+
+    from ..render import html, verdicts
+    from .show import steady_analysis
+
+    label, run = max(runs, key=lambda entry: entry[1].best.fitness)
+    best = run.best
+    analysis = steady_analysis(robot, best.sequence, best.path)
+    image = compile_sequence(best.sequence, source=str(best.path))
+    gait_sha = hashlib.sha256(best.path.read_bytes()).hexdigest()
+    words = ", ".join(f"0x{a:03X}" if a >= 0 else str(a) for a in best.sequence.marked())
+    rows = [["robot", f"{robot.name} ({robot.source})"],
+            ["best gait", f"{label}, generation {best.generation}: [{words}]"],
+            ["model", f"fitness {subunits_to_cm(best.fitness):.2f} cm in 100 activations; distance "
+                      f"{best.distance_cm:.2f} cm in 300"],
+            ["verdicts", verdicts.both(analysis.tripod_in_nature, analysis.classification)],
+            ["ROM image", f"{image.used} words of {image.depth} ({len(best.sequence.tail)} tail, "
+                          f"{len(best.sequence.cycle)} cycle activations)"]]
+    if walked is None:
+        rows.append(["physics", "not walked (--no-physics)"])
+    else:
+        x, y = walked.body_cm[-1]
+        rows.append(["physics", f"{x:.2f} cm along the heading in 300 activations, {y:+.2f} cm to the left, "
+                                f"turned {walked.heading_deg[-1]:+.1f} deg"])
+    folders = [output.path, output.path.parent]
+    verified = next((f / "verify.json" for f in folders if (f / "verify.json").is_file()), None)
+    if verified is not None:
+        def verify_row(record):
+            same = "" if record.get("gait_sha256") == gait_sha else " (NOT this run's best gait)"
+            return (f"{int(record['frames'])} frames x 12 servos equal the model at "
+                    f"{float(record['clock_hz']) / 1e6:g} MHz in CXXRTL ({verified}){same}")
+        rows.append(["HDL at full rate", _described(verified, verify_row)])
+    else:
+        rows.append(["HDL at full rate", "not verified here (gaitkit verify GAIT -o DIR/verify.json)"])
+    reports = sorted({p for f in folders for p in f.glob("bitstream-*/report.json")})
+    for path in reports:
+        def build_row(record):
+            r = record["resources"]
+            same = "" if record.get("gait", {}).get("sha256") == gait_sha else " (NOT this run's best gait)"
+            return (f"{record['board_title']}: {int(r['logic_cells'])} of {int(r['logic_cells_available'])} logic "
+                    f"cells, {int(r['block_rams'])} block RAMs, Fmax {float(r['fmax_mhz']):.1f} MHz for the "
+                    f"{float(r['clock_mhz']):g} MHz clock{same}")
+        rows.append(["bitstream", _described(path, build_row)])
+    if not reports:
+        rows.append(["bitstream", "not built here (gaitkit build GAIT --board icestick -o DIR/bitstream-icestick)"])
+    blocks = [html.heading("The pipeline at a glance"), html.table(["step", "result"], rows)]
+    animation = next((f / "walk.gif" for f in folders if (f / "walk.gif").is_file()), None)
+    if animation is not None:
+        # Linked, not embedded: a walk's GIF is a megabyte or more. The report sits in DIR/report/.
+        blocks.append(html.link(os.path.relpath(animation, output.path / "report"), "the walk, animated (GIF)",
+                                "In physics, seen from above: "))
+    return blocks
+
+
+def _described(path, describe):
+    """``describe(record)`` of the JSON file at ``path``, or what is wrong with the file: a record another tool
+    wrote is shown, never trusted to be well-formed."""
+    import json
+
+    try:
+        return describe(json.loads(path.read_text(encoding="utf-8")))
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
+        return f"{path}: unreadable ({type(exc).__name__}: {exc})"
 
 
 def _correlation(xs, ys):

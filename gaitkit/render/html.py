@@ -36,6 +36,11 @@ def paragraph(text, css_class=None):
     return f"<p{attribute}>{html.escape(text)}</p>"
 
 
+def link(href, text, before=""):
+    """A paragraph: ``before`` and a link to ``href`` (a relative path or URL) reading ``text``."""
+    return f'<p>{html.escape(before)}<a href="{html.escape(href, quote=True)}">{html.escape(text)}</a></p>'
+
+
 def preformatted(lines):
     """Lines of monospaced text (a terminal gait diagram)."""
     return "<pre>" + html.escape("\n".join(lines)) + "</pre>"

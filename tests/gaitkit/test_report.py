@@ -8,7 +8,7 @@ import pytest
 from gaitkit.sim.robot import default_robot
 
 from gaitkit.cli import main
-from tests.cli import ROOT, gaitkit
+from tests.cli import GAITS, ROOT, gaitkit
 from tests.gaitkit.render.test_html import external_references
 from tests.gaitkit.run_fixtures import sealed, write_evolve_dir, write_experiment_dir
 
@@ -206,3 +206,43 @@ def test_no_physics_leaves_out_the_walk(tmp_path):
     assert result.returncode == 0, result.stderr
     assert "from above" not in (run / "report" / "report.html").read_text()
     assert not (run / "report" / "path.png").exists()
+
+
+def test_pipeline_summary_reads_the_verify_and_build_records_beside_the_run(tmp_path):
+    """The make-run layout: DIR/evolve (the run), DIR/verify.json (gaitkit verify -o) and
+    DIR/bitstream-icestick/report.json (gaitkit build's report, made here by its own function from a resource
+    report, since a real build takes a minute)."""
+    import types
+
+    from gaitkit.gait_compiler import compile_sequence
+    from gaitkit.hdl.boards import board_by_name
+    from gaitkit.hdl.report import ResourceReport
+    from gaitkit.sim.sequence import ActivationSequence
+
+    from gaitkit.commands.build import build_report as bitstream_report
+
+    run = tmp_path / "evolve"
+    best = write_evolve_dir(run, default_robot(), seed=5, generations=6, snapshots=(6,))
+    sequence = ActivationSequence.from_marked(best["expanded"])
+    board = board_by_name("icestick")
+    resources = ResourceReport("icestick", "iCE40HX1K", 861, 1280, 400, 700, 60, 2, 16, 15, 96, 106.2, 12.0, "clk")
+    bitstream = tmp_path / "gaitkit.bin"
+    bitstream.write_bytes(b"\0")
+    result = types.SimpleNamespace(report=resources, bitstream=bitstream, sha256="0" * 64, verilog_sha256="1" * 64)
+    record = bitstream_report(run / "best.json", default_robot(), sequence, compile_sequence(sequence), board,
+                              result, "test")
+    (tmp_path / "bitstream-icestick").mkdir()
+    (tmp_path / "bitstream-icestick" / "report.json").write_text(json.dumps(record))
+    (tmp_path / "walk.gif").write_bytes(b"GIF89a")
+    verified = gaitkit("verify", GAITS / "tripod.json", "--activations", 1, "-o", tmp_path / "verify.json")
+    assert verified.returncode == 0, verified.stderr
+    result = gaitkit("report", run, "--no-physics")
+    assert result.returncode == 0, result.stderr
+    text = (run / "report" / "report.html").read_text()
+    assert "The pipeline at a glance" in text
+    assert ("iCEstick (iCE40HX1K-TQ144): 861 of 1280 logic cells, 2 block RAMs, Fmax 106.2 MHz for the 12 MHz "
+            "clock</td>") in text
+    # The verified gait is the tripod, not this run's best: the summary says so.
+    assert "6 frames x 12 servos equal the model at 12 MHz in CXXRTL" in text and "NOT this run&#x27;s best" in text
+    assert "not walked (--no-physics)" in text and "words of 256" in text
+    assert '<a href="../../walk.gif">the walk, animated (GIF)</a>' in text
