@@ -51,7 +51,6 @@ def build_report(output, robot, note, version, physics=True):
 
     from ..render import html, verdicts
     from ..render.plots import fitness_chart, gait_chart, generations_chart, scatter_chart
-    from ..render.terminal import diagram, metrics
     from ..runs import Experiment
     from .show import steady_analysis
 
@@ -87,7 +86,7 @@ def build_report(output, robot, note, version, physics=True):
         name = f"gait-{label}.png"
         images[name] = gait_chart(analysis, title)
         gait_blocks += [html.heading(f"{label}: best gait (generation {run.best.generation})", 3),
-                        html.image(images[name], title), html.preformatted(diagram(analysis) + metrics(analysis))]
+                        html.image(images[name], title), *_gait_tables(analysis)]
         if abs(analysis.distance_cm - run.best.distance_cm) > DISTANCE_SLACK_CM:
             warnings.append(f"{label}: recorded distance {run.best.distance_cm:.2f} cm, the model gives "
                             f"{analysis.distance_cm:.2f} cm on this robot")
@@ -232,6 +231,34 @@ def _pipeline_summary(output, robot, runs, walked):
         blocks.append(html.link(os.path.relpath(animation, output.path / "report"), "the walk, animated (GIF)",
                                 "In physics, seen from above: "))
     return blocks
+
+
+def _gait_tables(analysis):
+    """A gait's metrics as tables (its stance diagram is the chart above them): the cycle, stride, stance,
+    margin, distance and both verdicts with the class's evidence; then duty and phase per leg."""
+    from gaitkit.sim.activation import LEG_COUNT, LEG_LABELS
+
+    from ..render import html, verdicts
+
+    a = analysis
+    stride = (f"{a.stride_period:g} activations ({a.strides} per cycle)" if a.strides else
+              "none (no leg changes between stance and swing)")
+    if a.min_margin_mm is None:
+        margin = "undefined (the body lies on its belly throughout)"
+    else:
+        margin = (f"min {a.min_margin_mm:.1f} mm at activation {a.min_margin_at} of the cycle "
+                  f"({'inside' if a.min_margin_mm >= 0 else 'OUTSIDE'} the support polygon); belly down in "
+                  f"{a.belly_down} activation(s)")
+    rows = [["steady-state cycle", f"activations {a.start}..{a.start + a.period - 1} of the played sequence "
+                                   f"({a.period}, periodic after {a.settle_cycles} repetition(s))"],
+            ["stride period", stride], ["fewest legs in stance", a.min_legs_in_stance],
+            ["static stability margin", margin],
+            ["distance", f"{a.distance_cm:.2f} cm in 300 activations ({a.cycle_distance_cm:.2f} cm per cycle)"],
+            [verdicts.IN_NATURE, verdicts.yes_no(a.tripod_in_nature)],
+            [verdicts.GAIT_CLASS, "; ".join([a.classification, *a.evidence])]]
+    legs = [[f"{leg} {LEG_LABELS[leg]}", round(a.duty[leg], 2), "-" if a.phase[leg] is None else round(a.phase[leg], 2)]
+            for leg in range(LEG_COUNT)]
+    return [html.table(["metric", "value"], rows), html.table(["leg", "duty", "phase (of leg 0's)"], legs)]
 
 
 def _described(path, describe):

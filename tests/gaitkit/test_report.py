@@ -52,9 +52,11 @@ def test_experiment_report(experiment, tmp_path):
         assert f"<td>{round(recorded['mean_distance_cm'][str(generation)], 2)}</td>" in text
     assert "physics cm" in text and "duty R1" in text and "Model vs physics" in text
     assert "The best gait in physics, from above" in text and "cm along the starting heading" in text
-    assert text.count("static stability margin: ") == 3 and "  leg 5 L3  " in text
-    # Each gait's metrics and chart title name both tripod verdicts.
-    assert text.count("\ntripod in nature: ") == text.count("\ngait class: ") == 3
+    assert text.count("<td class=\"text\">static stability margin</td>") == 3 and ">5 L3</td>" in text
+    assert "<pre>" not in text      # gait sections are tables, not terminal dumps
+    # Each gait's metrics table and chart title name both tripod verdicts.
+    assert text.count("<td class=\"text\">tripod in nature</td>") == text.count(
+        "<td class=\"text\">gait class</td>") == 3
     assert text.count("; tripod in nature: ") == 3
     assert "warning" not in result.stderr
 
