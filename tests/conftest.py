@@ -58,6 +58,7 @@ SYSTEM = (
     "tests/hdl/test_cxxrtl.py",
     "tests/hdl/test_fullrate.py",
     "tests/hdl/test_simboard.py",
+    "tests/gaitkit/test_report_browser.py",
     "tests/hdl/test_verilog.py",
     "tests/gaitkit/test_evolve.py::test_resume_after_sigkill_and_ctrl_c_matches_an_uninterrupted_run",
     "tests/gaitkit/test_evolve.py::test_kills_inside_checkpoint_writes_leave_nothing_behind",
