@@ -23,6 +23,11 @@ class _SourceFolderGuard(importlib.abc.MetaPathFinder):
 
 sys.meta_path.insert(0, _SourceFolderGuard())
 
+# MuJoCo picks its rendering backend when first imported; a test may import it before gaitkit.sim.physics does.
+from gaitkit.sim.physics.render import prefer_offscreen  # noqa: E402
+
+prefer_offscreen()
+
 # The Ctrl-C tests need SIGINT delivered, here and in the processes the tests start. A shell that runs the suite
 # as a background job (no job control, as in some CI scripts) starts it with SIGINT ignored; Python then leaves
 # it ignored, and so does every child. A handler of our own is reset to the default in a child at exec.

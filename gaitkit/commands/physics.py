@@ -28,8 +28,11 @@ def versions():
 @click.option("--path", "path_png", type=click.Path(dir_okay=False), default=None,
               help="Also draw the top view of the body's path and the feet's footprints to this PNG (or .svg).")
 @click.option("--animate", "animate_gif", type=click.Path(dir_okay=False), default=None,
-              help="Also write a GIF of the walk seen from above, one frame per activation, in real time.")
-def command(gait, robot_path, activations, as_json, path_png, animate_gif):
+              help="Also write a GIF of the walk, one frame per activation, in real time.")
+@click.option("--view", type=click.Choice(["auto", "3d", "top"]), default="auto", show_default=True,
+              help="The animation's view: MuJoCo's rendering (3d; needs EGL or OSMesa and PyOpenGL), the top "
+                   "view, or 3d where it can render and the top view elsewhere (auto).")
+def command(gait, robot_path, activations, as_json, path_png, animate_gif, view):
     """Run GAIT in physics (MuJoCo, generated from the robot TOML) and print how far it walked.
 
     Distance is along the heading after settling, lateral drift positive to the robot's left, heading
@@ -44,6 +47,10 @@ def command(gait, robot_path, activations, as_json, path_png, animate_gif):
 
     from ..gaits import load_gait
 
+    if animate_gif and view != "top":
+        from gaitkit.sim.physics.render import prefer_offscreen
+
+        prefer_offscreen()          # before mujoco is first imported: it reads MUJOCO_GL then
     robot = load_robot_option(robot_path)
     sequence = load_gait(gait)
     for target in filter(None, (path_png, animate_gif)):
@@ -53,7 +60,7 @@ def command(gait, robot_path, activations, as_json, path_png, animate_gif):
     progress = Progress("physics", activations, unit="activation", score=None, after=2.0)
     result = simulate(robot, [sequence], activations, progress=lambda done, total: progress(done))[0]
     if path_png or animate_gif:
-        _draw(robot, sequence, activations, gait, path_png, animate_gif)
+        _draw(robot, sequence, activations, gait, path_png, animate_gif, view)
     model_cm = subunits_to_cm(int(total_movement(robot, expand([sequence], activations))[0]))
     if as_json:
         report = {
@@ -77,8 +84,8 @@ def command(gait, robot_path, activations, as_json, path_png, animate_gif):
     click.echo(f"upright:        {'yes' if result.upright else 'NO'} (largest tilt {result.max_tilt_deg:.1f} deg)")
 
 
-def _draw(robot, sequence, activations, gait, path_png, animate_gif):
-    """The top-view chart and animation of the walk (sim.physics.track, gaitkit.render.track)."""
+def _draw(robot, sequence, activations, gait, path_png, animate_gif, view):
+    """The top-view chart and the animation of the walk (sim.physics.track and .render, gaitkit.render.track)."""
     from pathlib import Path
 
     from gaitkit.sim.files import write_atomic
@@ -87,12 +94,30 @@ def _draw(robot, sequence, activations, gait, path_png, animate_gif):
 
     from ..render.track import track_animation, track_chart
 
-    walked = track(PhysicsRobot(robot, nthread=1), sequence.activations(activations))
+    physics_robot = PhysicsRobot(robot, nthread=1)
+    played = sequence.activations(activations)
+    walked = track(physics_robot, played)
     title = f"{Path(gait).name} in physics ({robot.name})"
     if path_png:
         fmt = "svg" if str(path_png).lower().endswith(".svg") else "png"
         write_atomic(path_png, track_chart(walked, title, fmt))
         click.echo(f"wrote {path_png}")
     if animate_gif:
-        write_atomic(animate_gif, track_animation(walked, title))
-        click.echo(f"wrote {animate_gif}")
+        gif, how = None, "seen from above"
+        if view != "top":
+            from gaitkit.sim.errors import ToolchainError
+            from gaitkit.sim.physics.render import RenderUnavailable, render_walk
+
+            from ..render.track import frames_gif
+
+            try:
+                gif, how = frames_gif(render_walk(physics_robot, played)), "rendered by MuJoCo"
+            except RenderUnavailable as exc:
+                if view == "3d":
+                    raise ToolchainError(f"{exc}; install libegl1 (or libosmesa6 and MUJOCO_GL=osmesa) and "
+                                         "pyopengl, or use --view top") from None
+                click.echo(f"gaitkit: {exc}; drawing the top view instead", err=True)
+        if gif is None:
+            gif = track_animation(walked, title)
+        write_atomic(animate_gif, gif)
+        click.echo(f"wrote {animate_gif} ({how})")

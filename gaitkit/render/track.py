@@ -10,7 +10,7 @@ from gaitkit.sim.activation import LEG_COUNT, LEG_LABELS
 
 from .plots import _colours, _encode, _figure
 
-__all__ = ["track_animation", "track_chart", "track_figure"]
+__all__ = ["frames_gif", "track_animation", "track_chart", "track_figure"]
 
 #: Heading marks along the path, one per this many activations.
 _MARK_EVERY = 10
@@ -102,3 +102,16 @@ def track_animation(track, title, fps=10):
         target = Path(folder) / "walk.gif"
         animation.save(str(target), writer=PillowWriter(fps=fps))
         return target.read_bytes()
+
+
+def frames_gif(frames, fps=10):
+    """RGB frames (height x width x 3 arrays) as looping GIF bytes, ``fps`` frames a second."""
+    import io
+
+    from PIL import Image
+
+    images = [Image.fromarray(frame) for frame in frames]
+    buffer = io.BytesIO()
+    images[0].save(buffer, format="GIF", save_all=True, append_images=images[1:], duration=round(1000 / fps),
+                   loop=0)
+    return buffer.getvalue()

@@ -138,3 +138,18 @@ def test_unwritable_animation_is_bad_input_before_anything_runs(tmp_path):
     result = gaitkit("physics", GAITS / "tripod.json", "--animate", tmp_path / "a-file" / "x.gif",
                      "--activations", 3)
     assert result.returncode == 2 and result.stderr.count("\n") == 1 and "x.gif" in result.stderr
+
+
+def test_animation_falls_back_to_the_top_view_where_mujoco_cannot_render(tmp_path, monkeypatch):
+    from gaitkit.sim.physics import render
+
+    def unavailable(*args, **kwargs):
+        raise render.RenderUnavailable("MuJoCo cannot render offscreen (MUJOCO_GL='egl'): no EGL here")
+
+    monkeypatch.setattr(render, "render_walk", unavailable)
+    gif = tmp_path / "walk.gif"
+    auto = gaitkit("physics", GAITS / "tripod.json", "--activations", 3, "--animate", gif)
+    assert auto.returncode == 0 and "drawing the top view instead" in auto.stderr
+    assert f"wrote {gif} (seen from above)" in auto.stdout and gif.read_bytes().startswith(b"GIF8")
+    forced = gaitkit("physics", GAITS / "tripod.json", "--activations", 3, "--animate", gif, "--view", "3d")
+    assert forced.returncode == 3 and "use --view top" in forced.stderr and forced.stderr.count("\n") == 1
