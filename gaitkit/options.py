@@ -40,17 +40,16 @@ class FiniteFloatRange(click.FloatRange):
 def robot_option(function):
     """``--robot FILE``: the robot description (default: the bundled ServoBot)."""
     return click.option("--robot", "robot_path", type=click.Path(dir_okay=False), default=None,
-                        help="Robot description TOML (default: the bundled nominal ServoBot).")(function)
+                        show_default="the bundled nominal ServoBot", help="Robot description TOML.")(function)
 
 
 def restart_option(function):
     """``--restart-after N``: generations without a new champion before a population starts again (0: never)."""
     from gaitkit.cga.config import Config  # here, not above: only the commands that take the option need it
 
-    return click.option("--restart-after", type=int, default=None,
+    return click.option("--restart-after", type=int, default=None, show_default=str(Config.restart_after),
                         help="Start a population again from random individuals, keeping its best so far, after N "
-                             "generations without a new best (0: never, as in the paper; "
-                             f"default {Config.restart_after}).")(function)
+                             "generations without a new best (0: never, as in the paper).")(function)
 
 
 #: The model profiles, as sim.robot.MODEL_PROFILES names them (stated here so that --help need not import sim).
@@ -60,9 +59,9 @@ MODEL_CHOICES = ("paper", "gaitkit")
 def model_option(function):
     """``--model paper|gaitkit``: the model profile, overriding the robot file's ``[model] profile``."""
     return click.option("--model", "model", type=click.Choice(MODEL_CHOICES), default=None,
+                        show_default="the robot file's [model] profile, else gaitkit",
                         help="Model profile (docs/model.md): paper = the paper's Figure 3 as written, gaitkit = "
-                             "the planar model with heading. Default: the robot file's [model] profile, "
-                             "else gaitkit.")(function)
+                             "the planar model with heading.")(function)
 
 
 def straight_option(function):

@@ -43,8 +43,9 @@ HELD_OUT_SEED = 0
 @click.option("--probes", type=click.IntRange(min=1, max=1000), default=DEFAULT_PROBES, show_default=True,
               help="With --physics-robot: probe walks to fit to.")
 @click.option("--held-out", "held_out", type=click.IntRange(min=0, max=1000), default=None,
-              help=f"Walks held out of the fit: with --physics-robot, per validation family (default "
-                   f"{DEFAULT_HELD_OUT}); with --measurements, rows (default a quarter of them).")
+              show_default=f"{DEFAULT_HELD_OUT} per family, or a quarter of the rows",
+              help="Walks held out of the fit: with --physics-robot, per validation family; with --measurements, "
+                   "rows.")
 @click.option("--activations", type=click.IntRange(min=1, max=10_000), default=100, show_default=True,
               help="With --physics-robot: activations per walk.")
 @click.option("--report", "report_path", type=click.Path(dir_okay=False), default=None,

@@ -14,7 +14,7 @@ __all__ = ["command"]
 @click.option("-o", "--out", "--output", "output", required=True, type=click.Path(dir_okay=False),
               help="Image file to write (.hex, .bin, .ihex/.ihx or .json).")
 @click.option("--format", "fmt", default=None, metavar="hex|bin|ihex|json",
-              help="Output format (default: from the output file's suffix).")
+              show_default="from the output file's suffix", help="Output format.")
 @click.option("--depth", type=click.IntRange(min=1, max=1 << 16), default=256, show_default=True,
               help="ROM depth in 16-bit words (256 = one iCE40 4-kbit block RAM).")
 @click.option("--rle", is_flag=True, help="Run-length layout: an activation and a repeat count per word.")

@@ -12,9 +12,9 @@ __all__ = ["command"]
 @click.command("decode")
 @click.argument("image_path", metavar="IMAGE", type=click.Path(dir_okay=False))
 @click.option("--count", type=click.IntRange(min=0, max=MAX_COUNT), default=None,
-              help="Activations to play (default: the tail and two passes of the cycle).")
+              show_default="the tail and two passes of the cycle", help="Activations to play.")
 @click.option("--format", "fmt", default=None, metavar="hex|bin|ihex|json",
-              help="Image format (default: from the suffix, else the content).")
+              show_default="from the suffix, else the content", help="Image format.")
 @click.option("--json", "as_json", is_flag=True, help="Print the image's geometry and the stream as JSON.")
 def command(image_path, count, fmt, as_json):
     """Play IMAGE as the sequencer does (tail once, then the cycle forever) and print one activation a line."""

@@ -125,12 +125,13 @@ def summary(run):
 @click.command("evolve")
 @robot_option
 @model_option
-@click.option("--seed", type=int, default=None, help="Random seed (default 0).")
-@click.option("--generations", type=int, default=None, help=f"Generations to run (default {Config.generations}).")
-@click.option("--population", type=int, default=None, help=f"Individuals per population (default {Config.population}).")
+@click.option("--seed", type=int, default=None, show_default="0", help="Random seed.")
+@click.option("--generations", type=int, default=None, show_default=str(Config.generations), help="Generations to run.")
+@click.option("--population", type=int, default=None, show_default=str(Config.population),
+              help="Individuals per population.")
 @click.option("--snapshots", default=None,
-              help="Comma-separated generations whose best individual is kept (default "
-                   f"{','.join(map(str, DEFAULT_SNAPSHOTS))} within the run, and the last).")
+              show_default=f"{','.join(map(str, DEFAULT_SNAPSHOTS))} within the run, and the last",
+              help="Comma-separated generations whose best individual is kept.")
 @restart_option
 @straight_option
 @click.option("--checkpoint-every", type=int, default=CHECKPOINT_EVERY, show_default=True,

@@ -26,8 +26,8 @@ MAX_POPULATIONS = 1000
               help="Individuals per population.")
 @click.option("--generations", type=int, default=Config.generations, show_default=True, help="Generations to run.")
 @click.option("--snapshots", default=None,
-              help=f"Comma-separated snapshot generations (default {','.join(map(str, DEFAULT_SNAPSHOTS))} within "
-                   "the run, and the last).")
+              show_default=f"{','.join(map(str, DEFAULT_SNAPSHOTS))} within the run, and the last",
+              help="Comma-separated snapshot generations.")
 @restart_option
 @straight_option
 @click.option("-o", "--out", "out", type=click.Path(file_okay=False), required=True, help="Output directory DIR.")

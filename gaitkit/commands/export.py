@@ -22,7 +22,8 @@ __all__ = ["command", "stream_rows"]
 @click.option("--baud", type=click.IntRange(1200, 3_000_000), default=115_200, show_default=True,
               help="With --port: the SSC-32's baud rate (its jumpers set it).")
 @click.option("--activations", type=click.IntRange(min=1, max=1_000_000), default=None,
-              help="SSC-32: activations to write (default 300) or to stream (default: until Ctrl-C).")
+              show_default="300 to a file, until Ctrl-C to a port",
+              help="SSC-32: activations to write, or to stream.")
 def command(gait, robot_path, controller, out, port, baud, activations):
     """Write GAIT for a servo controller: per activation the twelve widths the FPGA would produce, on the
     channels of the robot TOML's [servo_controller] table (docs/servo-controllers.md)."""

@@ -284,9 +284,9 @@ def _correlation(xs, ys):
 @click.command("report")
 @click.argument("directory", type=click.Path(file_okay=True))
 @click.option("--robot", "robot_path", type=click.Path(dir_okay=False), default=None,
-              help="Analyse on this robot TOML (default: the recorded robot, found by its sha256).")
+              show_default="the recorded robot, found by its sha256", help="Analyse on this robot TOML.")
 @click.option("-o", "--out", "out_dir", type=click.Path(file_okay=False), default=None,
-              help="Where to write report.html and the PNGs (default: DIRECTORY/report).")
+              show_default="DIRECTORY/report", help="Where to write report.html and the PNGs.")
 @click.option("--trust-unsealed", is_flag=True,
               help="Accept results of an older gaitkit, which carry no digest (their numbers are then taken on "
                    "trust).")

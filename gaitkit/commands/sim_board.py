@@ -11,7 +11,7 @@ __all__ = ["command"]
 @click.option("--link", "link", type=click.Path(dir_okay=False), required=True,
               help="Where to link the pseudo-terminal's name (the PATH to give upload/query --port).")
 @click.option("--gait", type=click.Path(dir_okay=False), default=None,
-              help="The gait the board starts with (default: the bundled tripod).")
+              show_default="the bundled tripod", help="The gait the board starts with.")
 @robot_option
 @click.option("--frames", "frames", type=click.Path(dir_okay=False), default=None,
               help="Log every PWM frame as a JSON line (frame, widths_us, image_crc); in place when stopped.")

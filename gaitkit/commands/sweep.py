@@ -68,16 +68,17 @@ def experiment_populations(name, robot, config, seed, populations, directory, sc
 def scheduler_option(function):
     """``--scheduler ADDRESS``: a Dask scheduler to run the runs on."""
     return click.option("--scheduler", default=None, metavar="ADDRESS",
-                        help="A Dask scheduler's address (tcp://host:8786) to run on its workers (default: an "
-                             "embedded LocalCluster on this machine). See docs/sweep.md.")(function)
+                        show_default="an embedded LocalCluster on this machine",
+                        help="A Dask scheduler's address (tcp://host:8786) to run on its workers. See "
+                             "docs/sweep.md.")(function)
 
 
 @click.command("sweep")
 @click.argument("spec", type=click.Path(dir_okay=False))
 @click.option("-o", "--out", "out", type=click.Path(file_okay=False), required=True, help="Output directory DIR.")
 @scheduler_option
-@click.option("--workers", type=click.IntRange(min=1, max=1024), default=None,
-              help="Worker processes of the embedded cluster (default: one per core).")
+@click.option("--workers", type=click.IntRange(min=1, max=1024), default=None, show_default="one per core",
+              help="Worker processes of the embedded cluster.")
 def command(spec, out, scheduler, workers):
     """Run the grid of evolve runs that SPEC (TOML, docs/sweep.md) names: each run in DIR/runs/NAME, written
     as `gaitkit evolve` writes it alone, and DIR/sweep.json and DIR/summary.csv over all of them. Run it

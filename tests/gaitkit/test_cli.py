@@ -126,3 +126,21 @@ def test_every_command_has_an_example_and_the_exit_statuses_that_parse():
         options = {opt for p in command.params for opt in p.opts}
         if options & {"--out", "--output"}:
             assert {"-o", "--out"} <= options, name
+
+
+def test_defaults_are_shown_one_way_in_every_help():
+    """Every option that has a default shows it as click's ``[default: ...]`` (a computed one described in
+    words, e.g. ``[default: the bundled nominal ServoBot]``), never in the help's prose."""
+    import click
+
+    from gaitkit.cli import COMMANDS, cli
+
+    for name in COMMANDS:
+        command = cli.get_command(None, name)
+        text = gaitkit(name, "--help").stdout
+        assert "(default" not in text and "Default:" not in text, name
+        for param in command.params:
+            if isinstance(param, click.Option) and not param.is_flag and not param.required \
+                    and param.default is not None \
+                    and not param.hidden and param.name != "help":
+                assert param.show_default, (name, param.name)
