@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from ..activation import LEFT_LEGS, LEG_COUNT, LEG_LABELS
 from ..robot import ACTIVATION_MS
 
-__all__ = ["LENGTH_UNIT_M", "LegGeometry", "leg_geometry", "mjcf", "servo_rates"]
+__all__ = ["LENGTH_UNIT_M", "LegGeometry", "belly_box", "leg_geometry", "mjcf", "servo_rates"]
 
 #: The robot file's length unit, 0.1 mm, in metres.
 LENGTH_UNIT_M = 1e-4
@@ -61,6 +61,18 @@ def leg_geometry(robot):
     return tuple(legs)
 
 
+def belly_box(robot):
+    """The belly box's ``(centre_x, half_x, half_y)`` in metres, body frame: it spans the hips in x (and two
+    foot radii beyond them) and reaches the nearest hip in y; its underside is the belly plane. The leg-state
+    model's rocking rule lands on its corners (sim.rules.rocking_support)."""
+    geometry = leg_geometry(robot)
+    xs = [g.hip_x for g in geometry]
+    half_x = (max(xs) - min(xs)) / 2 + robot.physics.foot_radius_mm * 1e-3 * 2
+    centre_x = (max(xs) + min(xs)) / 2
+    half_y = min(abs(g.hip_y) for g in geometry)
+    return centre_x, half_x, half_y
+
+
 def servo_rates(robot):
     """Per leg ``(up, down, back, forward)`` servo speeds: m/s for lift, rad/s for swing.
 
@@ -88,10 +100,7 @@ def mjcf(robot):
     radius = p.foot_radius_mm * 1e-3
     height = p.body_height_mm * 1e-3
     # The body box spans the hips, which sit on its sides.
-    xs = [g.hip_x for g in geometry]
-    half_x = (max(xs) - min(xs)) / 2 + radius * 2
-    centre_x = (max(xs) + min(xs)) / 2
-    half_y = min(abs(g.hip_y) for g in geometry)
+    centre_x, half_x, half_y = belly_box(robot)
     mass = p.body_mass_g * 1e-3
     inertia = [mass / 3 * (b * b + c * c) for b, c in ((half_y, height / 2), (half_x, height / 2), (half_x, half_y))]
     com = (robot.com_x * LENGTH_UNIT_M, robot.com_y * LENGTH_UNIT_M, height / 2)
