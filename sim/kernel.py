@@ -21,7 +21,22 @@ import numba
 import numpy as np
 
 from . import rules
-from .legs import COM_X, COM_Y, MARGIN, PENALTY, PROFILE, TIPPED, TOLERANCE, WEIGHT, compile_robot, supported
+from .legs import (
+    BELLY_FRONT,
+    BELLY_HALF_Y,
+    BELLY_REAR,
+    COM_X,
+    COM_Y,
+    HOLDS,
+    INSIDE,
+    PENALTY,
+    PROFILE,
+    TIPPED,
+    TOLERANCE,
+    WEIGHT,
+    compile_robot,
+    verdict,
+)
 from .rules import HEADING_UNITS, PAPER, POSITION_BITS
 
 __all__ = ["MEMO_TYPE", "PARALLEL_STEPS", "RUN_MEMO_BITS", "TABLES_TYPE", "call_memo", "int_array", "kernel_tables",
@@ -39,6 +54,8 @@ if "NUMBA_THREADING_LAYER" not in os.environ:
 _contact = numba.njit(cache=True, inline="always")(rules.contact)
 _credited = numba.njit(cache=True, inline="always")(rules.credited_movement)
 _motion = numba.njit(cache=True, inline="always")(rules.body_motion)
+_rocking = numba.njit(cache=True, inline="always")(rules.rocking_support)
+_rocked = numba.njit(cache=True)(rules.rocked_motion)
 _step_motion = numba.njit(cache=True)(rules.step_motion)
 _displacement = numba.njit(cache=True)(rules.displacement)
 _trig = numba.njit(cache=True)(rules.trig)
@@ -375,6 +392,7 @@ def play_rows(tables, memo, lane, words, repetitions, tail, count, totals, ends,
                         for i in range(6):
                             feet_x[i] = foot_x[i] - back[i, h[i]]
                         balanced = False
+                        held = 0
                         for attempt in range(2):
                             if attempt == 1:
                                 # A body that cannot stand on its lowest feet tips onto every foot below the belly.
@@ -385,14 +403,15 @@ def play_rows(tables, memo, lane, words, repetitions, tail, count, totals, ends,
                             for i in range(6):
                                 legs += (mask >> i) & 1
                             if legs < 3:
-                                balanced = False
+                                held = 0
                             elif table:
                                 s = base[mask]
                                 for i in range(6):
                                     s += h[i] * stride[mask, i]
-                                balanced = support[s] != 0
+                                held = support[s]
                             else:
-                                balanced = supported(feet_x, foot_y, mask, body[COM_X], body[COM_Y], body[MARGIN])
+                                held = verdict(feet_x, foot_y, mask, body)
+                            balanced = held == HOLDS
                         for i in range(6):
                             bit = (word >> (10 - 2 * i)) & 1
                             delta[i] = back_moved[i, h[i], bit, half]
@@ -402,9 +421,26 @@ def play_rows(tables, memo, lane, words, repetitions, tail, count, totals, ends,
                         if profile == PAPER:
                             forward = _credited(delta, mask, balanced, penalty, weight)
                             continue
-                        # One call site: numba inlines the rule wherever it is called.
-                        forward_1, lateral_1, turn_1 = _motion(feet_x, foot_y, delta, mask, balanced, body[COM_X],
-                                                               body[COM_Y], tipped, loads)
+                        edge_a = edge_b = landing = -1
+                        if held == INSIDE:
+                            # Inside the support but nearer than the margin to its weakest edge: it rocks over it.
+                            edge_a, edge_b, landing = _rocking(feet_x, foot_y, ups, mask, body[COM_X], body[COM_Y],
+                                                               body[BELLY_FRONT], body[BELLY_REAR],
+                                                               body[BELLY_HALF_Y])
+                        if edge_a >= 0:
+                            if landing < 6:
+                                x_m, y_m, d_m = feet_x[landing], foot_y[landing], delta[landing]
+                            else:
+                                x_m = body[BELLY_FRONT] if landing < 8 else body[BELLY_REAR]
+                                y_m = -body[BELLY_HALF_Y] if landing % 2 == 0 else body[BELLY_HALF_Y]
+                                d_m = 0
+                            forward_1, lateral_1, turn_1 = _rocked(feet_x[edge_a], foot_y[edge_a], delta[edge_a],
+                                                                   feet_x[edge_b], foot_y[edge_b], delta[edge_b],
+                                                                   x_m, y_m, d_m)
+                        else:
+                            # One call site: numba inlines the rule wherever it is called.
+                            forward_1, lateral_1, turn_1 = _motion(feet_x, foot_y, delta, mask, balanced,
+                                                                   body[COM_X], body[COM_Y], tipped, loads)
                         if half == 0:
                             forward_0, lateral_0, turn_0 = forward_1, lateral_1, turn_1
                         else:

@@ -9,10 +9,11 @@ numbers them and tabulates each move as a jump between numbers. The kernel then 
 Balance (:func:`sim.rules.support_holds`) depends only on which legs are grounded and where their
 feet stand, that is, on the grounded legs' horizontal numbers. Where those take few values (the default
 robot: seven per leg; a leg whose throw its rate does not halve evenly, a dozen or two) every case is decided
-once, here, into :class:`Legs` ``.support``: one verdict per (grounded mask, horizontal number of each grounded
-leg), at most :data:`SUPPORT_TABLE_LIMIT` of them. Beyond that (legs with hundreds of positions) ``.support``
-is empty and the kernel decides each case as it meets it (measured: 1.9-2.1 times the time on random
-chromosomes; about the same on a generation's offspring, whose genes the kernel's memo mostly replays).
+once, here, into :class:`Legs` ``.support``: one verdict (:func:`verdict`: holds at the balance margin, holds
+only without it, or not) per (grounded mask, horizontal number of each grounded leg), at most
+:data:`SUPPORT_TABLE_LIMIT` of them. Beyond that (legs with hundreds of positions) ``.support`` is empty
+and the kernel decides each case as it meets it (measured: 1.9-2.1 times the time on random chromosomes;
+about the same on a generation's offspring, whose genes the kernel's memo mostly replays).
 """
 
 from dataclasses import dataclass
@@ -21,16 +22,20 @@ from functools import lru_cache
 import numba
 import numpy as np
 
-from .model import profile_number
+from .model import belly_corners, profile_number
 from .rules import PAPER, SUBUNITS, move, rate_share, support_holds
 
-__all__ = ["SUPPORT_TABLE_LIMIT", "Legs", "automaton", "compile_robot", "supported"]
+__all__ = ["HOLDS", "INSIDE", "OUT", "SUPPORT_TABLE_LIMIT", "Legs", "automaton", "compile_robot", "supported",
+           "verdict"]
 
 #: The largest balance table built (verdicts, one byte each); beyond it the kernel decides case by case.
 SUPPORT_TABLE_LIMIT = 1 << 22
 
 #: Columns of :attr:`Legs.body`.
-COM_X, COM_Y, TOLERANCE, PENALTY, WEIGHT, MARGIN, PROFILE, TIPPED = range(8)
+COM_X, COM_Y, TOLERANCE, PENALTY, WEIGHT, MARGIN, PROFILE, TIPPED, BELLY_FRONT, BELLY_REAR, BELLY_HALF_Y = range(11)
+#: :attr:`Legs.support`'s verdicts: the feet cannot hold the CoM, they hold it at the balance margin, or it is
+#: inside their polygon but nearer than the margin to an edge (where the gaitkit profile's body rocks).
+OUT, HOLDS, INSIDE = 0, 1, 2
 
 
 @dataclass(frozen=True, eq=False)
@@ -47,8 +52,8 @@ class Legs:
     foot_x: np.ndarray          #: (6,) foot x completely forward
     foot_y: np.ndarray          #: (6,)
     body: np.ndarray            #: com x, com y, contact tolerance, penalty (subunits), asymmetry weight, margin,
-                                #: profile, tipped percent (the columns above)
-    support: np.ndarray         #: int8 verdicts, empty when too large (see the module docstring)
+                                #: profile, tipped percent, the belly's front x, rear x, half width (the columns above)
+    support: np.ndarray         #: int8 verdicts (OUT, HOLDS, INSIDE), empty when too large (module docstring)
     support_base: np.ndarray    #: (64,) where each grounded mask's verdicts start
     support_stride: np.ndarray  #: (64, 6) per mask, each leg's number's stride (0 for legs not grounded)
 
@@ -118,8 +123,19 @@ def _fill(support, base, sizes, back, foot_x, foot_y, body):
                 if (mask >> i) & 1:
                     feet_x[i] = foot_x[i] - back[i, rest % sizes[i]]
                     rest //= sizes[i]
-            support[base[mask] + case] = supported(feet_x, foot_y, mask, body[COM_X], body[COM_Y], body[MARGIN])
+            support[base[mask] + case] = verdict(feet_x, foot_y, mask, body)
     return support
+
+
+@numba.njit(cache=True)
+def verdict(feet_x, feet_y, mask, body):
+    """:data:`HOLDS` if the feet in ``mask`` hold the CoM at the balance margin (:func:`sim.rules.support_holds`),
+    :data:`INSIDE` if only without it, else :data:`OUT`."""
+    if supported(feet_x, feet_y, mask, body[COM_X], body[COM_Y], body[MARGIN]):
+        return HOLDS
+    if body[MARGIN] > 0 and supported(feet_x, feet_y, mask, body[COM_X], body[COM_Y], 0):
+        return INSIDE
+    return OUT
 
 
 def _support_layout(sizes, limit):
@@ -164,7 +180,7 @@ def _compiled(robot, support_limit):
     penalty = robot.balance_penalty * SUBUNITS // (1 if profile == PAPER else 2)
     margin = 0 if profile == PAPER else robot.balance_margin
     body = np.array([robot.com_x, robot.com_y, robot.contact_tolerance, penalty, robot.asymmetry_weight, margin,
-                     profile, robot.tipped_percent], dtype=np.int64)
+                     profile, robot.tipped_percent, *belly_corners(robot)], dtype=np.int64)
     sizes = np.array([len(p) for p, _ in horizontal], dtype=np.int64)
     layout = _support_layout(sizes, support_limit)
     if layout is None:

@@ -8,6 +8,7 @@ each to the paper.
 """
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 from .activation import LEG_COUNT, horizontal_bit, vertical_bit
 from .rules import (
@@ -22,6 +23,8 @@ from .rules import (
     displacement,
     move,
     rate_share,
+    rocked_motion,
+    rocking_support,
     step_motion,
     straight_fitness,
     subunits,
@@ -37,6 +40,7 @@ __all__ = [
     "Pose",
     "Step",
     "Walk",
+    "belly_corners",
     "distance",
     "fitness",
     "heading_degrees",
@@ -130,6 +134,18 @@ def initial_state(robot):
     return LegsState(tuple(leg.start_up for leg in robot.legs), tuple(leg.start_back for leg in robot.legs))
 
 
+@lru_cache(maxsize=64)
+def belly_corners(robot):
+    """The belly box the physics stand-in builds (:func:`sim.physics.mjcf.belly_box`), in length units, rounded:
+    ``(front, rear, half_y)``, its corners at x = front or rear and y = +-half_y; its underside is the belly
+    plane. :func:`sim.rules.rocking_support` lands on them."""
+    from .physics.mjcf import LENGTH_UNIT_M, belly_box
+
+    centre, half_x, half_y = belly_box(robot)
+    return (round((centre + half_x) / LENGTH_UNIT_M), round((centre - half_x) / LENGTH_UNIT_M),
+            round(half_y / LENGTH_UNIT_M))
+
+
 def support_contains_com(robot, feet_x, grounded, margin=None):
     """True if the grounded feet can hold the body (:func:`sim.rules.support_holds`); ``feet_x`` are the feet's
     current x positions (their y never changes); ``margin`` defaults to the robot's balance margin."""
@@ -165,8 +181,20 @@ def _half_step(robot, profile, up, back, activation, half):
         motion = (credited_movement(delta, mask, balanced, SUBUNITS * robot.balance_penalty,
                                     robot.asymmetry_weight), 0, 0)
     else:
-        motion = body_motion(feet_x, feet_y, delta, mask, balanced, robot.com_x, robot.com_y,
-                             robot.tipped_percent, [0.0] * LEG_COUNT)
+        a = -1
+        if not balanced and support_holds(feet_x, feet_y, mask, robot.com_x, robot.com_y, 0):
+            # Inside the support but nearer than the margin to its weakest edge: the body rocks over that edge.
+            a, b, m = rocking_support(feet_x, feet_y, new_up, mask, robot.com_x, robot.com_y, *belly_corners(robot))
+        if a >= 0:
+            front, rear, half_y = belly_corners(robot)
+            if m < LEG_COUNT:
+                landing = feet_x[m], feet_y[m], delta[m]
+            else:
+                landing = front if m < 8 else rear, -half_y if m % 2 == 0 else half_y, 0
+            motion = rocked_motion(feet_x[a], feet_y[a], delta[a], feet_x[b], feet_y[b], delta[b], *landing)
+        else:
+            motion = body_motion(feet_x, feet_y, delta, mask, balanced, robot.com_x, robot.com_y,
+                                 robot.tipped_percent, [0.0] * LEG_COUNT)
     grounded = tuple(bool((mask >> i) & 1) for i in range(LEG_COUNT))
     return new_up, new_back, motion, grounded, mask == 0, balanced
 

@@ -26,6 +26,8 @@ __all__ = [
     "displacement",
     "move",
     "rate_share",
+    "rocked_motion",
+    "rocking_support",
     "step_motion",
     "straight_fitness",
     "subunits",
@@ -234,6 +236,89 @@ def body_motion(feet_x, feet_y, delta, mask, balanced, com_x, com_y, tipped_perc
         forward *= factor
         left *= factor
         w *= factor
+    return (math.floor(forward * SUBUNITS + 0.5), math.floor(left * SUBUNITS + 0.5),
+            math.floor(w / _RADIANS_PER_UNIT + 0.5))
+
+
+def rocking_support(feet_x, feet_y, ups, mask, com_x, com_y, belly_front, belly_rear, belly_half_y):
+    """Where a body rocks to that stands on the feet in ``mask`` with its centre of mass inside their support
+    polygon but nearer than the balance margin to an edge: ``(a, b, m)``, the feet ``a`` and ``b`` of its weakest
+    edge (the one nearest the CoM) and the point ``m`` it lands on when it tips over that edge, a foot (0-5) or
+    a belly corner (6 + k: front right, front left, rear right, rear left); ``(-1, -1, -1)`` if there is no
+    edge or nothing beyond it.
+
+    The body turns about the edge, whose feet stand at their heights ``ups``; of the points beyond it (the other
+    feet at their heights, raised ones too, and the belly's corners at height 0: the box of ``belly_front``,
+    ``belly_rear`` in x and +-``belly_half_y`` in y) it lands on the one it reaches at the smallest angle:
+    the least rise above the edge per unit of distance beyond it. Distances and ratios are floats, computed in
+    one order, compared strictly: the first of equals wins.
+    """
+    best = -1.0
+    edge_a = edge_b = -1
+    outward = 0
+    for a in range(6):
+        for b in range(a + 1, 6):
+            if not ((mask >> a) & 1 and (mask >> b) & 1):
+                continue
+            ax, ay = feet_x[a], feet_y[a]
+            dx, dy = feet_x[b] - ax, feet_y[b] - ay
+            if dx == 0 and dy == 0:
+                continue
+            left = right = True
+            for k in range(6):
+                if (mask >> k) & 1:
+                    side = dx * (feet_y[k] - ay) - dy * (feet_x[k] - ax)
+                    left &= side >= 0
+                    right &= side <= 0
+            if (left and right) or not (left or right):
+                continue
+            com = dx * (com_y - ay) - dy * (com_x - ax)
+            sign = 1 if left else -1
+            distance = sign * com / math.sqrt(float(dx * dx + dy * dy))
+            if edge_a < 0 or distance < best:
+                best, edge_a, edge_b, outward = distance, a, b, -sign
+    if edge_a < 0:
+        return -1, -1, -1
+    ax, ay = feet_x[edge_a], feet_y[edge_a]
+    dx, dy = feet_x[edge_b] - ax, feet_y[edge_b] - ay
+    length = math.sqrt(float(dx * dx + dy * dy))
+    height = (ups[edge_a] + ups[edge_b]) / 2.0
+    landing = -1
+    steepest = 0.0
+    for m in range(10):
+        if m in (edge_a, edge_b):
+            continue
+        if m < 6:
+            x, y, z = feet_x[m], feet_y[m], ups[m]
+        else:
+            x = belly_front if m < 8 else belly_rear
+            y = -belly_half_y if m % 2 == 0 else belly_half_y
+            z = 0
+        beyond = outward * (dx * (y - ay) - dy * (x - ax)) / length
+        if beyond <= 0.0:
+            continue
+        slope = (z - height) / beyond
+        if landing < 0 or slope < steepest:
+            landing, steepest = m, slope
+    if landing < 0:
+        return -1, -1, -1
+    return edge_a, edge_b, landing
+
+
+def rocked_motion(x_a, y_a, d_a, x_b, y_b, d_b, x_m, y_m, d_m):
+    """gaitkit's planar motion of a body rocked onto three points (:func:`rocking_support`) at (``x``, ``y``)
+    moving back by ``d`` in the body frame (a belly corner by 0): :func:`body_motion`'s least-squares rigid
+    motion with the three points gripping alike, ``(forward, left, turn)`` rounded as there, and not scaled down:
+    a body rocking on a raised foot or a belly corner does not drag its belly edge."""
+    mx = (x_a + x_b + x_m) / 3.0
+    my = (y_a + y_b + y_m) / 3.0
+    md = (d_a + d_b + d_m) / 3.0
+    spread = ((x_a - mx) * (x_a - mx) + (y_a - my) * (y_a - my) + (x_b - mx) * (x_b - mx) + (y_b - my) * (y_b - my)
+              + (x_m - mx) * (x_m - mx) + (y_m - my) * (y_m - my))
+    covariance = (y_a - my) * (d_a - md) + (y_b - my) * (d_b - md) + (y_m - my) * (d_m - md)
+    w = -covariance / spread if spread > 0.0 else 0.0
+    forward = md + w * my
+    left = -w * mx
     return (math.floor(forward * SUBUNITS + 0.5), math.floor(left * SUBUNITS + 0.5),
             math.floor(w / _RADIANS_PER_UNIT + 0.5))
 

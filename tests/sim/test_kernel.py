@@ -42,6 +42,20 @@ def test_agree_on_default_robot_random_sequences(profile):
     assert_agree(default_robot().with_profile(profile), mixed_words(rng, 60, 40))
 
 
+def test_random_sequences_rock_bodies_over_their_weakest_edge():
+    """The words above reach the gaitkit profile's rocking rule (the CoM inside the support, within the margin),
+    so the agreement covers it: at an activation's end, some bodies out of balance hold their CoM inside."""
+    from gaitkit.sim.model import support_contains_com
+
+    robot = default_robot()
+    rocked = 0
+    for acts in mixed_words(np.random.default_rng(1), 60, 40)[::10]:
+        for s in simulate(robot, [int(a) for a in acts]):
+            feet_x = [leg.foot_x - s.state.back[i] for i, leg in enumerate(robot.legs)]
+            rocked += not s.balanced and support_contains_com(robot, feet_x, s.grounded, margin=0)
+    assert rocked >= 10
+
+
 @pytest.mark.parametrize("seed", range(24))
 def test_agree_on_random_robots(seed):
     rng = np.random.default_rng(1000 + seed)

@@ -162,6 +162,33 @@ def test_a_body_out_of_balance_tips_and_moves_its_tipped_share(robot):
     assert step(dataclasses.replace(robot, tipped_percent=0), lifted, right_down).movement == 0
 
 
+def test_a_body_inside_its_support_but_within_the_margin_rocks_over_the_weakest_edge(robot):
+    from gaitkit.sim.model import belly_corners
+    from gaitkit.sim.rules import SUBUNITS, rocked_motion, rocking_support
+
+    # L1, R3, L3 down (legs 1, 4, 5), R1, R2, L2 up: the CoM is 9 mm inside the diagonal R3-L1, short of the
+    # 15 mm margin. The body tips over that diagonal and lands on R1's raised foot (14.4 cm out, 40 mm up: a
+    # smaller angle than the belly's front right corner, 9.5 cm out, 30 mm up).
+    feet_x = [leg.foot_x for leg in robot.legs]
+    feet_y = [leg.foot_y for leg in robot.legs]
+    ups = [100, -300, 100, 100, -300, -300]
+    mask = 0b110010
+    assert belly_corners(robot) == (1300, -1300, 319)
+    assert rocking_support(feet_x, feet_y, ups, mask, 0, 0, *belly_corners(robot)) == (1, 4, 0)
+    # R1 swinging back on the floor pushes the right front forward, L1 and R3 push the body back: it turns left.
+    d = [100, -100, 0, 0, -100, 0]
+    forward, left, turn = rocked_motion(feet_x[1], feet_y[1], d[1], feet_x[4], feet_y[4], d[4], feet_x[0], feet_y[0],
+                                        d[0])
+    assert turn > 0 and forward < 0
+    # As a step: the rocked motion, not the standing one (which would move it straight back), whole.
+    state = LegsState(up=(100, -300, 100, 100, -300, -300), back=(0, 200, 0, 0, 200, 200))
+    s = step(robot, state, 0b11_00_11_11_00_00)
+    assert s.grounded == (False, True, False, False, True, True) and not s.balanced
+    assert s.pose.heading > 0
+    # Standing on the same feet, it would move straight back by the feet's 10 mm in each half.
+    assert (forward, left) != (-SUBUNITS * 100, 0)
+
+
 def test_contact_tolerance_grounds_nearly_lowest_feet(robot):
     # Leg 0 cannot reach as low as the others: 10 (1 mm) short.
     short = robot.with_leg(0, max_down=robot.legs[0].max_down + 10, start_up=robot.legs[0].max_down + 10)
