@@ -61,6 +61,13 @@ class RomImage:
         """The :class:`~gait_compiler.layout.Layout` of the words (tail and cycle runs)."""
         return self._layout
 
+    def save(self, path, fmt=None, *, version=None):
+        """Write the image to ``path`` (atomically) in ``fmt``, by default from the suffix (.hex, .bin, .ihex,
+        .json): :func:`gait_compiler.formats.write_image` with the image first. Returns the format."""
+        from .formats import write_image
+
+        return write_image(path, self, fmt, version=version)
+
     @property
     def digest(self):
         """SHA-256 of the padded image as big-endian 16-bit words."""

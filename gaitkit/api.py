@@ -160,7 +160,7 @@ def show(gait, robot=None, cycles=2):
 
 def compile_image(gait, robot=None, *, depth=256, rle=False):
     """The gait compiled to the sequencer's ROM image (:class:`gaitkit.gait_compiler.RomImage`); write it with
-    ``gaitkit.gait_compiler.write_image(path, image)``."""
+    ``image.save(path)`` (the format from the suffix)."""
     from gaitkit.gait_compiler import compile_sequence
 
     return compile_sequence(_gait(gait, robot).sequence, depth=depth, rle=rle, source=_gait(gait, robot).name)

@@ -207,3 +207,10 @@ def test_fifo_image_is_refused_without_blocking(tmp_path):
     os.mkfifo(path)
     with pytest.raises(InputError, match="not a regular file"):
         read_image(path)
+
+
+def test_an_image_saves_itself_as_write_image_writes_it(tmp_path):
+    image = compile_sequence(SEQUENCE, depth=32)
+    assert image.save(tmp_path / "a.ihex") == "ihex"
+    write_image(tmp_path / "b.ihex", image)
+    assert (tmp_path / "a.ihex").read_bytes() == (tmp_path / "b.ihex").read_bytes()
