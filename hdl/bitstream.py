@@ -10,6 +10,7 @@ import hashlib
 import os
 import shutil
 import subprocess
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -33,12 +34,25 @@ class BuildResult:
     verilog_sha256: str     #: of the controller's Verilog synthesised ("" when elaborated to RTLIL)
 
 
-def build_bitstream(board, controller, out_dir, name="gaitkit", seed=1, via_verilog=True):
+#: The build's stages, each known done when its output file exists (Yosys's netlist, nextpnr's ASCII bitstream).
+STAGES = (("synthesis (Yosys)", ".json"), ("place and route (nextpnr)", ".asc"), ("packing (icepack)", ".bin"))
+
+
+def build_stage(build_dir, name="gaitkit"):
+    """The stage a build in ``build_dir`` is in: the first of :data:`STAGES` whose output is not there yet."""
+    for stage, suffix in STAGES:
+        if not (Path(build_dir) / f"{name}{suffix}").exists():
+            return stage
+    return STAGES[-1][0]
+
+
+def build_bitstream(board, controller, out_dir, name="gaitkit", seed=1, via_verilog=True, progress=None):
     """Synthesise, place, route and pack ``controller`` for ``board``; returns a :class:`BuildResult`.
 
     ``controller`` is a component with a 12-bit ``pwm`` output in the ``sync`` domain (see
     :class:`hdl.boards.BoardTop`); ``seed`` is nextpnr's placement seed (the same inputs and seed give the
-    same bitstream). With ``via_verilog`` (the default) the controller is converted to Verilog first
+    same bitstream); ``progress(stage, seconds)`` is called about once a second while the tools run. With
+    ``via_verilog`` (the default) the controller is converted to Verilog first
     (:func:`hdl.verilog.to_verilog`, a :class:`hdl.top.GaitController` then) and that text is
     synthesised, the same text ``gaitkit verify --full-rate`` simulates; otherwise the
     platform elaborates it straight to RTLIL. Raises :class:`hdl.toolchain.ToolchainError` if a tool fails.
@@ -64,12 +78,25 @@ def build_bitstream(board, controller, out_dir, name="gaitkit", seed=1, via_veri
     plan.extract(build_dir)
     env = tool_environment()
     log_path = build_dir / "build.log"
+    started = time.monotonic()
     with open(log_path, "w", encoding="utf-8") as log:
-        result = subprocess.run(["sh", f"build_{name}.sh"], cwd=build_dir, env=env, stdout=log,
-                                stderr=subprocess.STDOUT, check=False)
-    if result.returncode != 0:
+        process = subprocess.Popen(["sh", f"build_{name}.sh"], cwd=build_dir, env=env, stdout=log,
+                                   stderr=subprocess.STDOUT)
+        try:
+            while True:
+                try:
+                    returncode = process.wait(timeout=1.0)
+                    break
+                except subprocess.TimeoutExpired:
+                    if progress is not None:
+                        progress(build_stage(build_dir, name), time.monotonic() - started)
+        except BaseException:
+            process.kill()          # a Ctrl-C stops the tools too, not only the wait for them
+            process.wait()
+            raise
+    if returncode != 0:
         tail = "\n".join(log_path.read_text(encoding="utf-8", errors="replace").splitlines()[-15:])
-        raise ToolchainError(f"the {board.name} build failed (exit {result.returncode}); log: {log_path}\n{tail}")
+        raise ToolchainError(f"the {board.name} build failed (exit {returncode}); log: {log_path}\n{tail}")
     report = read_report(build_dir, name, board.name, f"{platform.device}-{platform.package}")
     data = (build_dir / f"{name}.bin").read_bytes()
     bitstream = out_dir / f"{name}.bin"

@@ -249,13 +249,18 @@ def _recur(times, base, period, cycles, shifted=(), kept=()):
     return [extend(c, shifts) for c in shifted], [extend(c, 0) for c in kept]
 
 
-def compile_simulator(component, work_dir, name="top", verilog_text=None, cache=True, harness_text=_HARNESS):
+#: Said (through ``notice``) before a simulator is compiled: the one wait of a full-rate verification.
+COMPILING = "compiling the CXXRTL simulator of this design (10-15 s on 2 cores; cached for the next run) ..."
+
+
+def compile_simulator(component, work_dir, name="top", verilog_text=None, cache=True, harness_text=_HARNESS,
+                      notice=None):
     """Convert ``component`` (with a ``pwm`` output, clocked by ``sync``) to Verilog module ``name`` (or
     take ``verilog_text``, that module already converted), then to CXXRTL C++, and compile it with the
     harness in ``work_dir``; returns a :class:`CxxrtlSimulator`. With ``cache`` (the default), a simulator
     compiled before from the same inputs is taken from :mod:`hdl.simcache` instead (``cached`` says so).
     ``harness_text`` is the C++ ``main`` (default: the pulse measurer above; :mod:`hdl.simboard` has another),
-    with the same placeholders."""
+    with the same placeholders. ``notice(text)``, if given, is told :data:`COMPILING` before g++ runs."""
     from amaranth.back import verilog
 
     work_dir = Path(work_dir)
@@ -281,12 +286,16 @@ def compile_simulator(component, work_dir, name="top", verilog_text=None, cache=
         else None
     executable = work_dir / "simulate"
     if entry is None:
+        if notice is not None:
+            notice(COMPILING)
         _build(work_dir, name, top, width, harness_text, compiler, flags)
         return CxxrtlSimulator(executable, width, time.perf_counter() - start, verilog_sha256)
     if not simcache.lookup(entry, work_dir):
         # Another process may be building this very simulator: wait for it rather than compile it twice.
         with simcache.building(entry):
             if not simcache.lookup(entry, work_dir):
+                if notice is not None:
+                    notice(COMPILING)
                 _build(work_dir, name, top, width, harness_text, compiler, flags)
                 simcache.publish(entry, work_dir)
                 return CxxrtlSimulator(executable, width, time.perf_counter() - start, verilog_sha256)

@@ -47,9 +47,10 @@ class FrameMeasurer:
     """Collects the pulses of ``harness.dut.pwm`` (async), and with the debug outputs the activation held at
     each falling edge of ``pwm[0]``."""
 
-    def __init__(self, harness):
+    def __init__(self, harness, progress=None):
         self.harness = harness
         self.debug = hasattr(harness.dut, "activation")
+        self.progress = progress        #: called (frames measured, frames) as each of channel 0's pulses ends
 
     async def measure(self, ctx, frames):
         """Measure from now until every channel has completed ``frames`` pulses; a :class:`hdl.pulses.Pulses`
@@ -76,15 +77,18 @@ class FrameMeasurer:
                     widths[channel].append(now - rising[channel])
                     if channel == 0 and self.debug:
                         held.append(ctx.get(dut.activation))
+                    if channel == 0 and self.progress is not None:
+                        self.progress(len(widths[0]), frames)
             previous = value
         return Pulses(ctx.get(self.harness.cycles) - start, tuple(rises), tuple(widths), tuple(held),
                       time.perf_counter() - wall, time.process_time() - cpu)
 
 
-def simulate_controller(controller, frames, *, vcd=None, gtkw=None):
+def simulate_controller(controller, frames, *, vcd=None, gtkw=None, progress=None):
     """Run ``controller`` from reset until ``frames`` frames are measured; a :class:`hdl.pulses.Pulses`.
 
     With ``vcd`` (a path) the waveforms are written there, and a GTKWave save file to ``gtkw``.
+    ``progress(frame, frames)`` is called as each frame's first pulse ends (channel 0's).
     """
     targets = [output_path(p) for p in (vcd, gtkw) if p is not None]    # through links; never over a device
     temporaries = [t.with_name(f".{t.name}.tmp") for t in targets]
@@ -97,7 +101,7 @@ def simulate_controller(controller, frames, *, vcd=None, gtkw=None):
         _remove(temporaries)
         raise write_error(targets[0], exc) from None
     harness = Harness(controller)
-    measurer = FrameMeasurer(harness)
+    measurer = FrameMeasurer(harness, progress)
     result = []
 
     async def testbench(ctx):
@@ -106,6 +110,7 @@ def simulate_controller(controller, frames, *, vcd=None, gtkw=None):
     simulator = Simulator(harness)
     simulator.add_clock(1 / controller.plan.clock_hz)
     simulator.add_testbench(testbench)
+
     if vcd is None:
         simulator.run()
         return result[0]

@@ -10,15 +10,15 @@ from .pulses import FrameTiming, compare
 __all__ = ["verify"]
 
 
-def verify(controller, activations, *, vcd=None, gtkw=None):
+def verify(controller, activations, *, vcd=None, gtkw=None, progress=None):
     """Simulate ``controller`` for ``activations`` activations and :func:`hdl.pulses.compare` every frame
     with :func:`sim.trace.golden_trace` of the player's activations; a :class:`hdl.pulses.Verification` if
-    all agree. Needs a controller built from a :class:`RomImage`. ``vcd``, ``gtkw``: as for
+    all agree. Needs a controller built from a :class:`RomImage`. ``vcd``, ``gtkw``, ``progress``: as for
     :func:`hdl.harness.simulate_controller`."""
     if not isinstance(controller.image, RomImage):
         raise TypeError(f"verify needs a controller built from a gait_compiler.RomImage, got {controller.image!r}")
     played = tuple(play(controller.image, activations))
     trace = golden_trace(controller.robot, controller.plan, played)
     frames = frame_count(activations, controller.plan.frames_per_activation)
-    pulses = simulate_controller(controller, frames, vcd=vcd, gtkw=gtkw)
+    pulses = simulate_controller(controller, frames, vcd=vcd, gtkw=gtkw, progress=progress)
     return compare(pulses, trace.widths, FrameTiming.of(controller), played)

@@ -38,6 +38,55 @@ def build_report(gait_path, robot, sequence, image, board, result, version):
     }
 
 
+class BuildTiming:
+    """The build's progress line on stderr: each stage as it starts, and every 10 s the time so far and, from the
+    last build of the same design kind on this machine (in gaitkit's cache folder), about how long is left."""
+
+    def __init__(self, kind, stream=None, every=10.0):
+        import sys
+        import time
+
+        from gaitkit.hdl.simcache import cache_root
+
+        self.kind, self.stream, self.every = kind, stream or sys.stderr, every
+        self.path = cache_root() / "build-seconds.json"
+        self.previous = self._recorded().get(kind)
+        self.stage, self.shown = None, 0.0
+        self.started = time.monotonic()
+
+    def _recorded(self):
+        import json
+
+        try:
+            data = json.loads(self.path.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            return {}
+        return data if isinstance(data, dict) else {}
+
+    def __call__(self, stage, seconds):
+        if stage == self.stage and seconds - self.shown < self.every:
+            return
+        self.stage, self.shown = stage, seconds
+        if self.previous is None or not isinstance(self.previous, int | float):
+            left = "no estimate yet (the first build of this kind here)"
+        else:
+            left = f"about {max(0.0, self.previous - seconds):.0f} s left (the last took {self.previous:.0f} s)"
+        click.echo(f"build: {stage}, {seconds:.0f} s so far; {left}", file=self.stream)
+
+    def done(self):
+        """Record this build's time for the next estimate (best effort: a cache that cannot be written is none)."""
+        import contextlib
+        import json
+        import time
+
+        from gaitkit.sim.errors import InputError
+        from gaitkit.sim.files import write_atomic
+
+        record = {**self._recorded(), self.kind: round(time.monotonic() - self.started, 1)}
+        with contextlib.suppress(InputError, OSError):
+            write_atomic(self.path, json.dumps(record, indent=2) + "\n")
+
+
 @click.command("build")
 @gait_argument
 @robot_option
@@ -71,7 +120,9 @@ def command(gait, robot_path, board, out_dir, rle, seed, program, no_loader):
     target = board_by_name(board)
     controller = GaitController(robot, image, target.clock_hz, debug=True, loader=not no_loader)
     click.echo(f"building {gait} for the {target.title} ...", err=True)
-    result = build_bitstream(target, controller, out_dir, seed=seed)
+    timing = BuildTiming(f"{target.name}{'' if no_loader else '+loader'}")
+    result = build_bitstream(target, controller, out_dir, seed=seed, progress=timing)
+    timing.done()
     report = build_report(gait, robot, sequence, image, target, result, __version__)
     report["nextpnr_seed"] = seed
     write_atomic(Path(out_dir) / "report.json", json.dumps(report, indent=2) + "\n")

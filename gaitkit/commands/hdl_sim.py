@@ -57,8 +57,14 @@ def command(gait, robot_path, activation_ms, activations, clock_hz, rle, vcd):
         check_writable(vcd)     # before the controller: one unused would warn on stderr
     controller = GaitController(robot, image, clock_hz, activation_us=activation_ms * 1000)
     gtkw = None if vcd is None else Path(vcd).with_suffix(".gtkw")
+    from gaitkit.sim.trace import frame_count
+
+    from ..progress import Progress
+
+    frames = frame_count(activations, controller.plan.frames_per_activation)
+    progress = Progress("hdl-sim", frames, unit="frame", score=None, after=2.0)
     start = time.perf_counter()
-    result = verify(controller, activations, vcd=vcd, gtkw=gtkw)
+    result = verify(controller, activations, vcd=vcd, gtkw=gtkw, progress=lambda done, total: progress(done))
     seconds = time.perf_counter() - start
     plan = controller.plan
     click.echo(f"hdl-sim: {result.frames} frames x 12 servos match the model ({activations} activations, "

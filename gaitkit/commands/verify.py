@@ -56,15 +56,19 @@ def command(gait, robot_path, full_rate_mode, activations, clock_hz, rle, keep_d
 
     robot = load_robot_option(robot_path)
     sequence = load_gait(gait)
+
+    def say(text):
+        click.echo(f"gaitkit: {text}", err=True)
+
     if out is not None:
         check_writable(out)
     if keep_dir is not None:
         result, simulator = verify_full_rate(robot, sequence, activations, keep_dir, clock_hz, rle=rle, source=gait,
-                                             cache=not no_cache, skip=not no_skip)
+                                             cache=not no_cache, skip=not no_skip, notice=say)
     else:
         with tempfile.TemporaryDirectory(prefix="gaitkit-cxxrtl-") as work_dir:
             result, simulator = verify_full_rate(robot, sequence, activations, work_dir, clock_hz, rle=rle,
-                                                 source=gait, cache=not no_cache, skip=not no_skip)
+                                                 source=gait, cache=not no_cache, skip=not no_skip, notice=say)
     report = {
         "format": "gaitkit-verify", "version": 1,
         "gait": str(gait), "gait_sha256": hashlib.sha256(Path(gait).read_bytes()).hexdigest(),

@@ -55,3 +55,40 @@ def test_a_short_job_prints_nothing_and_a_long_one_its_steps_and_end(monkeypatch
     lines = slow.getvalue().splitlines()
     assert lines[0] == "physics: activation 2/10  1 activations/s  8 s left"
     assert lines[-1] == "physics: activation 10/10  1 activations/s  0 s left" and len(lines) == 9
+
+
+def test_build_timing_names_stages_and_estimates_from_the_last_build(tmp_path, monkeypatch):
+    from gaitkit.hdl.bitstream import build_stage
+
+    from gaitkit.commands.build import BuildTiming
+
+    monkeypatch.setenv("GAITKIT_CACHE_DIR", str(tmp_path / "cache"))
+    assert build_stage(tmp_path) == "synthesis (Yosys)"
+    (tmp_path / "gaitkit.json").write_text("{}")
+    assert build_stage(tmp_path) == "place and route (nextpnr)"
+    first = io.StringIO()
+    timing = BuildTiming("icestick+loader", first)
+    timing("synthesis (Yosys)", 1.0)
+    timing("synthesis (Yosys)", 5.0)          # same stage, under 10 s later: quiet
+    timing("place and route (nextpnr)", 6.0)
+    assert first.getvalue().splitlines() == [
+        "build: synthesis (Yosys), 1 s so far; no estimate yet (the first build of this kind here)",
+        "build: place and route (nextpnr), 6 s so far; no estimate yet (the first build of this kind here)"]
+    timing.done()
+    second = io.StringIO()
+    BuildTiming("icestick+loader", second)("synthesis (Yosys)", 0.0)
+    assert "s left (the last took" in second.getvalue()
+
+
+def test_hdl_simulation_reports_each_frame():
+    from gaitkit.gait_compiler import compile_sequence
+    from gaitkit.hdl import GaitController
+    from gaitkit.hdl.verify import verify
+    from gaitkit.sim.robot import default_robot
+    from gaitkit.sim.sequence import ActivationSequence
+
+    seen = []
+    image = compile_sequence(ActivationSequence([], [0x555, 0xAAA]))
+    result = verify(GaitController(default_robot(), image, 60e3), 1, progress=lambda done, total: seen.append(
+        (done, total)))
+    assert seen == [(k, result.frames) for k in range(1, result.frames + 1)]
