@@ -33,9 +33,9 @@ HELD_OUT_SEED = 0
               help="Robot TOML whose physics stand-in plays the true robot; gaitkit chooses the probe walks.")
 @click.option("-o", "--out", "out", type=click.Path(dir_okay=False), required=True,
               help="The fitted robot TOML to write.")
-@click.option("--fit", "kind", type=click.Choice(["rates", "rates+body"]), default="rates+body", show_default=True,
-              help="What to fit: the 24 per-leg rates alone, or also the body's centre of mass, contact tolerance, "
-                   "balance margin and tipped share (they cut the held-out error further: docs/calibration.md).")
+@click.option("--fit", "kind", type=click.Choice(["rates", "rates+body"]), default="rates", show_default=True,
+              help="What to fit: the 24 per-leg rates, or also the body's centre of mass, contact tolerance, "
+                   "balance margin and tipped share (docs/calibration.md compares them).")
 @click.option("--seed", type=click.IntRange(min=0, max=MAX_SEED), default=0, show_default=True,
               help="Seed of the fit (CMA-ES) and of the held-out rows of a measurements file.")
 @click.option("--evaluations", type=click.IntRange(min=1, max=1_000_000), default=3000, show_default=True,
