@@ -20,8 +20,8 @@ from gaitkit.sim.analysis import steady_cycle
 from gaitkit.sim.model import initial_state, simulate
 from gaitkit.sim.servo import ACTIVATION_US, servo_plan
 
-__all__ = ["CONTROLLERS", "MAESTRO_CHANNELS", "SSC32_CHANNELS", "activation_widths", "maestro_script", "ssc32_line",
-           "ssc32_lines"]
+__all__ = ["CONTROLLERS", "MAESTRO_CHANNELS", "SSC32_CHANNELS", "ChannelError", "activation_widths", "maestro_script",
+           "ssc32_line", "ssc32_lines"]
 
 #: Channels each controller has (the Mini Maestro 24 is the largest Maestro).
 SSC32_CHANNELS = 32
@@ -31,6 +31,10 @@ CONTROLLERS = ("ssc32", "maestro")
 _CLOCK_HZ = 12_000_000
 
 
+class ChannelError(ValueError):
+    """A servo is mapped to a channel the controller does not have."""
+
+
 def _plan(robot):
     return servo_plan(robot, _CLOCK_HZ)
 
@@ -38,7 +42,7 @@ def _plan(robot):
 def _check_channels(robot, channels):
     for servo, channel in enumerate(robot.channels):
         if channel >= channels:
-            raise ValueError(f"servo {servo} is mapped to channel {channel}; this controller has channels "
+            raise ChannelError(f"servo {servo} is mapped to channel {channel}; this controller has channels "
                              f"0..{channels - 1}, got {channel}")
 
 
@@ -78,7 +82,9 @@ def maestro_script(robot, sequence, title="gait"):
         pairs = sorted(zip(robot.channels, widths, strict=True))
         return indent + " ".join(f"{4 * width} {channel} servo" for channel, width in pairs)
 
-    lines = [f"# {title} on {robot.name}: written by gaitkit export --to maestro (docs/servo-controllers.md)",
+    # Names go into comments, which end at a line break: none may break a line.
+    title, name = (" ".join(str(text).split()) for text in (title, robot.name))
+    lines = [f"# {title} on {name}: written by gaitkit export --to maestro (docs/servo-controllers.md)",
              "# targets in quarter-microseconds; one activation every 100 ms",
              "# start posture, held 500 ms",
              targets(rows[0]), "500 delay",

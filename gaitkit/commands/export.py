@@ -27,7 +27,7 @@ __all__ = ["command", "stream_rows"]
 def command(gait, robot_path, controller, out, port, baud, activations):
     """Write GAIT for a servo controller: per activation the twelve widths the FPGA would produce, on the
     channels of the robot TOML's [servo_controller] table (docs/servo-controllers.md)."""
-    from gaitkit.gait_compiler.servo_export import maestro_script, ssc32_lines
+    from gaitkit.gait_compiler.servo_export import ChannelError, maestro_script, ssc32_lines
     from gaitkit.sim.errors import InputError
     from gaitkit.sim.files import write_atomic
 
@@ -53,7 +53,7 @@ def command(gait, robot_path, controller, out, port, baud, activations):
 
             write_atomic(out, maestro_script(robot, sequence, Path(gait).name))
             click.echo(f"wrote {out}: Maestro script, start posture, then the steady-state cycle forever")
-    except ValueError as exc:                     # a channel beyond the controller's
+    except ChannelError as exc:                   # a channel beyond the controller's
         raise InputError(robot.source, "servo_controller.channels", str(exc)) from None
 
 

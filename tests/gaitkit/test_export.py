@@ -59,7 +59,8 @@ def test_bad_requests_are_one_line_exit_2(tmp_path):
         (["--to", "maestro", "--port", "/dev/null"], "streaming is for the SSC-32"),
         (["--to", "maestro", "-o", tmp_path / "m.txt", "--activations", 3], "a Maestro script loops forever"),
         (["--to", "maestro", "-o", tmp_path / "m.txt", "--robot", robot], "servo_controller.channels"),
-        (["--to", "ssc32", "--port", tmp_path / "no-such-port"], "cannot open the serial port"),
+        (["--to", "ssc32", "--port", tmp_path / "no-such-port"],
+         f"gaitkit: error: {tmp_path / 'no-such-port'}: --port: cannot open the serial port"),
     ]
     for args, words in cases:
         result = gaitkit("export", GAITS / "tripod.json", *args)
