@@ -61,7 +61,7 @@ class Space:
         lower = [math.log(RATE_RANGE[0])] * len(names)
         upper = [math.log(RATE_RANGE[1])] * len(names)
         if kind == "rates+body":
-            for name, low, high in BODY_PARAMETERS:
+            for name, low, high in _body_ranges(robot):
                 value = _body_value(robot, name)
                 names.append(f"body.{name}")
                 lower.append((low - value) / (high - low))
@@ -81,9 +81,15 @@ class Space:
                 values.append(max(1, round(getattr(self.start.legs[leg], field) * math.exp(value))))
             else:
                 field = name.split(".", 1)[1]
-                low, high = next((lo, hi) for n, lo, hi in BODY_PARAMETERS if n == field)
+                low, high = next((lo, hi) for n, lo, hi in _body_ranges(self.start) if n == field)
                 values.append(round(min(high, max(low, _body_value(self.start, field) + value * (high - low)))))
         return values
+
+
+def _body_ranges(robot):
+    """:data:`BODY_PARAMETERS`, each range widened to hold the robot's own value (a file may hold any)."""
+    return [(name, min(low, _body_value(robot, name)), max(high, _body_value(robot, name)))
+            for name, low, high in BODY_PARAMETERS]
 
 
 def _leg_field(name):
@@ -138,8 +144,8 @@ def errors(robot, walks):
 
 
 def summarise(robot, walks):
-    """Mean absolute errors (distance, lateral, heading, with how many walks measured each) and the distance's
-    RMS error and Pearson r against the measurements."""
+    """Mean absolute errors (distance, lateral, heading; each over the walks that measured it) and the distance's
+    RMS error."""
     error = errors(robot, walks)
     result = {"walks": len(walks)}
     for column, name in enumerate(("distance_cm", "lateral_cm", "heading_deg")):
@@ -175,7 +181,8 @@ class Fit:
 def fit(robot, walks, rng, kind="rates", evaluations=3000, prior=PRIOR_WEIGHT, progress=None):
     """Fit ``robot``'s parameters (``kind``: one of :data:`FIT_SPACES`) to ``walks`` with CMA-ES.
 
-    ``evaluations`` bounds the candidates CMA-ES asks for; ``progress(done, total, best_loss)`` is called after
+    ``evaluations`` bounds the candidates CMA-ES asks for (it may finish the generation it is in, so a few more);
+    ``progress(done, total, best_loss)`` is called after
     each of its generations. Deterministic for a Generator's state."""
     import cma
 
@@ -195,9 +202,13 @@ def fit(robot, walks, rng, kind="rates", evaluations=3000, prior=PRIOR_WEIGHT, p
         return cache[values] + prior * float(np.square(np.clip(x, space.lower, space.upper)).sum())
 
     seed = int(rng.integers(1, 2 ** 31 - 1))
+    draws = np.random.default_rng(seed)
     start_loss = loss(np.zeros(len(space.names)))
+    # CMA-ES's normal draws come from a Generator of its own seed: given "seed", cma would reseed numpy's
+    # global state (and change every later global draw of the caller).
     strategy = cma.CMAEvolutionStrategy(np.zeros(len(space.names)), 0.3, {
-        "bounds": [space.lower.tolist(), space.upper.tolist()], "seed": seed, "maxfevals": evaluations,
+        "bounds": [space.lower.tolist(), space.upper.tolist()], "seed": float("nan"),
+        "randn": lambda *shape: draws.standard_normal(shape), "maxfevals": evaluations,
         "verbose": -9, "verb_log": 0, "verb_disp": 0})
     best_x, best = np.zeros(len(space.names)), start_loss
     while not strategy.stop():

@@ -85,11 +85,17 @@ def command(robot_path, measurements, physics_robot, out, kind, seed, evaluation
                  for name, walks in (("fitted", fitted_walks), ("held_out", held_walks)) if walks}
     _echo(robot, truth, result, summaries, fitted_walks, held_walks, walked, time.monotonic() - started - walked)
     comments = _comments(robot, truth, result, summaries, seed)
+    fitted = dataclasses.replace(result.robot, name=f"{robot.name} [calibrated]")
+    text = robot_toml(fitted, comments)
     if report_path is not None:
         write_atomic(report_path, json.dumps(_report(robot, truth, result, summaries, fitted_walks, held_walks, seed),
                                              indent=2) + "\n")
-    fitted = dataclasses.replace(result.robot, name=f"{robot.name} [calibrated]")
-    write_atomic(out, robot_toml(fitted, comments))
+    try:
+        write_atomic(out, text)
+    except BaseException:
+        if report_path is not None:      # both outputs or neither
+            Path(report_path).unlink(missing_ok=True)
+        raise
     click.echo(f"wrote {out}")
 
 

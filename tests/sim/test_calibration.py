@@ -72,3 +72,14 @@ def test_fit_is_determined_by_the_generator():
     runs = [calibration.fit(NOMINAL, walks, np.random.default_rng(7), evaluations=60) for _ in range(2)]
     assert runs[0].values == runs[1].values and runs[0].seed == runs[1].seed
     assert calibration.fit(NOMINAL, walks, np.random.default_rng(8), evaluations=60).seed != runs[0].seed
+
+
+def test_fit_leaves_numpys_global_random_state_alone_and_takes_any_body():
+    """cma reseeds numpy's legacy global state when given a seed; the fit gives it a Generator instead."""
+    import dataclasses
+
+    walks = _measured_on(SLOW_R2, probes.candidates(per_family=1))
+    before = np.random.get_state()[1].copy()        # noqa: NPY002 -- the legacy state is what is checked
+    wide = dataclasses.replace(NOMINAL, balance_margin=600)      # beyond the fit's usual range
+    calibration.fit(wide, walks, np.random.default_rng(1), kind="rates+body", evaluations=30)
+    assert (np.random.get_state()[1] == before).all()  # noqa: NPY002
