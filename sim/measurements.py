@@ -58,8 +58,17 @@ def read_measurements(path, load_gait):
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError:
         raise InputError(path, None, "not UTF-8 text") from None
-    rows = [(number, row) for number, row in enumerate(csv.reader(io.StringIO(text)), start=1)
-            if row and any(cell.strip() for cell in row) and not row[0].lstrip().startswith("#")]
+    rows = []
+    reader = csv.reader(io.StringIO(text))
+    try:
+        # Numbered by the line each row starts on (a quoted cell may span lines), as an editor shows it.
+        start = 1
+        for row in reader:
+            if row and any(cell.strip() for cell in row) and not row[0].lstrip().startswith("#"):
+                rows.append((start, row))
+            start = reader.line_num + 1
+    except csv.Error as exc:
+        raise InputError(path, f"row {reader.line_num}", f"not CSV: {exc}") from None
     if not rows:
         raise InputError(path, None, f"empty: expected a header ({','.join(REQUIRED_COLUMNS)}, ...) and walks")
     header_line, header = rows[0]
@@ -114,4 +123,8 @@ def _walk(path, line, names, row, load_gait):
         if not math.isfinite(value) or abs(value) > _LIMITS[column]:
             raise InputError(path, where(column), f"must be finite and within +-{_LIMITS[column]:g}, got {shown(cell)}")
         values[column] = value
-    return Walk(sequence=load_gait(gait_path), activations=activations, label=gait, **values)
+    try:
+        sequence = load_gait(gait_path)
+    except InputError as exc:       # the gait file's own problem, said with the row that names it
+        raise InputError(path, where("gait"), f"{gait}: {exc.line()}") from None
+    return Walk(sequence=sequence, activations=activations, label=gait, **values)

@@ -65,3 +65,28 @@ def test_bad_files_name_the_row_and_column(folder, text, where, problem):
     assert (error.source, error.field) == (str(path), where)
     assert problem in error.problem
     assert "\n" not in error.line()
+
+
+def test_rows_are_the_lines_they_start_on_and_a_huge_cell_is_one_line(folder):
+    path = _csv(folder, 'gait,activations,distance_cm\ngaits/tripod.json,100,"1\n"\ngaits/tripod.json,100,x\n')
+    with pytest.raises(InputError) as caught:
+        read_measurements(path, _load)
+    assert caught.value.field == "row 4, column distance_cm"
+    path = _csv(folder, "gait,activations,distance_cm\n" + "g" * 200_000 + ",1,1\n")
+    with pytest.raises(InputError) as caught:
+        read_measurements(path, _load)
+    assert caught.value.field == "row 2" and "not CSV" in caught.value.problem
+
+
+def test_a_bad_gait_file_is_named_with_its_row(folder):
+    (folder / "gaits" / "bad.json").write_text('{"a": 1}')
+    path = _csv(folder, "gait,activations,distance_cm\ngaits/bad.json,100,3\n")
+
+    def refuse(gait_path):
+        raise InputError(gait_path, None, "not a gait")
+
+    with pytest.raises(InputError) as caught:
+        read_measurements(path, refuse)
+    assert caught.value.field == "row 2, column gait"
+    assert caught.value.problem == f"gaits/bad.json: {folder / 'gaits' / 'bad.json'}: not a gait"
+
