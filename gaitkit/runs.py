@@ -99,7 +99,8 @@ class Experiment:
 
 
 def load_output(path, unsealed=False):
-    """An :class:`Experiment` from an experiment directory, or an :class:`EvolveRun` from an evolve directory."""
+    """An :class:`Experiment` from an experiment directory, or an :class:`EvolveRun` from an evolve directory
+    (also ``make run``'s output folder, whose evolve run is ``evolve/``)."""
     path = Path(path)
     if not path.exists():
         raise InputError(path, None, "no such directory")
@@ -109,6 +110,8 @@ def load_output(path, unsealed=False):
         return _load_experiment(path, unsealed)
     if (path / "best.json").is_file():
         return load_evolve(path, unsealed)
+    if (path / "evolve" / "best.json").is_file():
+        return load_evolve(path / "evolve", unsealed)
     raise InputError(path, None, "not an evolve or experiment output directory: no best.json or experiment.json")
 
 

@@ -208,6 +208,8 @@ def _pipeline_summary(output, robot, runs, walked):
     if verified is not None:
         def verify_row(record):
             same = "" if record.get("gait_sha256") == gait_sha else " (NOT this run's best gait)"
+            if record.get("match") is not True:
+                return f"{verified}: does not record a passed verification (match: {record.get('match')!r})"
             return (f"{int(record['frames'])} frames x 12 servos equal the model at "
                     f"{float(record['clock_hz']) / 1e6:g} MHz in CXXRTL ({verified}){same}")
         rows.append(["HDL at full rate", _described(verified, verify_row)])
@@ -268,7 +270,7 @@ def _described(path, describe):
 
     try:
         return describe(json.loads(path.read_text(encoding="utf-8")))
-    except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
+    except (OSError, ValueError, KeyError, TypeError, AttributeError, ArithmeticError, RecursionError) as exc:
         return f"{path}: unreadable ({type(exc).__name__}: {exc})"
 
 

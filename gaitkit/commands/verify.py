@@ -62,6 +62,9 @@ def command(gait, robot_path, full_rate_mode, activations, clock_hz, rle, keep_d
 
     if out is not None:
         check_writable(out)
+        # A failing run writes no record, so an older passing one must not stay behind to be shown as this one's.
+        if Path(out).is_file():
+            Path(out).unlink()
     if keep_dir is not None:
         result, simulator = verify_full_rate(robot, sequence, activations, keep_dir, clock_hz, rle=rle, source=gait,
                                              cache=not no_cache, skip=not no_skip, notice=say)

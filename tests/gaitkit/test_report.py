@@ -238,8 +238,9 @@ def test_pipeline_summary_reads_the_verify_and_build_records_beside_the_run(tmp_
     (tmp_path / "walk.gif").write_bytes(b"GIF89a")
     verified = gaitkit("verify", GAITS / "tripod.json", "--activations", 1, "-o", tmp_path / "verify.json")
     assert verified.returncode == 0, verified.stderr
-    result = gaitkit("report", run, "--no-physics")
+    result = gaitkit("report", tmp_path, "--no-physics")      # make run's folder: the run is its evolve/
     assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == str(run / "report" / "report.html")
     text = (run / "report" / "report.html").read_text()
     assert "The pipeline at a glance" in text
     assert ("iCEstick (iCE40HX1K-TQ144): 861 of 1280 logic cells, 2 block RAMs, Fmax 106.2 MHz for the 12 MHz "
@@ -248,3 +249,19 @@ def test_pipeline_summary_reads_the_verify_and_build_records_beside_the_run(tmp_
     assert "6 frames x 12 servos equal the model at 12 MHz in CXXRTL" in text and "NOT this run&#x27;s best" in text
     assert "not walked (--no-physics)" in text and "words of 256" in text
     assert '<a href="../../walk.gif">the walk, animated (GIF)</a>' in text
+
+
+def test_malformed_records_beside_the_run_are_shown_not_trusted(tmp_path):
+    run = tmp_path / "evolve"
+    write_evolve_dir(run, default_robot(), seed=5, generations=4, snapshots=(4,))
+    (tmp_path / "verify.json").write_text('{"frames": 1e400, "clock_hz": 12e6, "match": true}')
+    (tmp_path / "bitstream-x").mkdir()
+    (tmp_path / "bitstream-x" / "report.json").write_text("[" * 100_000 + "]" * 100_000)
+    result = gaitkit("report", run, "--no-physics")
+    assert result.returncode == 0, result.stderr
+    text = (run / "report" / "report.html").read_text()
+    assert "verify.json: unreadable (OverflowError" in text
+    assert "report.json: unreadable (RecursionError" in text
+    (tmp_path / "verify.json").write_text('{"frames": 5, "clock_hz": 12e6, "match": false}')
+    assert gaitkit("report", run, "--no-physics").returncode == 0
+    assert "does not record a passed verification" in (run / "report" / "report.html").read_text()
