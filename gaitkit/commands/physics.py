@@ -60,7 +60,7 @@ def command(gait, robot_path, activations, as_json, path_png, animate_gif, view)
     progress = Progress("physics", activations, unit="activation", score=None, after=2.0)
     result = simulate(robot, [sequence], activations, progress=lambda done, total: progress(done))[0]
     if path_png or animate_gif:
-        _draw(robot, sequence, activations, gait, path_png, animate_gif, view)
+        _draw(robot, sequence, activations, gait, path_png, animate_gif, view, stderr=as_json)
     model_cm = subunits_to_cm(int(total_movement(robot, expand([sequence], activations))[0]))
     if as_json:
         report = {
@@ -84,7 +84,7 @@ def command(gait, robot_path, activations, as_json, path_png, animate_gif, view)
     click.echo(f"upright:        {'yes' if result.upright else 'NO'} (largest tilt {result.max_tilt_deg:.1f} deg)")
 
 
-def _draw(robot, sequence, activations, gait, path_png, animate_gif, view):
+def _draw(robot, sequence, activations, gait, path_png, animate_gif, view, stderr=False):
     """The top-view chart and the animation of the walk (sim.physics.track and .render, gaitkit.render.track)."""
     from pathlib import Path
 
@@ -101,7 +101,7 @@ def _draw(robot, sequence, activations, gait, path_png, animate_gif, view):
     if path_png:
         fmt = "svg" if str(path_png).lower().endswith(".svg") else "png"
         write_atomic(path_png, track_chart(walked, title, fmt))
-        click.echo(f"wrote {path_png}")
+        click.echo(f"wrote {path_png}", err=stderr)      # stdout may be --json's document
     if animate_gif:
         gif, how = None, "seen from above"
         if view != "top":
@@ -120,4 +120,4 @@ def _draw(robot, sequence, activations, gait, path_png, animate_gif, view):
         if gif is None:
             gif = track_animation(walked, title)
         write_atomic(animate_gif, gif)
-        click.echo(f"wrote {animate_gif} ({how})")
+        click.echo(f"wrote {animate_gif} ({how})", err=stderr)

@@ -4,8 +4,3 @@
 ``sim.physics.compare`` import it when called, so ``import sim`` stays light. ``docs/physics.md`` describes
 the model.
 """
-
-from .render import prefer_offscreen
-
-# Before anything here imports mujoco, which picks its rendering backend when first imported (sim.physics.render).
-prefer_offscreen()

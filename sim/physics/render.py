@@ -27,9 +27,10 @@ class RenderUnavailable(RuntimeError):
 
 def prefer_offscreen():
     """On a machine without a display, choose EGL for MuJoCo's rendering unless ``MUJOCO_GL`` already names a
-    backend. MuJoCo picks its backend when ``mujoco`` is first imported: ``gaitkit.sim.physics`` calls this as it
-    loads (its modules import mujoco only inside their functions), and so must a program that imports mujoco
-    itself before gaitkit. With a display, MuJoCo's default (GLFW) renders offscreen too."""
+    backend. MuJoCo picks its backend when ``mujoco`` is first imported, so a program that renders calls this
+    first (``gaitkit physics --animate`` does; gaitkit's modules import mujoco only inside their functions). It
+    is not called on import: the environment variable would pass to every child process. With a display,
+    MuJoCo's default (GLFW) renders offscreen too."""
     if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         os.environ.setdefault("MUJOCO_GL", "egl")
 

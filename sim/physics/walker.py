@@ -3,7 +3,7 @@
 Calibration and anytime learning need only this: ``walker.walk(labelled, activations)`` plays each
 ``(label, sequence)`` for ``activations`` and returns a :class:`~sim.measurements.Walk` per gait (distance,
 lateral drift, heading change). :class:`PhysicsWalker` answers from MuJoCo; a real robot answers from a tape
-measure (the CLI's interactive walker), through the same method.
+measure, through the same method (an interactive one is issue 15's next step).
 """
 
 from ..measurements import Walk
