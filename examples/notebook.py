@@ -9,7 +9,7 @@
 import gaitkit
 
 robot = gaitkit.default_robot()                      # or gaitkit.load_robot("robots/my-robot.toml")
-evolved = gaitkit.evolve(robot, seed=1, generations=60)
+evolved = gaitkit.evolve(robot, seed=1)                # the paper's 64 x 2000; about a second once compiled
 gait = evolved.gait                                  # displays its stance diagram in Jupyter
 print(gait, f"fitness {evolved.fitness_cm:.1f} cm in 100 activations")
 

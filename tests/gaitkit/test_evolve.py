@@ -70,9 +70,13 @@ def test_same_seed_same_bytes(tmp_path):
     assert files(tmp_path / "a")["stats.csv"] != files(tmp_path / "c")["stats.csv"]
 
 
+#: A stall limit short enough that seed 3's 400 generations restart the population (3 times, on the current model).
+RESTARTING = ("--restart-after", "50")
+
+
 def _interrupted(out, sig, generations):
     process = subprocess.Popen([sys.executable, "-m", "gaitkit", "evolve", "--generations", str(generations),
-                                "--checkpoint-every", "10", "--seed", "3", "--out", str(out)],
+                                "--checkpoint-every", "10", "--seed", "3", *RESTARTING, "--out", str(out)],
                                cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     checkpoint = out / "checkpoint.json"
     deadline = time.monotonic() + 120
@@ -85,7 +89,7 @@ def _interrupted(out, sig, generations):
 
 def test_resume_after_sigkill_and_ctrl_c_matches_an_uninterrupted_run(tmp_path):
     generations = 400
-    reference = gaitkit("evolve", "--generations", generations, "--seed", 3, "--out", tmp_path / "whole")
+    reference = gaitkit("evolve", "--generations", generations, "--seed", 3, *RESTARTING, "--out", tmp_path / "whole")
     assert reference.returncode == 0, reference.stderr
     # The resumed runs must also pass through a restart of the population (the champion outlives it).
     assert int((tmp_path / "whole" / "stats.csv").read_text().splitlines()[-1].split(",")[-1]) >= 1
