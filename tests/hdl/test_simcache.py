@@ -6,12 +6,31 @@ import os
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
+from amaranth.hdl import Module, Mux, Signal
+from amaranth.lib import wiring
+from amaranth.lib.wiring import Out
 from gaitkit.hdl import simcache
 from gaitkit.hdl.cxxrtl import compile_simulator
 
-from .standin import StandIn
-
 CYCLES = 3 * 240_000
+
+
+class Tiny(wiring.Component):
+    """The least design the cache stores: one counter over a 1000-cycle period, and on each ``pwm`` bit ``s`` a
+    pulse of ``width + s`` cycles a period. The cache sees only its Verilog text, so a small design tests it as
+    well as the controller does, at a fraction of the C++ to compile; another ``width`` is another design."""
+
+    def __init__(self, width=100):
+        self.width = width
+        super().__init__({"pwm": Out(12)})
+
+    def elaborate(self, platform):
+        m = Module()
+        count = Signal(range(1000))
+        m.d.sync += count.eq(Mux(count == 999, 0, count + 1))
+        for s in range(12):
+            m.d.comb += self.pwm[s].eq(count < self.width + s)
+        return m
 
 
 def _same(a, b):
@@ -24,20 +43,22 @@ def test_a_second_compile_is_a_hit_that_simulates_the_same(tmp_path, monkeypatch
     # (simcache.building) and takes its entry instead of compiling it again.
     monkeypatch.setenv("GAITKIT_CACHE_DIR", str(tmp_path / "cache"))
     with ThreadPoolExecutor(2) as pool:
-        made = list(pool.map(lambda folder: compile_simulator(StandIn(12_000_000), tmp_path / folder),
+        made = list(pool.map(lambda folder: compile_simulator(Tiny(), tmp_path / folder),
                              ("one", "two")))
     first, second = sorted(made, key=lambda simulator: simulator.cached)
     assert (first.cached, second.cached) == (False, True)
     assert second.verilog_sha256 == first.verilog_sha256
     assert sorted(p.name for p in second.executable.parent.iterdir()) == ["design.cc", "harness.cc", "simulate",
                                                                           "top.v"]
-    assert _same(first.run(CYCLES), second.run(CYCLES))
+    pulses = first.run(CYCLES)
+    assert [set(w.tolist()) for w in pulses.widths] == [{100 + s} for s in range(12)]      # a pulse a period
+    assert _same(pulses, second.run(CYCLES))
     entries = [p for p in (tmp_path / "cache" / "cxxrtl").iterdir() if p.is_dir()]
     assert len(entries) == 1 and sorted(p.name for p in entries[0].iterdir()) == sorted(simcache.FILES)
     # Another design is another entry; no cache at all compiles and stores nothing.
-    other = compile_simulator(StandIn(12_000_000, glitch=(7, 5)), tmp_path / "three")
+    other = compile_simulator(Tiny(width=101), tmp_path / "three")
     assert not other.cached and len([p for p in (tmp_path / "cache" / "cxxrtl").iterdir() if p.is_dir()]) == 2
-    assert not compile_simulator(StandIn(12_000_000), tmp_path / "four", cache=False).cached
+    assert not compile_simulator(Tiny(), tmp_path / "four", cache=False).cached
 
 
 def test_every_input_is_in_the_key():
