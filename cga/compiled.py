@@ -176,6 +176,19 @@ def _targets(picks, made, count):
 
 
 @numba.njit(cache=True)
+def _elite(fitness, order):
+    """Into ``order``: the places of the ``len(order)`` fittest of ``fitness``, fittest first, the first of equals
+    first (a stable sort's first ones, as :func:`cga.evolution.tell` takes them), without compiling a sort."""
+    taken = np.zeros(fitness.shape[0], dtype=np.bool_)
+    for n in range(order.shape[0]):
+        best = -1
+        for i in range(fitness.shape[0]):
+            if not taken[i] and (best < 0 or fitness[i] > fitness[best]):
+                best = i
+        order[n], taken[best] = best, True
+
+
+@numba.njit(cache=True)
 def _survivors(genomes, fitness, offspring, offspring_fitness, targets, refined, refined_fitness, elite, guard):
     """:func:`cga.evolution.tell` without the crowning: the next populations' genomes and (S, P) fitness,
     given the ``refined`` (activations, repetitions) of the ``targets``."""
@@ -197,9 +210,9 @@ def _survivors(genomes, fitness, offspring, offspring_fitness, targets, refined,
     act, rep = np.empty((rows, genes), dtype=np.int64), np.empty((rows, genes), dtype=np.int64)
     coord, inhib = np.empty(rows, dtype=np.int64), np.empty(rows, dtype=np.int64)
     next_fitness = np.empty((populations, size), dtype=np.int64)
+    order = np.empty(elite, dtype=np.int64)
     for k in range(populations):
-        # The elite: the fittest now, the first of equals first.
-        order = np.argsort(-fitness[k], kind="mergesort")
+        _elite(fitness[k], order)
         for n in range(size):
             row = k * size + n
             if n < elite:
