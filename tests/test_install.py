@@ -3,6 +3,7 @@ bundled robots beneath it."""
 
 import json
 import subprocess
+import sys
 import venv
 from pathlib import Path
 
@@ -41,12 +42,15 @@ def test_a_fresh_install_adds_only_gaitkit(tmp_path):
         if (ROOT / name).is_file():
             (source / name).parent.mkdir(parents=True, exist_ok=True)
             (source / name).write_bytes((ROOT / name).read_bytes())
-    venv.create(tmp_path / "venv", with_pip=True)
+    # A venv without pip of its own (ensurepip costs about 8 CPU-s): the suite's pip installs into it (--python),
+    # the same install into the same site-packages.
+    venv.create(tmp_path / "venv", with_pip=False)
     python = tmp_path / "venv" / "bin" / "python"
     before = set(_run(python, _LIST))
     # Non-editable, and without the dependencies: only what this distribution itself puts in site-packages.
-    install = subprocess.run([str(python), "-m", "pip", "install", "--quiet", "--disable-pip-version-check",
-                              "--no-deps", str(source)], capture_output=True, text=True, timeout=600)
+    install = subprocess.run([sys.executable, "-m", "pip", "--python", str(python), "install", "--quiet",
+                              "--disable-pip-version-check", "--no-deps", str(source)], capture_output=True, text=True,
+                             timeout=600)
     assert install.returncode == 0, install.stderr
     added = set(_run(python, _LIST)) - before
     assert {name for name in added if not name.endswith(".dist-info")} == {"gaitkit"}
