@@ -96,7 +96,29 @@ def pytest_configure(config):
         _warm_up_toolchains()
 
 
+#: The slowest files, slowest first (CPU seconds measured on a fresh run, 2026-12-21), which the two workers start
+#: with; the many quick files come after them and fill in, so that both workers finish at about the same time.
+#: (xdist's own order, most tests first, left these few-test files to the end, one worker idle meanwhile.)
+SLOW = (
+    "tests/hdl/test_controller.py",         # 65: Amaranth's simulator
+    "tests/gaitkit/test_verify_cli.py",     # 53: the tripod's and the wave's CXXRTL builds, which others reuse
+    "tests/gaitkit/test_build_cli.py",      # 36: two bitstreams
+    "tests/cga/test_fitness.py",            # 35
+    "tests/hdl/test_cxxrtl.py",             # 30
+    "tests/hdl/test_fullrate.py",           # 27
+    "tests/hdl/test_simboard.py",           # 27
+    "tests/gaitkit/test_sweep.py",          # 20
+    "tests/gaitkit/test_evolve.py",         # 18
+    "tests/cga/test_experiment.py",         # 17
+    "tests/hdl/test_simcache.py",           # 15
+)
+
+
 def pytest_collection_modifyitems(config, items):
     for item in items:
         if item.nodeid.startswith(SYSTEM):
             item.add_marker(pytest.mark.system)
+    # Stable: each file's tests keep their order, and the other files theirs (pyproject.toml's addopts keep xdist
+    # from reordering the files again).
+    rank = {path: n for n, path in enumerate(SLOW)}
+    items.sort(key=lambda item: rank.get(item.nodeid.split("::")[0], len(SLOW)))
