@@ -198,15 +198,17 @@ def _survivors(genomes, fitness, offspring, offspring_fitness, targets, refined,
     offspring_activations, offspring_repetitions = offspring[0].copy(), offspring[1].copy()
     offspring_coordinators, offspring_inhibitors = offspring[2], offspring[3]
     offspring_fitness = offspring_fitness.copy()
+    genes = activations.shape[1]
+    # Rows are copied gene by gene throughout: an array assigned to a row would compile numba's shape-mismatch
+    # error message (string formatting, about 5 s of the first compile) for a mismatch that cannot happen here.
     for n in range(targets.shape[0]):
         row = targets[n]
         # Gene-by-Gene Evaluation cleans up, so it may not make an individual worse.
         if refined_fitness[n] >= offspring_fitness[row] or not guard:
-            offspring_activations[row] = refined[0][n]
-            offspring_repetitions[row] = refined[1][n]
+            for g in range(genes):
+                offspring_activations[row, g], offspring_repetitions[row, g] = refined[0][n, g], refined[1][n, g]
             offspring_fitness[row] = refined_fitness[n]
     rows = populations * size
-    genes = activations.shape[1]
     act, rep = np.empty((rows, genes), dtype=np.int64), np.empty((rows, genes), dtype=np.int64)
     coord, inhib = np.empty(rows, dtype=np.int64), np.empty(rows, dtype=np.int64)
     next_fitness = np.empty((populations, size), dtype=np.int64)
@@ -217,12 +219,14 @@ def _survivors(genomes, fitness, offspring, offspring_fitness, targets, refined,
             row = k * size + n
             if n < elite:
                 source = k * size + order[n]
-                act[row], rep[row], coord[row], inhib[row] = (activations[source], repetitions[source],
-                                                              coordinators[source], inhibitors[source])
+                for g in range(genes):
+                    act[row, g], rep[row, g] = activations[source, g], repetitions[source, g]
+                coord[row], inhib[row] = coordinators[source], inhibitors[source]
                 next_fitness[k, n] = fitness[k, order[n]]
             else:
                 source = k * count + n - elite
-                act[row], rep[row] = offspring_activations[source], offspring_repetitions[source]
+                for g in range(genes):
+                    act[row, g], rep[row, g] = offspring_activations[source, g], offspring_repetitions[source, g]
                 coord[row], inhib[row] = offspring_coordinators[source], offspring_inhibitors[source]
                 next_fitness[k, n] = offspring_fitness[source]
     return (act, rep, coord, inhib), next_fitness

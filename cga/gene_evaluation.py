@@ -62,8 +62,9 @@ def compact_rows(activations, repetitions, tail):
                     kept_activations[n] = activations[row, g]
                     kept_repetitions[n] = repetitions[row, g]
                     n += 1
-        activations[row, tail:] = kept_activations
-        repetitions[row, tail:] = kept_repetitions
+        # Gene by gene, not as slices: a slice assigned from an array compiles numba's shape-mismatch message.
+        for g in range(cycle):
+            activations[row, tail + g], repetitions[row, tail + g] = kept_activations[g], kept_repetitions[g]
 
 
 def compact(genomes):
