@@ -176,6 +176,19 @@ def _targets(picks, made, count):
 
 
 @numba.njit(cache=True)
+def _elite(fitness, order):
+    """Into ``order``: the places of the ``len(order)`` fittest of ``fitness``, fittest first, the first of equals
+    first (a stable sort's first ones, as :func:`cga.evolution.tell` takes them), without compiling a sort."""
+    taken = np.zeros(fitness.shape[0], dtype=np.bool_)
+    for n in range(order.shape[0]):
+        best = -1
+        for i in range(fitness.shape[0]):
+            if not taken[i] and (best < 0 or fitness[i] > fitness[best]):
+                best = i
+        order[n], taken[best] = best, True
+
+
+@numba.njit(cache=True)
 def _survivors(genomes, fitness, offspring, offspring_fitness, targets, refined, refined_fitness, elite, guard):
     """:func:`cga.evolution.tell` without the crowning: the next populations' genomes and (S, P) fitness,
     given the ``refined`` (activations, repetitions) of the ``targets``."""
@@ -185,31 +198,35 @@ def _survivors(genomes, fitness, offspring, offspring_fitness, targets, refined,
     offspring_activations, offspring_repetitions = offspring[0].copy(), offspring[1].copy()
     offspring_coordinators, offspring_inhibitors = offspring[2], offspring[3]
     offspring_fitness = offspring_fitness.copy()
+    genes = activations.shape[1]
+    # Rows are copied gene by gene throughout: an array assigned to a row would compile numba's shape-mismatch
+    # error message (string formatting, about 5 s of the first compile) for a mismatch that cannot happen here.
     for n in range(targets.shape[0]):
         row = targets[n]
         # Gene-by-Gene Evaluation cleans up, so it may not make an individual worse.
         if refined_fitness[n] >= offspring_fitness[row] or not guard:
-            offspring_activations[row] = refined[0][n]
-            offspring_repetitions[row] = refined[1][n]
+            for g in range(genes):
+                offspring_activations[row, g], offspring_repetitions[row, g] = refined[0][n, g], refined[1][n, g]
             offspring_fitness[row] = refined_fitness[n]
     rows = populations * size
-    genes = activations.shape[1]
     act, rep = np.empty((rows, genes), dtype=np.int64), np.empty((rows, genes), dtype=np.int64)
     coord, inhib = np.empty(rows, dtype=np.int64), np.empty(rows, dtype=np.int64)
     next_fitness = np.empty((populations, size), dtype=np.int64)
+    order = np.empty(elite, dtype=np.int64)
     for k in range(populations):
-        # The elite: the fittest now, the first of equals first.
-        order = np.argsort(-fitness[k], kind="mergesort")
+        _elite(fitness[k], order)
         for n in range(size):
             row = k * size + n
             if n < elite:
                 source = k * size + order[n]
-                act[row], rep[row], coord[row], inhib[row] = (activations[source], repetitions[source],
-                                                              coordinators[source], inhibitors[source])
+                for g in range(genes):
+                    act[row, g], rep[row, g] = activations[source, g], repetitions[source, g]
+                coord[row], inhib[row] = coordinators[source], inhibitors[source]
                 next_fitness[k, n] = fitness[k, order[n]]
             else:
                 source = k * count + n - elite
-                act[row], rep[row] = offspring_activations[source], offspring_repetitions[source]
+                for g in range(genes):
+                    act[row, g], rep[row, g] = offspring_activations[source, g], offspring_repetitions[source, g]
                 coord[row], inhib[row] = offspring_coordinators[source], offspring_inhibitors[source]
                 next_fitness[k, n] = offspring_fitness[source]
     return (act, rep, coord, inhib), next_fitness
