@@ -109,6 +109,8 @@ SLOW = (
     "tests/hdl/test_controller.py",         # 65: Amaranth's simulator
     "tests/gaitkit/test_verify_cli.py",     # 53: the tripod's and the wave's CXXRTL builds, which others reuse
     "tests/gaitkit/test_build_cli.py",      # 36: two bitstreams
+    "tests/gaitkit/test_report.py",         # 45: physics walks of the best gaits, one verify of the tripod
+    "tests/sim/test_calibration.py",        # 30: a 900-evaluation fit
     "tests/cga/test_fitness.py",            # 35
     "tests/hdl/test_cxxrtl.py",             # 30
     "tests/hdl/test_fullrate.py",           # 27
@@ -117,6 +119,9 @@ SLOW = (
     "tests/gaitkit/test_evolve.py",         # 18
     "tests/cga/test_experiment.py",         # 17
     "tests/hdl/test_simcache.py",           # 15
+    "tests/gaitkit/test_report_browser.py",  # 17: headless Chromium
+    "tests/gaitkit/test_calibrate.py",      # 15
+    "tests/gaitkit/test_api.py",            # 12: the notebook's whole pipeline
 )
 
 
