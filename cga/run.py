@@ -17,10 +17,48 @@ import numpy as np
 from . import compiled, evolution
 from .streams import Streams
 
-__all__ = ["CHUNK", "Population", "Run", "Snapshot", "Stats", "warm_up"]
+__all__ = ["CHUNK", "Population", "Run", "Snapshot", "Stats", "ThreadChoice", "warm_up"]
 
 #: Generations run in one compiled call at most (about a tenth of a second: Ctrl-C and progress wait for it).
 CHUNK = 25
+
+
+class ThreadChoice:
+    """How many threads each chunk of generations runs on: the fastest per generation, measured as the run goes.
+
+    The compiled generations split each generation's evaluations over numba's threads, which wait for one
+    another at every generation's end. On an idle machine two threads are faster; with another job busy on a
+    core, the thread sharing that core holds the other back at every wait, and one thread is about twice as
+    fast (paper experiment, 2 cores: 7.7-7.9 s on two threads against 3.6-4.7 s on one). So the run keeps the
+    thread count whose last chunks took least per generation, tries the other on the second chunk and then every
+    :attr:`PROBE_EVERY` chunks, in case the load changed. The thread count changes how fast a chunk runs, never what it
+    computes (the kernel's results do not depend on it; tested), so runs stay byte-identical.
+    """
+
+    PROBE_EVERY = 10
+
+    def __init__(self, most=None):
+        import numba
+
+        self.most = numba.get_num_threads() if most is None else most
+        self.current = self.most
+        self.seconds = {}       #: threads -> the last measured seconds per generation on that many
+        self.chunks = 0
+
+    def pick(self):
+        """The thread count for the next chunk."""
+        self.chunks += 1
+        # The second chunk already tries the other count: a run under load should not wait long to find it.
+        if self.most > 1 and (self.chunks == 2 or self.chunks % self.PROBE_EVERY == 0):
+            return 1 if self.current > 1 else self.most
+        return self.current
+
+    def record(self, threads, seconds, generations):
+        """A chunk of ``generations`` took ``seconds`` on ``threads``: keep the faster choice."""
+        if generations <= 0:
+            return
+        self.seconds[threads] = seconds / generations
+        self.current = min(self.seconds, key=lambda t: (self.seconds[t], -t))
 
 
 @dataclass(frozen=True)
@@ -90,6 +128,7 @@ class Run:
         # The model's memo (sim.kernel.new_memo), kept over the run's chunks: a cache of exact results on this
         # run's robot, so it changes how fast the run goes, never what it computes.
         self._memo = None
+        self.threads = ThreadChoice()
         self._generators = []
         for population in self.populations:
             generator = np.random.Generator(np.random.PCG64())
@@ -145,11 +184,22 @@ class Run:
         for generator, population in zip(self._generators, self.populations, strict=True):
             generator.bit_generator.state = population.rng_state
         distances = [p.stats[-1].best_distance for p in self.populations]
+        import time
+
+        import numba
+
         with _interrupts_held():
             if self._memo is None:
-                self._memo = compiled.run_memo()
-            state, history = compiled.advance(self.robot, self.config, self.state, self._generators, generations,
-                                               distances, self._memo)
+                self._memo = compiled.run_memo()        # one lane per thread of the most
+            threads, before = self.threads.pick(), numba.get_num_threads()
+            numba.set_num_threads(threads)
+            started = time.perf_counter()
+            try:
+                state, history = compiled.advance(self.robot, self.config, self.state, self._generators,
+                                                   generations, distances, self._memo)
+            finally:
+                numba.set_num_threads(before)
+            self.threads.record(threads, time.perf_counter() - started, generations)
             populations = [Population(p.seed, g.bit_generator.state, p.stats, p.snapshots)
                            for p, g in zip(self.populations, self._generators, strict=True)]
             self._committed = (state, self._recorded(state, populations, history))
