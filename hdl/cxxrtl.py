@@ -138,7 +138,7 @@ int main(int argc, char **argv) {
     if ((prev & 1) && !(now & 1)) HELD_PUSH;
     while (top.commit() && !converged) converged = top.eval();
     top.p_clk.set<bool>(false);
-    top.commit();
+    FALLING_COMMIT;
     uint64_t changed = now ^ prev;
     while (changed) {
       const int s = __builtin_ctzll(changed);
@@ -333,9 +333,14 @@ def _build(work_dir, name, top, width, harness_text, compiler, flags):
             else "(void)0")
     # A design with the download line: its receive pin idles high (a low line would be a break).
     idle = "; top.p_rx.set<bool>(true)" if "p_rx;" in design else ""
+    # In a design without negedge logic the falling edge changes nothing but the clock: no eval() runs after the
+    # rising edge's commits converged, so commit() would find every wire unchanged and only record the clock's
+    # level for the next edge (prev_p_clk). Record it alone: comparing every wire took a fifth of the time.
+    alone = "negedge" not in design and "prev_p_clk;" in design
+    falling = "top.prev_p_clk = top.p_clk" if alone else "top.commit()"
     harness = (harness_text.replace("TOP", top).replace("WIDTH", str(width)).replace("HELD_PUSH", held)
                .replace("RESET_SET(true)", reset.replace("x", "true") + idle)
-               .replace("RESET_SET(false)", reset.replace("x", "false")))
+               .replace("RESET_SET(false)", reset.replace("x", "false")).replace("FALLING_COMMIT", falling))
     (work_dir / "harness.cc").write_text(harness, encoding="utf-8")
     result = subprocess.run([compiler, "-std=c++17", *flags, "-I", str(cxxrtl_include_dir()), "-o",
                              str(work_dir / "simulate"), str(work_dir / "harness.cc")], capture_output=True,
