@@ -82,7 +82,7 @@ int main(int argc, char **argv) {
     const uint64_t crc_now = top.p_image__crc.get<uint64_t>();
     while (top.commit() && !converged) converged = top.eval();
     top.p_clk.set<bool>(false);
-    top.commit();
+    FALLING_COMMIT;   // hdl.cxxrtl: the clock's level alone where the design has no negedge logic
     if (rx_left && --rx_timer == 0) { rx_bits >>= 1; rx_left--; rx_timer = bit; }
     // tx: a falling edge while idle starts a character; sample mid-bit.
     if (tx_state < 0) {
