@@ -49,7 +49,9 @@ class Progress:
         left = (self.total - generation) / rate if rate > 0 else 0.0
         per_second = "gen/s" if self.unit == "generation" else f"{self.unit}s/s"
         score = "" if self.score is None else f"{self.score} {best_fitness}  "
-        line = f"{self.label}: {self.unit} {generation}/{self.total}  {score}{rate:.0f} {per_second}  {left:.0f} s left"
+        shown_rate = f"{rate:.2g}" if rate < 1 else f"{rate:.0f}"      # a slow simulation's 0.39, not 0
+        line = (f"{self.label}: {self.unit} {generation}/{self.total}  {score}{shown_rate} {per_second}  "
+                f"{left:.0f} s left")
         click.echo(f"\r{line}\033[K" if self.tty else line, file=self.stream, nl=not self.tty or final)
         self.printed = True
 

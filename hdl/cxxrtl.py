@@ -20,6 +20,7 @@ import re
 import resource
 import shutil
 import subprocess
+import threading
 import time
 from pathlib import Path
 
@@ -105,7 +106,10 @@ int main(int argc, char **argv) {
   // edge (cycle c) and the flip-flops' next state; commit() then makes that state cycle c + 1. Cycle 0
   // is the state as reset is released (a pwm bit already high rises there).
   uint64_t prev = 0;
+  uint64_t progress_in = PROGRESS_CYCLES;   // a "p CYCLE" line on stderr this often, for the caller's progress
   for (uint64_t c = 0; c < cycles; c++) {
+    if (--progress_in == 0) { std::fprintf(stderr, "p %llu\n", (unsigned long long)c); std::fflush(stderr);
+                              progress_in = PROGRESS_CYCLES; }
     if (c == boundary && !ring.empty()) {
       // The complete state at frame `frame`'s start: the design's, then the measurer's own (what shapes
       // every later record: which bits are high and since when, and the last pwm value).
@@ -177,7 +181,7 @@ class CxxrtlSimulator:
         self.verilog_sha256 = verilog_sha256  #: of the Verilog text simulated
         self.cached = cached                    #: taken from :mod:`hdl.simcache`, not compiled now
 
-    def run(self, cycles, reset_cycles=4, frame_cycles=0, window=WINDOW_FRAMES):
+    def run(self, cycles, reset_cycles=4, frame_cycles=0, window=WINDOW_FRAMES, progress=None):
         """Simulate ``cycles`` cycles after ``reset_cycles`` cycles of reset; returns the
         :class:`hdl.pulses.Pulses` measured, timed.
 
@@ -186,20 +190,46 @@ class CxxrtlSimulator:
         at the first that repeats one (frame ``j`` equals frame ``i``); the pulses and held activations
         measured from frame ``i`` on then recur every ``j - i`` frames, and are extended so to ``cycles``
         cycles. The result is what simulating every cycle measures (``Pulses.repeat`` says ``(i, j)``,
-        ``Pulses.simulated_cycles`` how many were simulated)."""
+        ``Pulses.simulated_cycles`` how many were simulated). ``progress(cycle, cycles)`` is called every
+        :data:`PROGRESS_CYCLES` simulated cycles (one second of robot time at 12 MHz), from the harness's stderr."""
         check_count("cycles", cycles)
         check_count("reset_cycles", reset_cycles)
         check_count("frame_cycles", frame_cycles, minimum=0)
         check_count("window", window)
         cpu_start = resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime
         start = time.perf_counter()
-        result = subprocess.run([str(self.executable), str(cycles), str(reset_cycles), str(frame_cycles),
-                                 str(window)], capture_output=True, text=True, check=False)
+        process = subprocess.Popen([str(self.executable), str(cycles), str(reset_cycles), str(frame_cycles),
+                                    str(window)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        errors = []
+
+        def read_errors():
+            # Progress lines as they come; anything else is the harness's complaint, kept for the error.
+            for line in process.stderr:
+                if line.startswith("p ") and progress is not None:
+                    progress(int(line.split()[1]), cycles)
+                elif not line.startswith("p "):
+                    errors.append(line)
+
+        reader = threading.Thread(target=read_errors, daemon=True)
+        reader.start()
+        try:
+            stdout = process.stdout.read()
+            returncode = process.wait()
+        except BaseException:
+            process.kill()
+            process.wait()
+            reader.join()
+            process.stdout.close()
+            process.stderr.close()
+            raise
+        reader.join()
+        process.stdout.close()
+        process.stderr.close()
         seconds = time.perf_counter() - start
         cpu_seconds = resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime - cpu_start
-        if result.returncode != 0:
-            raise ToolchainError(f"{self.executable} failed (exit {result.returncode}): {result.stderr.strip()}")
-        lines = result.stdout.splitlines()
+        if returncode != 0:
+            raise ToolchainError(f"{self.executable} failed (exit {returncode}): {''.join(errors).strip()}")
+        lines = stdout.splitlines()
         head = lines[0].split() if lines else []
         if len(head) != 3 or head[:2] != ["cycles", str(cycles)]:
             raise ToolchainError(f"{self.executable}: unexpected output {lines[:1]!r}")
@@ -249,6 +279,8 @@ def _recur(times, base, period, cycles, shifted=(), kept=()):
     return [extend(c, shifts) for c in shifted], [extend(c, 0) for c in kept]
 
 
+#: The harness reports its progress this often (cycles; one second of robot time at 12 MHz).
+PROGRESS_CYCLES = 12_000_000
 #: Said (through ``notice``) before a simulator is compiled: the one wait of a full-rate verification.
 COMPILING = "compiling the CXXRTL simulator of this design (10-15 s on 2 cores; cached for the next run) ..."
 
@@ -340,7 +372,8 @@ def _build(work_dir, name, top, width, harness_text, compiler, flags):
     falling = "top.prev_p_clk = top.p_clk" if alone else "top.commit()"
     harness = (harness_text.replace("TOP", top).replace("WIDTH", str(width)).replace("HELD_PUSH", held)
                .replace("RESET_SET(true)", reset.replace("x", "true") + idle)
-               .replace("RESET_SET(false)", reset.replace("x", "false")).replace("FALLING_COMMIT", falling))
+               .replace("RESET_SET(false)", reset.replace("x", "false")).replace("FALLING_COMMIT", falling)
+               .replace("PROGRESS_CYCLES", f"{PROGRESS_CYCLES}ull"))
     (work_dir / "harness.cc").write_text(harness, encoding="utf-8")
     result = subprocess.run([compiler, "-std=c++17", *flags, "-I", str(cxxrtl_include_dir()), "-o",
                              str(work_dir / "simulate"), str(work_dir / "harness.cc")], capture_output=True,

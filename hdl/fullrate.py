@@ -14,7 +14,7 @@ MARGIN_CYCLES = 1000
 
 
 def verify_full_rate(robot, sequence, activations, work_dir, clock_hz=12_000_000, *, rle=False,
-                     source="<sequence>", cache=True, loader=None, skip=True, notice=None):
+                     source="<sequence>", cache=True, loader=None, skip=True, notice=None, progress=None):
     """Play ``activations`` activations of ``sequence`` (a :class:`sim.sequence.ActivationSequence`,
     compiled to a ROM image, run-length with ``rle``; ``source`` names it in errors) on a
     :class:`hdl.top.GaitController` for ``robot`` at ``clock_hz`` in CXXRTL (built in ``work_dir``) and
@@ -52,6 +52,7 @@ def verify_full_rate(robot, sequence, activations, work_dir, clock_hz=12_000_000
     trace = golden_trace(robot, plan, sequence.activations(activations))
     frames = frame_count(activations, plan.frames_per_activation)
     simulator = compile_simulator(controller, work_dir, TOP_NAME, to_verilog(controller), cache=cache, notice=notice)
-    pulses = simulator.run(frames * plan.frame_cycles + MARGIN_CYCLES, frame_cycles=plan.frame_cycles if skip else 0)
+    pulses = simulator.run(frames * plan.frame_cycles + MARGIN_CYCLES, frame_cycles=plan.frame_cycles if skip else 0,
+                           progress=progress)
     result = compare(pulses, trace.widths[:frames], FrameTiming.of(controller), tuple(play(image, activations)))
     return result, simulator

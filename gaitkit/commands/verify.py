@@ -60,6 +60,14 @@ def command(gait, robot_path, full_rate_mode, activations, clock_hz, rle, keep_d
     def say(text):
         click.echo(f"gaitkit: {text}", err=True)
 
+    from ..progress import Progress
+
+    # In seconds of robot time: a long --no-skip simulation says where it is (the harness reports every second).
+    timeline = Progress("verify", max(1, round(activations * 0.1)), unit="robot second", score=None, after=2.0)
+
+    def advance(cycle, cycles):
+        timeline(min(timeline.total, round(cycle / clock_hz)))
+
     if out is not None:
         check_writable(out)
         # A failing run writes no record, so an older passing one must not stay behind to be shown as this one's.
@@ -67,11 +75,13 @@ def command(gait, robot_path, full_rate_mode, activations, clock_hz, rle, keep_d
             Path(out).unlink()
     if keep_dir is not None:
         result, simulator = verify_full_rate(robot, sequence, activations, keep_dir, clock_hz, rle=rle, source=gait,
-                                             cache=not no_cache, skip=not no_skip, notice=say)
+                                             cache=not no_cache, skip=not no_skip, notice=say,
+                                             progress=advance)
     else:
         with tempfile.TemporaryDirectory(prefix="gaitkit-cxxrtl-") as work_dir:
             result, simulator = verify_full_rate(robot, sequence, activations, work_dir, clock_hz, rle=rle,
-                                                 source=gait, cache=not no_cache, skip=not no_skip, notice=say)
+                                                 source=gait, cache=not no_cache, skip=not no_skip, notice=say,
+                                                 progress=advance)
     report = {
         "format": "gaitkit-verify", "version": 1,
         "gait": str(gait), "gait_sha256": hashlib.sha256(Path(gait).read_bytes()).hexdigest(),

@@ -44,3 +44,16 @@ def test_skipping_equals_simulating_every_cycle(gait, robot, rle, tmp_path):
         assert len(skipped.widths[servo]) == frames
         assert np.array_equal(skipped.rises[servo][ends < cycles], full.rises[servo])
         assert np.array_equal(skipped.widths[servo][ends < cycles], full.widths[servo])
+
+
+def test_the_harness_reports_each_second_of_robot_time(tmp_path):
+    """A long simulation says where it is: the harness writes a progress line every PROGRESS_CYCLES cycles
+    (a second of robot time at 12 MHz), passed on as progress(cycle, cycles)."""
+    from gaitkit.hdl.cxxrtl import PROGRESS_CYCLES
+
+    calls = []
+    result, _ = verify_full_rate(default_robot(), load_sequence(GAITS / "tripod.json"), 12, tmp_path, skip=False,
+                                 progress=lambda cycle, cycles: calls.append((cycle, cycles)))
+    assert result.frames > 0
+    assert [cycle // PROGRESS_CYCLES for cycle, _ in calls] == [0] and calls[0][0] == PROGRESS_CYCLES - 1
+    assert calls[0][1] > PROGRESS_CYCLES
