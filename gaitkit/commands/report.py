@@ -158,7 +158,7 @@ def _physics_path(robot, runs, images):
     from ..render import html
     from ..render.track import track_chart
 
-    label, run = max(runs, key=lambda entry: entry[1].best.fitness)
+    label, run = _fittest(runs)
     walked = track(PhysicsRobot(robot, nthread=1), run.best.sequence.activations(DISTANCE_ACTIVATIONS))
     images["path.png"] = track_chart(walked, f"{label}: best gait in physics")
     x, y = walked.body_cm[-1]
@@ -184,7 +184,7 @@ def _pipeline_summary(output, robot, runs, walked):
     from ..render import html, verdicts
     from .show import steady_analysis
 
-    label, run = max(runs, key=lambda entry: entry[1].best.fitness)
+    label, run = _fittest(runs)
     best = run.best
     analysis = steady_analysis(robot, best.sequence, best.path)
     image = compile_sequence(best.sequence, source=str(best.path))
@@ -261,6 +261,11 @@ def _gait_tables(analysis):
     legs = [[f"{leg} {LEG_LABELS[leg]}", round(a.duty[leg], 2), "-" if a.phase[leg] is None else round(a.phase[leg], 2)]
             for leg in range(LEG_COUNT)]
     return [html.table(["metric", "value"], rows), html.table(["leg", "duty", "phase (of leg 0's)"], legs)]
+
+
+def _fittest(runs):
+    """The (label, run) whose best gait is fittest: the run the summary and the physics walk show."""
+    return max(runs, key=lambda entry: entry[1].best.fitness)
 
 
 def _described(path, describe):

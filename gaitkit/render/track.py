@@ -7,6 +7,7 @@ so that a curve looks as curved as it is: a gait that walks in a 34-degree arc s
 import math
 
 from gaitkit.sim.activation import LEG_COUNT, LEG_LABELS
+from gaitkit.sim.robot import ACTIVATION_MS
 
 from .plots import _colours, _encode, _figure
 
@@ -17,7 +18,7 @@ _MARK_EVERY = 10
 
 
 def _samples_per_activation(track):
-    return round(100 / track.every_ms)
+    return round(ACTIVATION_MS / track.every_ms)
 
 
 def track_chart(track, title, fmt="png"):

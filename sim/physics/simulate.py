@@ -15,7 +15,7 @@ from ..model import DISTANCE_ACTIVATIONS
 from ..robot import ACTIVATION_MS
 from .mjcf import LENGTH_UNIT_M, leg_geometry, mjcf, servo_rates
 
-__all__ = ["UPRIGHT_TILT_DEG", "PhysicsResult", "PhysicsRobot", "simulate"]
+__all__ = ["UPRIGHT_TILT_DEG", "PhysicsResult", "PhysicsRobot", "simulate", "yaw_of"]
 
 #: The body counts as fallen once its up axis tilts further than this from vertical.
 UPRIGHT_TILT_DEG = 60.0
@@ -150,13 +150,19 @@ class PhysicsRobot:
         return results
 
 
+def yaw_of(qw, qx, qy, qz):
+    """The heading (radians, counter-clockwise) of a body with orientation quaternion (w, x, y, z); arrays too."""
+    import numpy as np
+
+    return np.arctan2(2 * (qx * qy + qw * qz), 1 - 2 * (qy * qy + qz * qz))
+
+
 def _pose(states):
     """(..., 4) body x, y, z and yaw from FULLPHYSICS states (time, then the free joint's qpos)."""
     import numpy as np
 
     x, y, z = states[..., 1], states[..., 2], states[..., 3]
-    qw, qx, qy, qz = (states[..., 4 + k] for k in range(4))
-    yaw = np.arctan2(2 * (qx * qy + qw * qz), 1 - 2 * (qy * qy + qz * qz))
+    yaw = yaw_of(*(states[..., 4 + k] for k in range(4)))
     return np.stack([x, y, z, yaw], axis=-1)
 
 

@@ -14,6 +14,7 @@ import numpy as np
 
 from ..activation import LEG_COUNT, LEG_LABELS
 from ..robot import ACTIVATION_MS
+from .simulate import yaw_of
 
 __all__ = ["Track", "track"]
 
@@ -51,7 +52,7 @@ def track(physics_robot, activations, every_ms=20.0):
     floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
     body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "body")
     origin = data.xpos[body][:2].copy()
-    yaw0 = _yaw(data.xquat[body])
+    yaw0 = float(yaw_of(*data.xquat[body]))
     rotation = np.array([[math.cos(yaw0), math.sin(yaw0)], [-math.sin(yaw0), math.cos(yaw0)]])
 
     def sample():
@@ -62,7 +63,7 @@ def track(physics_robot, activations, every_ms=20.0):
                     touching[leg] = True
         body_xy = rotation @ (data.xpos[body][:2] - origin) * 100
         feet_xy = (data.geom_xpos[feet][:, :2] - origin) @ rotation.T * 100
-        return body_xy, _yaw(data.xquat[body]) - yaw0, feet_xy, touching
+        return body_xy, float(yaw_of(*data.xquat[body])) - yaw0, feet_xy, touching
 
     samples = [sample()]
     for step, control in enumerate(controls, start=1):
@@ -76,7 +77,3 @@ def track(physics_robot, activations, every_ms=20.0):
                  heading_deg=np.degrees(np.unwrap(yaw)), feet_cm=feet_xy, contact=touching, every_ms=every_ms,
                  activations=len(activations))
 
-
-def _yaw(quaternion):
-    w, x, y, z = quaternion
-    return math.atan2(2 * (x * y + w * z), 1 - 2 * (y * y + z * z))
