@@ -17,8 +17,8 @@ TOML's ``[servo_controller] channels``).
 """
 
 from gaitkit.sim.analysis import steady_cycle
-from gaitkit.sim.model import initial_state, simulate
 from gaitkit.sim.servo import ACTIVATION_US, servo_plan
+from gaitkit.sim.trace import FRAME_LATENCY, golden_trace
 
 __all__ = ["CONTROLLERS", "MAESTRO_CHANNELS", "SSC32_CHANNELS", "ChannelError", "activation_widths", "maestro_script",
            "ssc32_line", "ssc32_lines"]
@@ -47,10 +47,12 @@ def _check_channels(robot, channels):
 
 
 def activation_widths(robot, activations):
-    """The start posture's twelve widths (us), then those after each of ``activations``: len + 1 rows."""
+    """The start posture's twelve widths (us), then those after each of ``activations``: len + 1 rows, read off
+    the golden trace (frame 0, then the first frame showing each activation)."""
     plan = _plan(robot)
-    states = [initial_state(robot)] + [s.state for s in simulate(robot, [int(a) for a in activations])]
-    return [tuple(int(plan.width_us(w)) for w in plan.widths(state)) for state in states]
+    trace = golden_trace(robot, plan, [int(a) for a in activations])
+    frames = [0] + [FRAME_LATENCY + plan.frames_per_activation * k for k in range(len(trace.activations))]
+    return [tuple(int(plan.width_us(w)) for w in trace.widths[f]) for f in frames]
 
 
 def ssc32_line(robot, widths, move_ms=None):
