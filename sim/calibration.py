@@ -24,8 +24,8 @@ import numpy as np
 
 from .model import heading_degrees, subunits_to_cm
 
-__all__ = ["BODY_PARAMETERS", "FIT_SPACES", "HEADING_WEIGHT_CM", "PRIOR_WEIGHT", "RATE_FIELDS", "RATE_RANGE", "Fit",
-           "Space", "errors", "fit", "measured", "predict", "summarise"]
+__all__ = ["BODY_PARAMETERS", "FIT_SPACES", "HEADING_WEIGHT_CM", "PRIOR_WEIGHT", "RATE_FIELDS", "RATE_RANGE", "SIGMA",
+           "WARM_SIGMA", "Fit", "Space", "errors", "fit", "measured", "predict", "summarise"]
 
 #: The per-leg rates fitted, in the robot file's names.
 RATE_FIELDS = ("rate_up", "rate_down", "rate_back", "rate_forward")
@@ -67,6 +67,23 @@ class Space:
                 lower.append((low - value) / (high - low))
                 upper.append((high - value) / (high - low))
         return cls(robot, tuple(names), np.array(lower), np.array(upper))
+
+    def coordinates(self, values):
+        """The ``x`` whose :meth:`rounded` values are ``values`` (a fit's result: where a later fit starts)."""
+        x = []
+        for name, value in zip(self.names, values, strict=True):
+            if name.startswith("legs["):
+                leg, field = _leg_field(name)
+                x.append(math.log(value / getattr(self.start.legs[leg], field)))
+            else:
+                field = name.split(".", 1)[1]
+                low, high = next((lo, hi) for n, lo, hi in _body_ranges(self.start) if n == field)
+                x.append((value - _body_value(self.start, field)) / (high - low))
+        return np.clip(np.array(x, dtype=float), self.lower, self.upper)
+
+    def robot_with(self, values):
+        """The robot whose parameters are ``values`` (:meth:`rounded`'s integers, one per name)."""
+        return _robot_at(self.start, self.names, tuple(values))
 
     def robot_at(self, x):
         """The robot at ``x`` (rates rounded to integers, at least 1)."""
@@ -178,12 +195,19 @@ class Fit:
         return [(n, a, b) for n, a, b in zip(self.space.names, start, self.values, strict=True)]
 
 
-def fit(robot, walks, rng, kind="rates", evaluations=3000, prior=PRIOR_WEIGHT, progress=None):
+#: CMA-ES's initial step size, in the coordinates' units (a rate's log-ratio): from the starting robot, and from
+#: an earlier fit (``fit(..., start=...)``), where the optimum is expected near.
+SIGMA = 0.3
+WARM_SIGMA = 0.15
+
+
+def fit(robot, walks, rng, kind="rates", evaluations=3000, prior=PRIOR_WEIGHT, progress=None, start=None):
     """Fit ``robot``'s parameters (``kind``: one of :data:`FIT_SPACES`) to ``walks`` with CMA-ES.
 
     ``evaluations`` bounds the candidates CMA-ES asks for (it may finish the generation it is in, so a few more);
-    ``progress(done, total, best_loss)`` is called after
-    each of its generations. Deterministic for a Generator's state."""
+    ``progress(done, total, best_loss)`` is called after each of its generations. ``start`` (the ``values`` of an
+    earlier :class:`Fit` in the same space) warm-starts the search there, with a smaller step; the prior still
+    pulls toward ``robot``, and ``robot`` itself stays a candidate. Deterministic for a Generator's state."""
     import cma
 
     if not walks:
@@ -204,13 +228,16 @@ def fit(robot, walks, rng, kind="rates", evaluations=3000, prior=PRIOR_WEIGHT, p
     seed = int(rng.integers(1, 2 ** 31 - 1))
     draws = np.random.default_rng(seed)
     start_loss = loss(np.zeros(len(space.names)))
+    x0 = np.zeros(len(space.names)) if start is None else space.coordinates(start)
     # CMA-ES's normal draws come from a Generator of its own seed: given "seed", cma would reseed numpy's
     # global state (and change every later global draw of the caller).
-    strategy = cma.CMAEvolutionStrategy(np.zeros(len(space.names)), 0.3, {
+    strategy = cma.CMAEvolutionStrategy(x0, SIGMA if start is None else WARM_SIGMA, {
         "bounds": [space.lower.tolist(), space.upper.tolist()], "seed": float("nan"),
         "randn": lambda *shape: draws.standard_normal(shape), "maxfevals": evaluations,
         "verbose": -9, "verb_log": 0, "verb_disp": 0})
     best_x, best = np.zeros(len(space.names)), start_loss
+    if start is not None and loss(x0) < best:
+        best_x, best = x0, loss(x0)
     while not strategy.stop():
         candidates = strategy.ask()
         losses = [loss(x) for x in candidates]
