@@ -9,6 +9,10 @@ Since version 3 a checkpoint carries ``digest``, the SHA-256 of the rest of its 
 snapshots against the generation, and the fitness and distance of every champion and snapshot, evaluated
 again on the robot. The digest catches a damaged or hand-edited file; the evaluation catches a forged fitness
 even where the digest was recomputed. Versions 1 and 2 (no digest) are still read, with the other checks.
+
+Version 4 adds ``anytime``, the rounds of an anytime-learning run (:mod:`cga.anytime`): the true robot's walks
+and each refitted model. The state is then checked on the model in force at its generation, and each snapshot
+on the one in force at its own; ``robot`` stays the robot file the run started from.
 """
 
 import dataclasses
@@ -19,6 +23,7 @@ from gaitkit.sim import model
 from gaitkit.sim.activation import ACTIVATION_MASK
 from gaitkit.sim.files import content_digest
 
+from .anytime import AnytimeError, Learner
 from .chromosome import COORDINATOR_MASK, INHIBITOR_MASK, parse_chromosome
 from .config import Config
 from .expansion import expand
@@ -30,7 +35,7 @@ from .state import State
 __all__ = ["FORMAT", "VERSION", "CheckpointError", "digest", "dumps", "loads", "robot_identity"]
 
 FORMAT = "gaitkit-evolve-checkpoint"
-VERSION = 3
+VERSION = 4
 
 
 class CheckpointError(ValueError):
@@ -102,9 +107,10 @@ def _stalled(best_fitness):
 def dumps(run, extra=None):
     """The checkpoint text of ``run``; ``extra`` (a dict) is stored alongside, e.g. the tool version."""
     state = run.state
+    learner = run.learner
     document = {
         "format": FORMAT, "version": VERSION, "generation": run.generation, "config": run.config.to_json(),
-        "robot": robot_identity(run.robot), "extra": extra or {},
+        "robot": robot_identity(run.robot if learner is None else learner.start), "extra": extra or {},
         "state": {**_genomes_json(state.genomes), "fitness": state.fitness.tolist(),
                   "champions": _genomes_json(state.champions), "champion_fitness": state.champion_fitness.tolist(),
                   "stalled": state.stalled.tolist(), "restarts": state.restarts.tolist()},
@@ -116,21 +122,24 @@ def dumps(run, extra=None):
             "snapshots": [_snapshot_json(s) for s in p.snapshots.values()],
         } for p in run.populations],
     }
+    if learner is not None:
+        document["anytime"] = learner.to_json()
     document["digest"] = digest(document)
     return json.dumps(document) + "\n"
 
 
-def loads(text, robot, source="<checkpoint>", unsealed=False):
+def loads(text, robot, source="<checkpoint>", unsealed=False, walker=None):
     """A :class:`Run` (and the parsed document) from checkpoint text, on ``robot`` (whose digest the caller
-    checks). Raises :class:`CheckpointError` for content that fails a check, and ``ValueError``, ``KeyError``,
-    ``TypeError`` (or another of :data:`MALFORMED`) for a malformed checkpoint. A checkpoint of version 1 or 2
-    carries no digest: its settings and statistics cannot be checked (any file can claim those versions), so
-    it is refused unless ``unsealed`` says the caller trusts it."""
+    checks); an anytime-learning run's learner walks on ``walker`` (the true robot), which it then needs.
+    Raises :class:`CheckpointError` for content that fails a check, and ``ValueError``, ``KeyError``, ``TypeError``
+    (or another of :data:`MALFORMED`) for a malformed checkpoint. A checkpoint of version 1 or 2 carries no
+    digest: its settings and statistics cannot be checked (any file can claim those versions), so it is refused
+    unless ``unsealed`` says the caller trusts it."""
     document = json.loads(text, parse_constant=_reject_constant)
     if not isinstance(document, dict):
         raise CheckpointError(None, "expected a JSON object")
     version = document.get("version")
-    if document.get("format") != FORMAT or version not in (1, 2, VERSION):
+    if document.get("format") != FORMAT or version not in (1, 2, 3, VERSION):
         raise CheckpointError(None, f"not a version-1 to version-{VERSION} {FORMAT} file")
     if version < 3 and not unsealed:
         raise CheckpointError("version", f"{version} has no digest, so its content cannot be checked; resume it "
@@ -145,6 +154,17 @@ def loads(text, robot, source="<checkpoint>", unsealed=False):
     else:
         config = Config.from_json(document["config"])
     generation = _integer(document["generation"], "generation", 0, config.generations)
+    learner = None
+    if "anytime" in document:
+        if walker is None:
+            raise CheckpointError("anytime", "is an anytime-learning run: it needs its true robot to go on")
+        if len(document["populations"]) != 1:
+            raise CheckpointError("anytime", "anytime learning runs one population")
+        try:
+            learner = Learner.from_json(document["anytime"], robot, walker, int(document["populations"][0]["seed"]),
+                                        generation)
+        except AnytimeError as exc:
+            raise CheckpointError(exc.field, exc.problem) from None
     genomes = _genomes(data, config.layout, "state")
     fitness = np.array(data["fitness"], dtype=np.int64)
     count = len(document["populations"])
@@ -169,18 +189,24 @@ def loads(text, robot, source="<checkpoint>", unsealed=False):
                                                     int(s["fitness"]), int(s["distance"]))
                      for s in p["snapshots"]}
         populations.append(Population(int(p["seed"]), p["rng"], stats, snapshots))
-    _check_records(robot, config, state, populations)
-    return Run(robot, config, state, populations), document
+    robot_at = (lambda g: robot) if learner is None else learner.robot_at
+    _check_records(robot_at, config, state, populations)
+    run = Run(robot_at(generation), config, state, populations)
+    if learner is not None:
+        run.learner = learner
+        learner.resume(run)
+    return run, document
 
 
 MALFORMED = (ValueError, KeyError, TypeError, AttributeError, IndexError, OverflowError)
 
 
-def _check_records(robot, config, state, populations):
+def _check_records(robot_at, config, state, populations):
     """The statistics and snapshots agree with the generation, and the population's, the champions' and the
-    snapshots' fitness and distance with the robot (evaluated again: a recorded number is a claim, not a
-    fact)."""
+    snapshots' fitness and distance with the robot in force at their generation, ``robot_at(generation)``
+    (evaluated again: a recorded number is a claim, not a fact)."""
     generation = state.generation
+    robot = robot_at(generation)
     snapshot_generations = [g for g in config.snapshots if g <= generation]
     # The population's fitness too: selection and the next champion are made from it.
     evaluated = evaluate(robot, state.genomes, straight=config.straight).reshape(state.fitness.shape)
@@ -205,6 +231,7 @@ def _check_records(robot, config, state, populations):
             raise CheckpointError(f"{name}.snapshots", f"expected generations {snapshot_generations}")
         for g, snapshot in population.snapshots.items():
             sequence = expand(snapshot.chromosome)
-            evaluated = (model.fitness(robot, sequence, straight=config.straight), model.distance(robot, sequence))
+            on = robot_at(g)
+            evaluated = (model.fitness(on, sequence, straight=config.straight), model.distance(on, sequence))
             if (snapshot.fitness, snapshot.distance) != evaluated:
                 raise CheckpointError(f"{name}.snapshots[{g}]", "fitness or distance is not the chromosome's")

@@ -29,7 +29,7 @@ from .population import Genomes, random_genomes, repair
 from .state import State
 from .streams import Streams
 
-__all__ = ["Config", "Proposal", "State", "ask", "distances", "init", "restart", "step", "tell"]
+__all__ = ["Config", "Proposal", "State", "ask", "distances", "init", "rescored", "restart", "step", "tell"]
 
 
 @dataclass(frozen=True)
@@ -147,6 +147,16 @@ def step(robot, config, state, rng):
     fitness, traces = evaluate(robot, proposal.offspring, trace=proposal.targets, straight=config.straight)
     refined = gene_evaluation.refine(proposal.offspring.take(proposal.targets), traces)
     return tell(state, config, proposal, fitness, refined, evaluate(robot, refined, straight=config.straight))
+
+
+def rescored(robot, config, state):
+    """``state`` on another model of the robot (anytime learning refits it): every individual's and champion's
+    fitness evaluated on ``robot``, each population's champion replaced where its population now holds a fitter
+    individual, and no population stalled (a stall counts generations without progress on one model)."""
+    fitness = evaluate(robot, state.genomes, straight=config.straight).reshape(state.fitness.shape)
+    champions = replace(state, champion_fitness=evaluate(robot, state.champions, straight=config.straight))
+    crowned = State.crowned(state.generation, state.genomes, fitness, champions)
+    return replace(crowned, stalled=crowned.stalled * 0)
 
 
 def distances(robot, state):

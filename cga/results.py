@@ -12,6 +12,7 @@ content does not match it, so a hand-edited fitness is not shown as the CGA's. V
 """
 
 import contextlib
+import dataclasses
 import fcntl
 import hashlib
 import os
@@ -29,14 +30,21 @@ from .chromosome import dumps_json
 from .expansion import expand
 
 __all__ = [
-    "CHECKPOINT", "FORMAT", "STATS_HEADER", "VERSION", "claimed", "holds_run", "remove_run", "remove_strays",
-    "result_document", "stats_csv", "write_population",
+    "ANYTIME_COLUMNS", "CHECKPOINT", "FITTED_ROBOT", "FORMAT", "STATS_HEADER", "VERSION", "anytime_record",
+    "claimed", "fitted_robot_toml", "holds_run", "remove_run", "remove_strays", "result_document", "stats_csv",
+    "write_population",
 ]
 
 FORMAT = "gaitkit-evolve-result"
 VERSION = 2
 CHECKPOINT = "checkpoint.json"
 STATS_HEADER = "generation,best_fitness,mean_fitness,min_fitness,best_distance_cm,restarts"
+#: The columns an anytime-learning run adds, filled at each round's generation and empty at the others: the
+#: true robot's walks so far, the model's mean distance error on the round's walks before its refit (the
+#: gaits were new to it) and after, and the farthest of them on the true robot (cm).
+ANYTIME_COLUMNS = "true_walks,model_error_cm,refit_error_cm,best_true_cm"
+#: An anytime-learning run's fitted model, as a robot file (``evolve --robot DIR/fitted-robot.toml`` goes on).
+FITTED_ROBOT = "fitted-robot.toml"
 
 
 def sealed(document):
@@ -44,9 +52,9 @@ def sealed(document):
     return {**document, "digest": content_digest(document)}
 
 
-def result_document(snapshot, seed, config, robot, version, stats_text=None):
+def result_document(snapshot, seed, config, robot, version, stats_text=None, anytime=None):
     """The evolve-result dict of one best individual, sealed; ``stats_text``: the run's stats.csv, whose digest
-    it then records."""
+    it then records; ``anytime``: an anytime-learning run's record (:func:`anytime_record`)."""
     chromosome = snapshot.chromosome
     document = {
         "format": FORMAT,
@@ -61,18 +69,56 @@ def result_document(snapshot, seed, config, robot, version, stats_text=None):
         "robot": checkpoint.robot_identity(robot),
         "gaitkit_version": version,
     }
+    if anytime is not None:
+        document["anytime"] = anytime
     if stats_text is not None:
         document["stats_sha256"] = "sha256:" + hashlib.sha256(stats_text.encode("utf-8")).hexdigest()
     return sealed(document)
 
 
-def stats_csv(stats):
-    """The statistics table, one row per generation."""
-    lines = [STATS_HEADER]
+def stats_csv(stats, rounds=None):
+    """The statistics table, one row per generation; with ``rounds`` (a learner's :meth:`summary`), the
+    :data:`ANYTIME_COLUMNS` too."""
+    lines = [STATS_HEADER if rounds is None else f"{STATS_HEADER},{ANYTIME_COLUMNS}"]
+    by_generation = {r["generation"]: r for r in rounds or ()}
     for s in stats:
-        lines.append(f"{s.generation},{s.best_fitness},{s.mean_fitness:.3f},{s.min_fitness},"
-                     f"{subunits_to_cm(s.best_distance):.4f},{s.restarts}")
+        line = (f"{s.generation},{s.best_fitness},{s.mean_fitness:.3f},{s.min_fitness},"
+                f"{subunits_to_cm(s.best_distance):.4f},{s.restarts}")
+        if rounds is not None:
+            r = by_generation.get(s.generation)
+            cells = ("", "", "", "") if r is None else (
+                r["walks_so_far"], *(("" if r[k] is None else f"{r[k]:.4f}")
+                                     for k in ("model_error_cm", "refit_error_cm", "best_true_cm")))
+            line += "," + ",".join(map(str, cells))
+        lines.append(line)
     return "\n".join(lines) + "\n"
+
+
+def anytime_record(learner, rounds):
+    """best.json's record of an anytime-learning run: the true robot, the settings, the final fitted model
+    (every field, as :data:`FITTED_ROBOT` holds it, and the parameters it changed) and every round."""
+    from gaitkit.sim.robot_writer import robot_data
+
+    return {"truth": learner.truth, "every": learner.every, "tests": learner.tests,
+            "evaluations": learner.evaluations, "window": learner.window,
+            "walks": sum(len(r["walks"]) for r in rounds), "fitted_robot_file": FITTED_ROBOT,
+            "fitted_robot": robot_data(learner.robot),
+            "fitted_changes": [{"name": n, "start": a, "fitted": b} for n, a, b in learner.fitted_changes()],
+            "rounds": rounds}
+
+
+def fitted_robot_toml(learner, version):
+    """The text of :data:`FITTED_ROBOT`: the learner's model, with a comment block saying where it came from."""
+    from gaitkit.sim.robot_writer import robot_toml
+
+    start, rounds = learner.start, learner.rounds
+    walks = sum(len(r.walks) for r in rounds)
+    lines = [f"Fitted by gaitkit {version} evolve --anytime-robot (docs/calibration.md); do not edit the numbers.",
+             f"Model started from: {start.source} ({start.name}, sha256 {start.digest[:12]})",
+             f"Truth: {learner.truth.get('kind', '?')} {learner.truth.get('source', '')}".rstrip(),
+             f"{len(rounds)} rounds, {walks} walks of {rounds[-1].walks[0].activations if walks else 0} activations; "
+             f"last round at generation {rounds[-1].generation if rounds else 0}", ""]
+    return robot_toml(dataclasses.replace(learner.robot, name=f"{start.name} [anytime]"), lines)
 
 
 _dumps = dumps_json
@@ -108,7 +154,7 @@ def claimed(directory, create=True):
 
 #: What gaitkit writes into an output directory besides an evolve run's own files: an experiment's record, the
 #: physics comparison (``physics-compare``) and, in ``report/``, the report (``gaitkit report``'s default).
-DERIVED = ("experiment.json", "physics.json", "figure-4-physics.svg", "figure-5.svg")
+DERIVED = ("experiment.json", "physics.json", "figure-4-physics.svg", "figure-5.svg", FITTED_ROBOT)
 _REPORT = re.compile(r"report\.html|[\w.-]+\.png")
 _POPULATION = re.compile(r"population-\d+")
 
@@ -162,11 +208,18 @@ def write_population(directory, run, version, checkpoint_text):
     """Write the output directory of a one-population ``run`` (every file atomically, the checkpoint last)."""
     directory = Path(directory)
     population = run.populations[0]
+    learner = run.learner
+    # An anytime-learning run records the robot file it started from: its fitted models have no file but one.
+    robot = run.robot if learner is None else learner.start
     for generation, snapshot in sorted(population.snapshots.items()):
-        document = result_document(snapshot, population.seed, run.config, run.robot, version)
+        document = result_document(snapshot, population.seed, run.config, robot, version)
         write_atomic(directory / "snapshots" / f"gen-{generation:06d}.json", _dumps(document))
-    stats = stats_csv(population.stats)
+    rounds = None if learner is None else learner.summary()
+    stats = stats_csv(population.stats, rounds)
     write_atomic(directory / "stats.csv", stats)
-    best = result_document(run.best(0), population.seed, run.config, run.robot, version, stats)
+    record = None if learner is None else anytime_record(learner, rounds)
+    best = result_document(run.best(0), population.seed, run.config, robot, version, stats, record)
+    if learner is not None:
+        write_atomic(directory / FITTED_ROBOT, fitted_robot_toml(learner, version))
     write_atomic(directory / "best.json", _dumps(best))
     write_atomic(directory / CHECKPOINT, checkpoint_text)

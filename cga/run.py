@@ -125,6 +125,10 @@ class Run:
         self.robot = robot
         self.config = config
         self._committed = (state, tuple(populations))
+        #: The model that the next chunk switches to (:meth:`retarget`), or None.
+        self.pending_robot = None
+        #: The run's :class:`cga.anytime.Learner`, if the true robot teaches its model (checkpoints keep it).
+        self.learner = None
         # The model's memo (sim.kernel.new_memo), kept over the run's chunks: a cache of exact results on this
         # run's robot, so it changes how fast the run goes, never what it computes.
         self._memo = None
@@ -171,6 +175,12 @@ class Run:
         return Snapshot(self.generation, self.state.champions.chromosome(k), int(self.state.champion_fitness[k]),
                         self.populations[k].stats[-1].best_distance)
 
+    def retarget(self, robot):
+        """Evolve on ``robot`` from the next chunk on (anytime learning's refitted model). The committed state
+        stays what it is, on the robot it was evaluated on; the next chunk first rescores it on ``robot``
+        (:func:`cga.evolution.rescored`), so a run checkpointed between the two resumes to the same result."""
+        self.pending_robot = robot
+
     def advance(self, generations=1):
         """``generations`` more generations of every population (at most to the configured count), in
         chunks that end at each snapshot generation."""
@@ -183,25 +193,31 @@ class Run:
         """``generations`` generations in one :func:`cga.compiled.advance`, committed together."""
         for generator, population in zip(self._generators, self.populations, strict=True):
             generator.bit_generator.state = population.rng_state
+        robot, start = self.robot, self.state
         distances = [p.stats[-1].best_distance for p in self.populations]
+        if self.pending_robot is not None:
+            robot = self.pending_robot
+            start = evolution.rescored(robot, self.config, start)
+            distances = evolution.distances(robot, start).tolist()
         import time
 
         import numba
 
         with _interrupts_held():
-            if self._memo is None:
-                self._memo = compiled.run_memo()        # one lane per thread of the most
+            if self._memo is None or robot is not self.robot:
+                self._memo = compiled.run_memo()        # one lane per thread of the most; exact on one robot only
             threads, before = self.threads.pick(), numba.get_num_threads()
             numba.set_num_threads(threads)
             started = time.perf_counter()
             try:
-                state, history = compiled.advance(self.robot, self.config, self.state, self._generators,
+                state, history = compiled.advance(robot, self.config, start, self._generators,
                                                    generations, distances, self._memo)
             finally:
                 numba.set_num_threads(before)
             self.threads.record(threads, time.perf_counter() - started, generations)
             populations = [Population(p.seed, g.bit_generator.state, p.stats, p.snapshots)
                            for p, g in zip(self.populations, self._generators, strict=True)]
+            self.robot, self.pending_robot = robot, None
             self._committed = (state, self._recorded(state, populations, history))
 
     def _recorded(self, state, populations, history=None):
@@ -230,18 +246,27 @@ class Run:
 
         Generations run in chunks of at most :data:`CHUNK`, each ending at every snapshot generation and
         every ``every``-th generation; ``progress(run)`` is called after each chunk, ``on_checkpoint(run)``
-        every ``every`` generations.
+        every ``every`` generations. The run's :attr:`learner`, if any, plays its round at every generation it
+        is due at (the last included) before the run goes on; a checkpoint follows each round, so its walks
+        are never lost.
         """
-        while not self.done:
+        rounds = self.learner
+        while True:
+            if rounds is not None and rounds.due(self):
+                rounds.play(self)
+                if on_checkpoint is not None:
+                    on_checkpoint(self)
+            if self.done:
+                return self
             stop = self.generation + CHUNK
-            if every:
-                stop = min(stop, (self.generation // every + 1) * every)
+            for period in (every, rounds.every if rounds is not None else None):
+                if period:
+                    stop = min(stop, (self.generation // period + 1) * period)
             self.advance(stop - self.generation)
             if progress is not None:
                 progress(self)
             if on_checkpoint is not None and every and self.generation % every == 0:
                 on_checkpoint(self)
-        return self
 
 
 def warm_up():

@@ -1,0 +1,296 @@
+"""Anytime learning: the true robot walks the best gaits now and then, and the model is refitted to its walks.
+
+Ours, after the paper authors' later "punctuated anytime learning" (Parker): the CGA evolves on the model as
+always; every :attr:`Learner.every` generations a *round* takes the :attr:`Learner.tests` fittest distinct
+gaits of the population (the champion first) that the true robot has not walked yet, has the true robot walk
+each for :data:`WALK_ACTIVATIONS` (the fitness's length), and refits the model's rates to the last
+:data:`WINDOW` walks with :func:`sim.calibration.fit`, warm-started from the previous round's fit (the prior
+still pulls toward the robot file the run started from). The run goes on on the refitted model: the switch
+takes effect at the start of the next chunk (:meth:`cga.run.Run.retarget`), so the state of a round's
+generation, its statistics and its snapshot stay on the model they were evaluated on, and a checkpoint holds
+state and round together.
+
+The true robot is anything with ``walk(labelled, activations)`` returning one
+:class:`~sim.measurements.Walk` per ``(label, sequence)``: the physics stand-in
+(:class:`sim.physics.walker.PhysicsWalker`), a person with a tape measure (``gaitkit evolve --anytime-robot
+ask``), a robot on a motion-capture floor.
+
+Every random choice of a round (the fit's CMA-ES draws) comes from a Generator of its own seeded from the run's
+seed, the stream :data:`STREAM` and the round's generation: the populations' own streams are untouched, and a
+resumed run replays any round it had not finished exactly.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from gaitkit.sim import calibration
+from gaitkit.sim.measurements import Walk
+from gaitkit.sim.model import FITNESS_ACTIVATIONS
+from gaitkit.sim.sequence import ActivationSequence
+
+from .expansion import expand
+
+__all__ = ["DEFAULT_EVERY", "DEFAULT_TESTS", "REFIT_EVALUATIONS", "STREAM", "WALK_ACTIVATIONS", "WINDOW",
+           "AnytimeError", "Learner", "Round"]
+
+#: Generations between rounds, and gaits walked per round, by default: 10 true-robot walks per 100 generations.
+DEFAULT_EVERY = 100
+DEFAULT_TESTS = 10
+#: The refit's budget of candidate models (it starts from the last fit: docs/calibration.md measures it).
+REFIT_EVALUATIONS = 400
+#: Walks the refit sees: the latest, since the population (and the model's errors that matter) moves on.
+WINDOW = 60
+#: Activations each gait is walked for: the fitness's, so a walk measures what the CGA maximises.
+WALK_ACTIVATIONS = FITNESS_ACTIVATIONS
+#: The SeedSequence key of the rounds' random stream: ``[seed, STREAM, generation]``.
+STREAM = 1501
+
+
+class AnytimeError(ValueError):
+    """A learner's settings or recorded rounds that cannot be used: ``field`` names which, ``problem`` why."""
+
+    def __init__(self, field, problem):
+        super().__init__(f"{field}: {problem}")
+        self.field = field
+        self.problem = problem
+
+
+@dataclass(frozen=True)
+class Round:
+    """One round: what the true robot walked at ``generation``, what the model in force had predicted for each
+    walk, and the model fitted after it."""
+
+    generation: int
+    walks: tuple            #: :class:`~sim.measurements.Walk` per gait walked, fittest first
+    predicted: tuple        #: per walk, the model's (distance cm, lateral cm, heading deg) before the refit
+    values: tuple           #: the fitted model's value of each of the learner's space's names
+    fit_seed: int           #: the refit's CMA-ES seed (0: no walks, no refit)
+    loss: float             #: the refit's loss on its window (cm^2)
+
+    def error_cm(self):
+        """Mean |model - true| distance of this round's walks, predicted before they were walked (out of
+        sample: the model had never seen them); None for a round that walked nothing."""
+        if not self.walks:
+            return None
+        return float(np.mean([abs(p[0] - w.distance_cm) for p, w in zip(self.predicted, self.walks, strict=True)]))
+
+    def best_walk(self):
+        """The walk that went farthest on the true robot, or None."""
+        return max(self.walks, key=lambda w: w.distance_cm, default=None)
+
+
+class Learner:
+    """The anytime learner of one run: its settings, the true robot's walker and the rounds so far."""
+
+    def __init__(self, start, walker, seed, every=DEFAULT_EVERY, tests=DEFAULT_TESTS,
+                 evaluations=REFIT_EVALUATIONS, window=WINDOW, truth=None, rounds=()):
+        for name, value, low in (("every", every, 1), ("tests", tests, 1), ("evaluations", evaluations, 1),
+                                 ("window", window, 1)):
+            if isinstance(value, bool) or not isinstance(value, int) or value < low:
+                raise AnytimeError(name, f"must be an integer of at least {low}, got {value!r}")
+        self.start = start          #: the robot file the run started from (the prior's centre)
+        self.walker = walker
+        self.seed = seed
+        self.every, self.tests, self.evaluations, self.window = every, tests, evaluations, window
+        self.truth = truth or {}    #: what the true robot is, as output files record it
+        self.space = calibration.Space.of(start, "rates")
+        self.rounds = tuple(rounds)
+        #: The walks of a round not finished yet, as ``(generation, walks)``: a checkpoint keeps them, so a
+        #: person's measurements typed before a Ctrl-C are not asked for again.
+        self.partial = None
+        #: Called after each walk (the command line writes a checkpoint there), and with each finished round.
+        self.on_walk = None
+        self.on_round = None
+
+    def robot_at(self, generation):
+        """The model the state of ``generation`` was evaluated on: the fit of the last round before it."""
+        earlier = [r for r in self.rounds if r.generation < generation]
+        return self.space.robot_with(earlier[-1].values) if earlier else self.start
+
+    @property
+    def robot(self):
+        """The model after every round so far (the run's next chunks evolve on it)."""
+        return self.space.robot_with(self.rounds[-1].values) if self.rounds else self.start
+
+    def walks(self):
+        return [w for r in self.rounds for w in r.walks]
+
+    def due(self, run):
+        g = run.generation
+        return g > 0 and (g % self.every == 0 or run.done) and not (self.rounds and self.rounds[-1].generation >= g)
+
+    def resume(self, run):
+        """Point a run loaded at its checkpoint's generation at the model its next chunk evolves on."""
+        if self.rounds and self.rounds[-1].generation == run.generation:
+            run.retarget(self.robot)
+
+    def pick(self, run):
+        """``(label, sequence)`` of the up to :attr:`tests` fittest distinct gaits of population 0 not walked
+        before: its champion first, then its individuals by fitness (the first of equals first)."""
+        state = run.state
+        walked = {tuple(w.sequence.activations(WALK_ACTIVATIONS)) for w in self.walks()}
+        order = np.argsort(-state.fitness[0], kind="stable")
+        candidates = [("champion", state.champions.chromosome(0))]
+        candidates += [(f"individual {int(i)}", state.genomes.chromosome(int(i))) for i in order]
+        picked = []
+        for name, chromosome in candidates:
+            sequence = expand(chromosome)
+            played = tuple(sequence.activations(WALK_ACTIVATIONS))
+            if played not in walked:
+                walked.add(played)
+                picked.append((f"generation {run.generation} {name}", sequence))
+                if len(picked) == self.tests:
+                    break
+        return picked
+
+    def play(self, run):
+        """The round at ``run``'s generation: walk, predict, refit, and retarget the run."""
+        picked = self.pick(run)
+        done = list(self.partial[1]) if self.partial and self.partial[0] == run.generation else []
+        # Only walks of the gaits this round picks (it picks the same ones again after a resume).
+        if [w.sequence.activations(WALK_ACTIVATIONS) for w in done] != \
+                [s.activations(WALK_ACTIVATIONS) for _, s in picked[:len(done)]]:
+            done = []
+        for label, sequence in picked[len(done):]:
+            done.extend(self.walker.walk([(label, sequence)], WALK_ACTIVATIONS))
+            self.partial = (run.generation, tuple(done))
+            if self.on_walk is not None:
+                self.on_walk()
+        walks = tuple(done)
+        predicted = calibration.predict(run.robot, list(walks)) if walks else np.zeros((0, 3))
+        previous = self.rounds[-1].values if self.rounds else None
+        window = (self.walks() + list(walks))[-self.window:]
+        if walks:
+            rng = np.random.default_rng([self.seed, STREAM, run.generation])
+            result = calibration.fit(self.start, window, rng, evaluations=self.evaluations, start=previous)
+            values, fit_seed, loss = result.values, result.seed, result.loss
+        else:
+            values = previous or tuple(self.space.rounded(np.zeros(len(self.space.names))))
+            fit_seed, loss = 0, math.nan
+        self.rounds += (Round(run.generation, walks, tuple(map(tuple, predicted.tolist())), tuple(values),
+                              fit_seed, float(loss)),)
+        self.partial = None
+        run.retarget(self.robot)
+        if self.on_round is not None:
+            self.on_round(self.rounds[-1])
+
+    def summary(self):
+        """Per round: its generation, walks so far, the model's distance error on its walks before the refit
+        (out of sample) and after it (in sample), and each walk's measured and predicted values."""
+        rounds, total = [], 0
+        for r in self.rounds:
+            total += len(r.walks)
+            after = calibration.predict(self.space.robot_with(r.values), list(r.walks)) if r.walks else []
+            rounds.append({
+                "generation": r.generation, "walks_so_far": total, "model_error_cm": r.error_cm(),
+                "refit_error_cm": (float(np.mean([abs(a[0] - w.distance_cm) for a, w in zip(after, r.walks,
+                                                                                           strict=True)]))
+                                   if r.walks else None),
+                "best_true_cm": r.best_walk().distance_cm if r.walks else None,
+                "walks": [{**_walk_json(w, p), "refitted": list(map(float, a))}
+                          for w, p, a in zip(r.walks, r.predicted, after, strict=True)]})
+        return rounds
+
+    def fitted_changes(self):
+        """``(name, start value, fitted value)`` of every parameter the last fit changed."""
+        start = self.space.rounded(np.zeros(len(self.space.names)))
+        values = self.rounds[-1].values if self.rounds else start
+        return [(n, a, b) for n, a, b in zip(self.space.names, start, values, strict=True) if a != b]
+
+    # -- the checkpoint's section -------------------------------------------------------------------------
+
+    def to_json(self):
+        data = {"truth": self.truth, "every": self.every, "tests": self.tests, "evaluations": self.evaluations,
+                "window": self.window, "space": list(self.space.names),
+                "rounds": [_round_json(r) for r in self.rounds]}
+        if self.partial is not None:
+            data["partial"] = {"generation": self.partial[0],
+                               "walks": [_walk_json(w, None) for w in self.partial[1]]}
+        return data
+
+    @classmethod
+    def from_json(cls, data, start, walker, seed, generation):
+        """The learner a checkpoint recorded, its rounds checked (up to ``generation``, in order, each fitted
+        value within the fit's range); raises :class:`AnytimeError` naming the field."""
+        if not isinstance(data, dict):
+            raise AnytimeError("anytime", "must be an object")
+        learner = cls(start, walker, seed, **{k: data.get(k) for k in ("every", "tests", "evaluations", "window")},
+                      truth=data.get("truth"))
+        if data.get("space") != list(learner.space.names):
+            raise AnytimeError("anytime.space", "names other parameters than this robot's rates")
+        rounds, last = [], 0
+        for k, item in enumerate(data.get("rounds", [])):
+            rounds.append(_round(item, f"anytime.rounds[{k}]", learner.space, WALK_ACTIVATIONS))
+            if not last < rounds[-1].generation <= generation:
+                raise AnytimeError(f"anytime.rounds[{k}].generation", f"must lie in {last + 1}..{generation}, "
+                                                                     f"got {rounds[-1].generation}")
+            last = rounds[-1].generation
+        learner.rounds = tuple(rounds)
+        if "partial" in data:
+            partial = data["partial"]
+            if not isinstance(partial, dict) or partial.get("generation") != generation \
+                    or not isinstance(partial.get("walks"), list):
+                raise AnytimeError("anytime.partial", f"must be the walks of a round at generation {generation}")
+            walks = [_walk(w, f"anytime.partial.walks[{k}]", WALK_ACTIVATIONS, predicted=False)[0]
+                     for k, w in enumerate(partial["walks"])]
+            learner.partial = (generation, tuple(walks))
+        return learner
+
+
+def _walk_json(walk, predicted):
+    data = {"label": walk.label, "sequence": walk.sequence.marked(), "activations": walk.activations,
+            "measured": list(walk.measured())}
+    if predicted is not None:
+        data["predicted"] = list(predicted)
+    return data
+
+
+def _round_json(r):
+    return {"generation": r.generation, "walks": [_walk_json(w, p) for w, p in zip(r.walks, r.predicted, strict=True)],
+            "values": list(r.values), "fit_seed": r.fit_seed, "loss": None if math.isnan(r.loss) else r.loss}
+
+
+def _number(value, field, optional=False):
+    if value is None and optional:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise AnytimeError(field, f"must be a finite number, got {value!r}")
+    return float(value)
+
+
+def _walk(item, name, activations, predicted=True):
+    if not isinstance(item, dict) or item.get("activations") != activations:
+        raise AnytimeError(name, f"must be an object of a walk of {activations} activations")
+    sequence = ActivationSequence.from_marked(item.get("sequence"), "checkpoint", f"{name}.sequence")
+    measured, model = item.get("measured"), item.get("predicted") if predicted else [0, 0, 0]
+    if not (isinstance(measured, list) and len(measured) == 3 and isinstance(model, list) and len(model) == 3):
+        raise AnytimeError(name, "measured and predicted must be lists of 3 numbers")
+    d, lateral, heading = (_number(v, f"{name}.measured[{i}]", i > 0) for i, v in enumerate(measured))
+    walk = Walk(sequence, activations, d, lateral, heading, str(item.get("label", "")))
+    return walk, tuple(_number(v, f"{name}.predicted[{i}]") for i, v in enumerate(model))
+
+
+def _round(item, field, space, activations):
+    if not isinstance(item, dict):
+        raise AnytimeError(field, "must be an object")
+    generation = item.get("generation")
+    if isinstance(generation, bool) or not isinstance(generation, int):
+        raise AnytimeError(f"{field}.generation", f"must be an integer, got {generation!r}")
+    walks, predicted = [], []
+    for k, w in enumerate(item.get("walks", [])):
+        walk, model = _walk(w, f"{field}.walks[{k}]", activations)
+        walks.append(walk)
+        predicted.append(model)
+    values = item.get("values")
+    if not isinstance(values, list) or len(values) != len(space.names) \
+            or any(isinstance(v, bool) or not isinstance(v, int) for v in values):
+        raise AnytimeError(f"{field}.values", f"must be {len(space.names)} integers")
+    if list(space.rounded(space.coordinates(values))) != values:
+        raise AnytimeError(f"{field}.values", "lie outside the fit's range")
+    fit_seed = item.get("fit_seed")
+    if isinstance(fit_seed, bool) or not isinstance(fit_seed, int) or fit_seed < 0:
+        raise AnytimeError(f"{field}.fit_seed", f"must be a non-negative integer, got {fit_seed!r}")
+    loss = _number(item.get("loss"), f"{field}.loss", optional=True)
+    return Round(generation, tuple(walks), tuple(predicted), tuple(values), fit_seed,
+                 math.nan if loss is None else loss)
