@@ -30,7 +30,9 @@ EXPERIMENT_FORMAT = "gaitkit-experiment"
 # Written out rather than read from cga.results, whose import (numba) would slow every command's start;
 # tests/gaitkit/test_report.py checks they agree. Directories from before restarts lack the last column.
 STATS_HEADER = ("generation", "best_fitness", "mean_fitness", "min_fitness", "best_distance_cm", "restarts")
-_STATS_HEADERS = (STATS_HEADER, STATS_HEADER[:-1])
+#: An anytime-learning run's columns (cga.results.ANYTIME_COLUMNS): empty at generations without a round.
+ANYTIME_COLUMNS = ("true_walks", "model_error_cm", "refit_error_cm", "best_true_cm")
+_STATS_HEADERS = (STATS_HEADER, STATS_HEADER[:-1], STATS_HEADER + ANYTIME_COLUMNS)
 #: Generation and restart counts beyond this are not a real run's (and would not fit the model's integers).
 _MAX_COUNT = 10 ** 9
 _SNAPSHOT_NAME = re.compile(r"gen-(\d+)\.json")
@@ -72,6 +74,7 @@ class Result:
     robot: dict         #: {"name", "source", "sha256"} of the robot it was evolved on
     physics_distance_cm: float = None  #: the physics stand-in's distance, when recorded (optional key)
     stats_sha256: str = None    #: best.json's record of stats.csv (since version 2)
+    anytime: dict = None        #: an anytime-learning run's record (cga.results.anytime_record), if any
 
 
 @dataclass(frozen=True)
@@ -151,9 +154,12 @@ def _load_result(file, unsealed=False):
     stats_sha256 = data.get("stats_sha256")
     if stats_sha256 is not None and not isinstance(stats_sha256, str):
         raise InputError(file, "stats_sha256", f"must be a string, got {stats_sha256!r}")
+    anytime = data.get("anytime")
+    if anytime is not None and not (isinstance(anytime, dict) and isinstance(anytime.get("rounds"), list)):
+        raise InputError(file, "anytime", "must be an object with a list of rounds")
     result = Result(file, sequence, _integer(data, "fitness", file), _number(data, "distance_cm", file),
                     _integer(data, "generation", file), _integer(data, "seed", file), _robot(data, file), physics,
-                    stats_sha256)
+                    stats_sha256, anytime)
     check_sealed(data, file, (1, 2), unsealed)      # last: a malformed field is named as such first
     return result
 
@@ -171,8 +177,11 @@ def _load_stats(file):
         if len(row) != len(header):
             raise InputError(file, f"line {number}", f"expected {len(header)} values, got {len(row)}")
         for name, text in zip(header, row, strict=True):
+            if name in ANYTIME_COLUMNS and text == "":
+                columns[name].append(None)
+                continue
             try:
-                value = int(text) if name in ("generation", "restarts") else float(text)
+                value = int(text) if name in ("generation", "restarts", "true_walks") else float(text)
             except ValueError:
                 raise InputError(file, f"line {number}: {name}", f"not a number: {shown(text)}") from None
             if isinstance(value, int) and not 0 <= value <= _MAX_COUNT:

@@ -9,6 +9,9 @@ from gaitkit.cga.config import DEFAULT_SNAPSHOTS, Config, ConfigError, check_see
 
 from ..options import load_robot_option, model_option, restart_option, robot_option, straight_option
 
+#: cga.anytime's defaults, restated for --help without importing numpy there (a test checks they agree).
+DEFAULT_EVERY, DEFAULT_TESTS = 100, 10
+
 __all__ = ["CONFIG_OPTIONS", "command", "config_from_options", "parse_snapshots", "robot_for_resume", "summary"]
 
 CHECKPOINT_EVERY = 100
@@ -73,7 +76,7 @@ def robot_for_resume(recorded, robot_path, source):
     return robot.with_profile(model)
 
 
-def _load_checkpoint(directory, robot_path, unsealed=False):
+def _load_checkpoint(directory, robot_path, unsealed=False, anytime_robot=None):
     import json
 
     from gaitkit.cga import checkpoint
@@ -83,8 +86,9 @@ def _load_checkpoint(directory, robot_path, unsealed=False):
     path = Path(directory) / CHECKPOINT
     try:
         text = path.read_text(encoding="utf-8")
-        recorded = json.loads(text, parse_constant=lambda name: None)
-        recorded = recorded.get("robot") if isinstance(recorded, dict) else None
+        document = json.loads(text, parse_constant=lambda name: None)
+        recorded = document.get("robot") if isinstance(document, dict) else None
+        anytime = document.get("anytime") if isinstance(document, dict) else None
     except OSError as exc:
         raise InputError(path, None, f"cannot read checkpoint: {exc.strerror or exc}") from None
     except ValueError as exc:
@@ -92,13 +96,31 @@ def _load_checkpoint(directory, robot_path, unsealed=False):
     if not isinstance(recorded, dict) or not all(isinstance(recorded.get(k), str) for k in ("source", "sha256")):
         raise InputError(path, "robot", "must be an object with string fields source and sha256")
     robot = robot_for_resume(recorded, robot_path, path)
+    walker = None
+    if anytime is not None:
+        from ..walkers import true_robot
+
+        truth = anytime.get("truth") if isinstance(anytime, dict) else None
+        if not isinstance(truth, dict):
+            raise InputError(path, "anytime.truth", "must be an object naming the true robot")
+        walker, _ = true_robot(anytime_robot, directory, truth)
+    elif anytime_robot is not None:
+        raise InputError(None, "--anytime-robot", "the run in the checkpoint does not learn from a true robot")
     try:
-        run, _ = checkpoint.loads(text, robot, str(path), unsealed)
+        run, _ = checkpoint.loads(text, robot, str(path), unsealed, walker)
     except checkpoint.CheckpointError as exc:
         raise InputError(path, exc.field, f"{exc.problem}; refusing to resume") from None
     except checkpoint.MALFORMED as exc:
         raise InputError(path, None, f"not a gaitkit evolve checkpoint: {type(exc).__name__}: {exc}") from None
     return run
+
+
+def _round_line(done):
+    error = done.error_cm()
+    best = done.best_walk()
+    click.echo(f"anytime: generation {done.generation}: {len(done.walks)} gaits walked on the true robot"
+               + ("" if best is None else f", farthest {best.distance_cm:.1f} cm; the model's error on them "
+                                          f"{error:.1f} cm before its refit"), err=True)
 
 
 def summary(run):
@@ -134,6 +156,16 @@ def summary(run):
               help="Comma-separated generations whose best individual is kept.")
 @restart_option
 @straight_option
+@click.option("--anytime-robot", "anytime_robot", default=None, metavar="TRUE.toml|ask",
+              help="Anytime learning (ours; docs/calibration.md): every --every generations the --tests fittest "
+                   "gaits walk on the true robot (the physics of TRUE.toml, or you: 'ask' prints each gait and "
+                   "asks what it did), the model's rates are refitted to the walks, and evolution goes on on "
+                   "the refitted model.")
+@click.option("--every", type=click.IntRange(min=1, max=10_000_000), default=None,
+              show_default=str(DEFAULT_EVERY), help="With --anytime-robot: generations between true-robot tests.")
+@click.option("--tests", type=click.IntRange(min=1, max=1000), default=None, show_default=str(DEFAULT_TESTS),
+              help="With --anytime-robot: gaits walked on the true robot per test (the fittest distinct ones "
+                   "not walked before).")
 @click.option("--checkpoint-every", type=int, default=CHECKPOINT_EVERY, show_default=True,
               help="Write DIR/checkpoint.json every N generations (and on Ctrl-C).")
 @click.option("-o", "--out", "out", type=click.Path(file_okay=False), default=None, help="Output directory DIR.")
@@ -143,8 +175,8 @@ def summary(run):
 @click.option("--trust-unsealed", is_flag=True,
               help="With --resume: accept a checkpoint of an older gaitkit, which carries no digest (its settings "
                    "and statistics are then taken on trust; fitness is still re-evaluated).")
-def command(robot_path, model, seed, generations, population, snapshots, restart_after, straight, checkpoint_every,
-            out, resume, overwrite, trust_unsealed):
+def command(robot_path, model, seed, generations, population, snapshots, restart_after, straight, anytime_robot,
+            every, tests, checkpoint_every, out, resume, overwrite, trust_unsealed):
     """Evolve a gait with the Cyclic Genetic Algorithm and write DIR/best.json, DIR/snapshots/ and
     DIR/stats.csv. The same seed and options give byte-identical files."""
     from gaitkit.cga import checkpoint
@@ -160,26 +192,35 @@ def command(robot_path, model, seed, generations, population, snapshots, restart
         raise InputError(None, "--checkpoint-every", f"must be at least 1, got {checkpoint_every}")
     if seed is not None:
         seed_option(seed)
+    if anytime_robot is None and resume is None:
+        for name, value in (("--every", every), ("--tests", tests)):
+            if value is not None:
+                raise InputError(None, name, "is a setting of anytime learning: give --anytime-robot too")
     with ExitStack() as stack:
         if resume is not None:
             if out is not None and Path(out) != Path(resume):
                 raise InputError(None, "--out", "give either --out DIR or --resume DIR")
             for name, value in (("--seed", seed), ("--generations", generations), ("--population", population),
                                 ("--snapshots", snapshots), ("--restart-after", restart_after), ("--model", model),
-                                ("--straight", straight or None)):
+                                ("--straight", straight or None), ("--every", every), ("--tests", tests)):
                 if value is not None:
                     raise InputError(None, name, "cannot change on --resume (the checkpoint holds the run's settings)")
             directory = Path(resume)
             if directory.is_dir():
                 stack.enter_context(claimed(directory, create=False))
             kernels_ready()
-            run = _load_checkpoint(directory, robot_path, trust_unsealed)
+            run = _load_checkpoint(directory, robot_path, trust_unsealed, anytime_robot)
         else:
             if out is None:
                 raise InputError(None, "--out", "missing: give --out DIR (or --resume DIR)")
             directory = Path(out)
             config = config_from_options(population, generations, snapshots, restart_after, straight)
             robot = load_robot_option(robot_path, model)
+            walker = None
+            if anytime_robot is not None:           # before DIR is touched: a bad true robot changes nothing
+                from ..walkers import true_robot
+
+                walker, truth = true_robot(anytime_robot, directory)
             # Held to the end: a second run on DIR is refused, and DIR is known writable before any computing.
             stack.enter_context(claimed(directory))
             if holds_run(directory):
@@ -189,6 +230,12 @@ def command(robot_path, model, seed, generations, population, snapshots, restart
                 remove_run(directory)     # none of the earlier run's files may pass for this one's
             kernels_ready()
             run = Run.start(robot, config, [0 if seed is None else seed])
+            if walker is not None:
+                from gaitkit.cga.anytime import Learner
+
+                run.learner = Learner(robot, walker, run.populations[0].seed,
+                                      DEFAULT_EVERY if every is None else every,
+                                      DEFAULT_TESTS if tests is None else tests, truth=truth)
 
         remove_strays(directory)
         extra = {"gaitkit_version": __version__}
@@ -212,6 +259,12 @@ def command(robot_path, model, seed, generations, population, snapshots, restart
                 write_atomic(checkpoint_path, checkpoint.dumps(current, extra))
             kept[0] = current.generation
 
+        if run.learner is not None:
+            from ..walkers import AskWalker
+
+            run.learner.on_round = _round_line
+            if isinstance(run.learner.walker, AskWalker):
+                run.learner.on_walk = lambda: save(run)     # a person's measurements are never asked twice
         progress = Progress("evolve", run.config.generations, start=run.generation)
         try:
             run.run(progress=lambda r: progress(r.generation, r.populations[0].stats[-1].best_fitness),
@@ -225,5 +278,11 @@ def command(robot_path, model, seed, generations, population, snapshots, restart
             write_population(directory, run, __version__, checkpoint.dumps(run, extra))
         for line in summary(run):
             click.echo(line)
+        if run.learner is not None:
+            from gaitkit.cga.results import FITTED_ROBOT
+
+            walks = sum(len(r.walks) for r in run.learner.rounds)
+            click.echo(f"anytime: {walks} walks on the true robot in {len(run.learner.rounds)} rounds; the refitted "
+                       f"model changed {len(run.learner.fitted_changes())} of 24 rates: {directory / FITTED_ROBOT}")
         click.echo(f"wrote {directory / 'best.json'}, {directory / 'stats.csv'} and "
                    f"{len(run.populations[0].snapshots)} snapshots")

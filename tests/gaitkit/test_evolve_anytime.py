@@ -1,0 +1,157 @@
+"""``gaitkit evolve --anytime-robot``: the physics of a worn robot, or a person, teaching the model during a run."""
+
+import json
+import signal
+import subprocess
+import sys
+import time
+
+import click
+import pytest
+from gaitkit.sim.robot import default_robot, load_robot
+
+from gaitkit.runs import load_evolve
+from tests.cli import ROOT, files, gaitkit
+
+WORN = ROOT / "robots" / "servobot-worn.toml"
+SMALL = ("--generations", 40, "--population", 16, "--every", 20, "--tests", 3, "--seed", 1)
+
+
+@pytest.fixture(scope="module")
+def learned(tmp_path_factory):
+    out = tmp_path_factory.mktemp("anytime") / "run"
+    result = gaitkit("evolve", *SMALL, "--anytime-robot", WORN, "--out", out)
+    assert result.returncode == 0, result.stderr
+    return out, result
+
+
+def test_a_run_walks_the_true_robot_and_records_the_fitted_model(learned):
+    out, result = learned
+    assert sorted(files(out)) == ["best.json", "checkpoint.json", "fitted-robot.toml", "snapshots/gen-000040.json",
+                                  "stats.csv"]
+    assert result.stderr.count("gaits walked on the true robot") == 2
+    best = json.loads((out / "best.json").read_text())
+    record = best["anytime"]
+    assert best["robot"]["sha256"] == default_robot().digest            # the file the run started from
+    assert record["truth"]["sha256"] == load_robot(WORN).digest and record["truth"]["kind"] == "physics"
+    assert [r["generation"] for r in record["rounds"]] == [20, 40]
+    assert record["walks"] == sum(len(r["walks"]) for r in record["rounds"]) <= 6
+    for r in record["rounds"]:
+        for walk in r["walks"]:
+            assert walk["activations"] == 100 and len(walk["measured"]) == len(walk["predicted"]) == 3
+    fitted = load_robot(out / "fitted-robot.toml")
+    changed = {c["name"] for c in record["fitted_changes"]}
+    assert changed and fitted.legs != default_robot().legs
+    assert "Truth: physics" in (out / "fitted-robot.toml").read_text()
+    # stats.csv: the round columns at the round generations, empty elsewhere; the reader takes it.
+    stats = load_evolve(out).stats
+    assert stats["true_walks"][20] == len(record["rounds"][0]["walks"]) and stats["true_walks"][19] is None
+    assert stats["model_error_cm"][40] == pytest.approx(record["rounds"][1]["model_error_cm"], abs=1e-4)
+    assert "anytime:" in result.stdout and "fitted-robot.toml" in result.stdout
+
+
+def test_the_same_seed_gives_the_same_files(learned, tmp_path):
+    out, _ = learned
+    again = gaitkit("evolve", *SMALL, "--anytime-robot", WORN, "--out", tmp_path / "again")
+    assert again.returncode == 0, again.stderr
+    assert files(tmp_path / "again") == files(out)
+
+
+def test_a_killed_run_resumes_to_the_same_files(learned, tmp_path):
+    out, _ = learned
+    killed = tmp_path / "killed"
+    args = [sys.executable, "-m", "gaitkit", "evolve", *map(str, SMALL), "--anytime-robot", str(WORN),
+            "--checkpoint-every", "1", "--out", str(killed)]
+    process = subprocess.Popen(args, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    checkpoint = killed / "checkpoint.json"
+    deadline = time.monotonic() + 120
+    while process.poll() is None and time.monotonic() < deadline:
+        if checkpoint.exists() and '"rounds": [{' in checkpoint.read_text():
+            break
+        time.sleep(0.01)
+    process.send_signal(signal.SIGKILL)
+    assert process.wait(timeout=60) == -9, "the run ended before it could be killed"
+    resumed = gaitkit("evolve", "--resume", killed)
+    assert resumed.returncode == 0, resumed.stderr
+    assert files(killed) == files(out)
+
+
+def _answers(values):
+    """A click.prompt that answers from ``values`` in turn (an exception instance is raised instead)."""
+    asked = []
+
+    def prompt(text, **kwargs):
+        asked.append(text)
+        value = values.pop(0)
+        if isinstance(value, BaseException):
+            raise value
+        return value
+
+    return prompt, asked
+
+
+ASK = ("--generations", 30, "--population", 16, "--every", 15, "--tests", 2, "--seed", 2)
+#: Per walk: distance, lateral drift, heading (empty: not measured); a typing error is asked again.
+WALKS = [["21.5", "", ""], ["x", "12", "-1.5", "4"], ["30", "", ""], ["9.25", "0", "0"]]
+
+
+def test_ask_prints_each_gait_writes_it_and_records_what_was_typed(tmp_path, monkeypatch):
+    prompt, asked = _answers([v for walk in WALKS for v in walk])
+    monkeypatch.setattr(click, "prompt", prompt)
+    result = gaitkit("evolve", *ASK, "--anytime-robot", "ask", "--out", tmp_path / "run")
+    assert result.returncode == 0, result.stderr
+    assert len(asked) == 13 and "expected a number" in result.stderr
+    assert "walk generation 15 champion for 100 activations" in result.stderr
+    gait = json.loads((tmp_path / "run" / "walk-next.json").read_text())
+    assert gait["activations"] == 100 and -1 in gait["expanded"]
+    record = json.loads((tmp_path / "run" / "best.json").read_text())["anytime"]
+    measured = [w["measured"] for r in record["rounds"] for w in r["walks"]]
+    assert measured == [[21.5, None, None], [12.0, -1.5, 4.0], [30.0, None, None], [9.25, 0.0, 0.0]]
+    assert record["truth"] == {"kind": "ask", "source": "ask"}
+
+
+def test_a_ctrl_c_at_a_question_keeps_the_answers_and_resume_asks_the_rest(tmp_path, monkeypatch):
+    whole_prompt, _ = _answers([v for walk in WALKS for v in walk])
+    monkeypatch.setattr(click, "prompt", whole_prompt)
+    assert gaitkit("evolve", *ASK, "--anytime-robot", "ask", "--out", tmp_path / "whole").returncode == 0
+    # Interrupted while the second walk's heading is asked: the first walk is kept, the second asked again.
+    first, asked = _answers([*WALKS[0], "x", "12", KeyboardInterrupt()])
+    monkeypatch.setattr(click, "prompt", first)
+    out = tmp_path / "run"
+    stopped = gaitkit("evolve", *ASK, "--anytime-robot", "ask", "--out", out)
+    assert stopped.returncode == 130 and "gaitkit: interrupted" in stopped.stderr
+    rest, asked = _answers([v for walk in WALKS[1:] for v in walk])
+    monkeypatch.setattr(click, "prompt", rest)
+    resumed = gaitkit("evolve", "--resume", out)
+    assert resumed.returncode == 0, resumed.stderr
+    assert len(asked) == 10                                  # walks 2, 3 and 4 only
+    assert {k: v for k, v in files(out).items() if k != "walk-next.json"} == \
+        {k: v for k, v in files(tmp_path / "whole").items() if k != "walk-next.json"}
+
+
+@pytest.mark.parametrize(("robot", "message"), [
+    ("missing.toml", "missing.toml: cannot read"),
+    ("examples/sweep.toml", "examples/sweep.toml: robots: unknown key"),
+])
+def test_a_true_robot_that_fails_to_load_is_one_line_and_writes_nothing(tmp_path, robot, message):
+    out = tmp_path / "run"
+    result = gaitkit("evolve", *SMALL, "--anytime-robot", robot, "--out", out)
+    assert result.returncode == 2 and result.stderr.count("\n") == 1, result.stderr
+    assert message in result.stderr and not out.exists()
+
+
+def test_anytime_settings_need_the_true_robot_and_stay_on_resume(learned, tmp_path):
+    result = gaitkit("evolve", "--every", 10, "--out", tmp_path / "run")
+    assert result.returncode == 2 and "--every: is a setting of anytime learning" in result.stderr
+    out, _ = learned
+    for extra in (("--tests", 2), ("--anytime-robot", "robots/servobot.toml")):
+        result = gaitkit("evolve", "--resume", out, *extra)
+        assert result.returncode == 2 and result.stderr.count("\n") == 1, result.stderr
+
+
+def test_the_defaults_shown_are_the_learners():
+    from gaitkit.cga import anytime
+
+    from gaitkit.commands import evolve
+
+    assert (evolve.DEFAULT_EVERY, evolve.DEFAULT_TESTS) == (anytime.DEFAULT_EVERY, anytime.DEFAULT_TESTS)
