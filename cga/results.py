@@ -94,12 +94,15 @@ def stats_csv(stats, rounds=None):
     return "\n".join(lines) + "\n"
 
 
-def anytime_record(learner, rounds):
+def anytime_record(learner, rounds, generation):
     """best.json's record of an anytime-learning run: the true robot, the settings, the final fitted model
-    (every field, as :data:`FITTED_ROBOT` holds it, and the parameters it changed) and every round."""
+    (every field, as :data:`FITTED_ROBOT` holds it, and the parameters it changed), the model the best gait's
+    fitness and distance were evaluated on (the one in force at ``generation``: the last round's refit comes
+    after) and every round."""
     from gaitkit.sim.robot_writer import robot_data
 
     return {"truth": learner.truth, "every": learner.every, "tests": learner.tests,
+            "model_robot": robot_data(learner.robot_at(generation)),
             "evaluations": learner.evaluations, "window": learner.window,
             "walks": sum(len(r["walks"]) for r in rounds), "fitted_robot_file": FITTED_ROBOT,
             "fitted_robot": robot_data(learner.robot),
@@ -217,7 +220,7 @@ def write_population(directory, run, version, checkpoint_text):
     rounds = None if learner is None else learner.summary()
     stats = stats_csv(population.stats, rounds)
     write_atomic(directory / "stats.csv", stats)
-    record = None if learner is None else anytime_record(learner, rounds)
+    record = None if learner is None else anytime_record(learner, rounds, run.generation)
     best = result_document(run.best(0), population.seed, run.config, robot, version, stats, record)
     if learner is not None:
         write_atomic(directory / FITTED_ROBOT, fitted_robot_toml(learner, version))

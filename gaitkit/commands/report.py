@@ -50,7 +50,7 @@ def build_report(output, robot, note, version, physics=True):
     from gaitkit.sim.model import subunits_to_cm
 
     from ..render import html, verdicts
-    from ..render.plots import fitness_chart, gait_chart, generations_chart, scatter_chart
+    from ..render.plots import anytime_chart, fitness_chart, gait_chart, generations_chart, scatter_chart
     from ..runs import Experiment
     from .show import steady_analysis
 
@@ -138,6 +138,9 @@ def build_report(output, robot, note, version, physics=True):
         blocks.append(html.image(images["figure5.png"], "model against physics distance"))
         blocks.append(html.paragraph(f"{len(pairs)} gaits with a recorded physics distance; correlation "
                                      + ("undefined" if correlation is None else f"{correlation:.3f}") + "."))
+    for label, run in runs:
+        if run.best.anytime is not None:
+            blocks += _anytime_blocks(label, run.best.anytime, images, anytime_chart)
     walked = None
     if physics:
         path_blocks, walked = _physics_path(robot, runs, images)
@@ -147,6 +150,39 @@ def build_report(output, robot, note, version, physics=True):
     blocks += gait_blocks
     kind = "experiment" if experiment else "evolve run"
     return images, html.page(f"gaitkit report: {kind} in {output.path}", blocks), warnings
+
+
+def _anytime_blocks(label, record, images, chart):
+    """The anytime-learning section of a run: the model's error over the run and every tested gait."""
+    from ..render import html
+
+    rounds = record["rounds"]
+    truth = record.get("truth", {})
+    blocks = [html.heading(f"Anytime learning ({label})"),
+              html.paragraph(f"True robot: {truth.get('kind', '?')} {truth.get('source', '')}; a test every "
+                             f"{record.get('every')} generations, up to {record.get('tests')} gaits each, "
+                             f"{record.get('walks')} walks in all. The refitted model is "
+                             f"{record.get('fitted_robot_file')}; it changed {len(record.get('fitted_changes', []))} "
+                             "of the rates.")]
+    if any(r["walks"] for r in rounds):
+        name = f"anytime-{label}.png"
+        images[name] = chart(rounds)
+        blocks.append(html.image(images[name], "the model's error per test, and each tested gait"))
+
+    def cell(value):
+        return "-" if value is None else round(value, 2)
+
+    rows = [[r["generation"], len(r["walks"]), cell(r["model_error_cm"]), cell(r["refit_error_cm"]),
+             cell(r["best_true_cm"])] for r in rounds]
+    blocks.append(html.table(["generation", "gaits walked", "model error cm (before refit)",
+                              "model error cm (after)", "farthest on the true robot cm"], rows))
+    walks = [[r["generation"], w["label"], " ".join(f"0x{a:03X}" if a >= 0 else str(a) for a in w["sequence"]),
+              cell(w["measured"][0]), cell(w["predicted"][0])] for r in rounds for w in r["walks"]]
+    if walks:
+        blocks.append(html.heading("Every tested gait", 3))
+        blocks.append(html.table(["generation", "gait", "activations", "true robot cm (100 activations)",
+                                  "model cm, before the refit"], walks))
+    return blocks
 
 
 def _physics_path(robot, runs, images):
@@ -316,6 +352,13 @@ def command(directory, robot_path, out_dir, trust_unsealed, no_physics):
     record_file = output.path / ("experiment.json" if isinstance(output, Experiment) else "best.json")
     record = output.robot if isinstance(output, Experiment) else output.best.robot
     robot, note = resolve_robot(record, record_file, robot_path)
+    anytime = None if isinstance(output, Experiment) else output.best.anytime
+    if anytime is not None and robot_path is None and isinstance(anytime.get("model_robot"), dict):
+        from gaitkit.sim.robot import parse_robot
+
+        # An anytime-learning run's best gait was scored on the refitted model in force at its end.
+        robot = parse_robot(anytime["model_robot"], f"{record_file}: anytime.model_robot")
+        note = f"analysed on the model the run ended on (refitted by anytime learning from {record['source']})"
     images, page, warnings = build_report(output, robot, note, __version__, physics=not no_physics)
     target = Path(out_dir) if out_dir else output.path / "report"
     for name, data in images.items():

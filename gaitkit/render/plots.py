@@ -142,6 +142,32 @@ def scatter_chart(points, correlation, fmt="png"):
     return _encode(figure, fmt)
 
 
+def anytime_chart(rounds, fmt="png"):
+    """Anytime learning over a run (``rounds``: best.json's ``anytime.rounds``): the model's mean distance error
+    on each round's gaits before its refit (out of sample) and after (top), and each tested gait's distance on
+    the true robot beside the model's prediction for it (bottom), against the generation."""
+    figure = _figure(8, 6)
+    top, bottom = figure.subplots(2, 1, sharex=True)
+    tested = [r for r in rounds if r["walks"]]
+    generations = [r["generation"] for r in tested]
+    top.plot(generations, [r["model_error_cm"] for r in tested], "o-", color="#c53030", label="before its refit")
+    top.plot(generations, [r["refit_error_cm"] for r in tested], "s--", color="#2b6cb0", label="after it")
+    top.set_ylabel("mean |model - true| cm")
+    top.set_title("The model's error on the gaits each test walked", fontsize=10)
+    for key, marker, colour, label in (("measured", "o", "#2f855a", "true robot"),
+                                       ("predicted", "x", "#718096", "model, before the refit")):
+        xs = [r["generation"] for r in tested for _ in r["walks"]]
+        ys = [w[key][0] for r in tested for w in r["walks"]]
+        bottom.plot(xs, ys, marker, color=colour, alpha=0.7, label=label)
+    bottom.set_ylabel("cm in 100 activations")
+    bottom.set_xlabel("generation")
+    bottom.set_title("Each tested gait", fontsize=10)
+    for axes in (top, bottom):
+        axes.grid(alpha=0.3)
+        axes.legend(fontsize=7)
+    return _encode(figure, fmt)
+
+
 def _colours(count):
     from matplotlib import colormaps
 

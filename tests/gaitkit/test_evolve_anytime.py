@@ -155,3 +155,20 @@ def test_the_defaults_shown_are_the_learners():
     from gaitkit.commands import evolve
 
     assert (evolve.DEFAULT_EVERY, evolve.DEFAULT_TESTS) == (anytime.DEFAULT_EVERY, anytime.DEFAULT_TESTS)
+
+
+def test_the_report_shows_the_models_error_over_the_run_and_every_tested_gait(learned, tmp_path):
+    out, _ = learned
+    result = gaitkit("report", out, "-o", tmp_path / "report", "--no-physics")
+    assert result.returncode == 0, result.stderr
+    assert "analysed on the model the run ended on" in result.stderr
+    page = (tmp_path / "report" / "report.html").read_text()
+    record = json.loads((out / "best.json").read_text())["anytime"]
+    assert "Anytime learning (run)" in page and (tmp_path / "report" / "anytime-run.png").is_file()
+    section = page[page.index("Every tested gait"):]
+    section = section[:section.index("</table>")]
+    assert section.count("<tr>") - 1 == record["walks"]
+    first = record["rounds"][0]["walks"][0]
+    assert f"{round(first['measured'][0], 2)}" in section
+    # The best gait is analysed on the model its distance was scored on: no disagreement is reported.
+    assert "the model gives" not in result.stderr
