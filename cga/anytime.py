@@ -31,7 +31,7 @@ from gaitkit.sim.sequence import ActivationSequence
 
 from .expansion import expand
 
-__all__ = ["DEFAULT_EVERY", "DEFAULT_TESTS", "REFIT_EVALUATIONS", "STREAM", "WALK_ACTIVATIONS", "WINDOW",
+__all__ = ["DEFAULT_EVERY", "DEFAULT_TESTS", "PRIOR", "REFIT_EVALUATIONS", "STREAM", "WALK_ACTIVATIONS", "WINDOW",
            "AnytimeError", "Learner", "Round"]
 
 #: Generations between rounds, and gaits walked per round, by default: 10 true-robot walks per 100 generations.
@@ -41,6 +41,10 @@ DEFAULT_TESTS = 10
 REFIT_EVALUATIONS = 400
 #: Walks the refit sees: the latest, since the population (and the model's errors that matter) moves on.
 WINDOW = 60
+#: The refit's prior weight (sim.calibration.fit's ``prior``): 25 times calibrate's. A round's walks are gaits
+#: of one converged population, much alike, which determine few of the 24 rates; under calibrate's weak prior
+#: the others wander, and evolution exploits the wandering (docs/calibration.md measures both).
+PRIOR = 100.0
 #: Activations each gait is walked for: the fitness's, so a walk measures what the CGA maximises.
 WALK_ACTIVATIONS = FITNESS_ACTIVATIONS
 #: The SeedSequence key of the rounds' random stream: ``[seed, STREAM, generation]``.
@@ -84,16 +88,22 @@ class Learner:
     """The anytime learner of one run: its settings, the true robot's walker and the rounds so far."""
 
     def __init__(self, start, walker, seed, every=DEFAULT_EVERY, tests=DEFAULT_TESTS,
-                 evaluations=REFIT_EVALUATIONS, window=WINDOW, truth=None, rounds=()):
+                 evaluations=REFIT_EVALUATIONS, window=WINDOW, truth=None, rounds=(), prior=None,
+                 activations=WALK_ACTIVATIONS):
         for name, value, low in (("every", every, 1), ("tests", tests, 1), ("evaluations", evaluations, 1),
-                                 ("window", window, 1)):
+                                 ("window", window, 1), ("activations", activations, 1)):
             if isinstance(value, bool) or not isinstance(value, int) or value < low:
                 raise AnytimeError(name, f"must be an integer of at least {low}, got {value!r}")
         self.start = start          #: the robot file the run started from (the prior's centre)
         self.walker = walker
         self.seed = seed
         self.every, self.tests, self.evaluations, self.window = every, tests, evaluations, window
+        self.activations = activations      #: each walk's length
         self.truth = truth or {}    #: what the true robot is, as output files record it
+        if prior is not None and (isinstance(prior, bool) or not isinstance(prior, (int, float))
+                                  or not math.isfinite(prior) or prior < 0):
+            raise AnytimeError("prior", f"must be a finite number of at least 0, got {prior!r}")
+        self.prior = PRIOR if prior is None else float(prior)
         self.space = calibration.Space.of(start, "rates")
         self.rounds = tuple(rounds)
         #: The walks of a round not finished yet, as ``(generation, walks)``: a checkpoint keeps them, so a
@@ -129,14 +139,14 @@ class Learner:
         """``(label, sequence)`` of the up to :attr:`tests` fittest distinct gaits of population 0 not walked
         before: its champion first, then its individuals by fitness (the first of equals first)."""
         state = run.state
-        walked = {tuple(w.sequence.activations(WALK_ACTIVATIONS)) for w in self.walks()}
+        walked = {tuple(w.sequence.activations(self.activations)) for w in self.walks()}
         order = np.argsort(-state.fitness[0], kind="stable")
         candidates = [("champion", state.champions.chromosome(0))]
         candidates += [(f"individual {int(i)}", state.genomes.chromosome(int(i))) for i in order]
         picked = []
         for name, chromosome in candidates:
             sequence = expand(chromosome)
-            played = tuple(sequence.activations(WALK_ACTIVATIONS))
+            played = tuple(sequence.activations(self.activations))
             if played not in walked:
                 walked.add(played)
                 picked.append((f"generation {run.generation} {name}", sequence))
@@ -149,11 +159,11 @@ class Learner:
         picked = self.pick(run)
         done = list(self.partial[1]) if self.partial and self.partial[0] == run.generation else []
         # Only walks of the gaits this round picks (it picks the same ones again after a resume).
-        if [w.sequence.activations(WALK_ACTIVATIONS) for w in done] != \
-                [s.activations(WALK_ACTIVATIONS) for _, s in picked[:len(done)]]:
+        if [w.sequence.activations(self.activations) for w in done] != \
+                [s.activations(self.activations) for _, s in picked[:len(done)]]:
             done = []
         for label, sequence in picked[len(done):]:
-            done.extend(self.walker.walk([(label, sequence)], WALK_ACTIVATIONS))
+            done.extend(self.walker.walk([(label, sequence)], self.activations))
             self.partial = (run.generation, tuple(done))
             if self.on_walk is not None:
                 self.on_walk()
@@ -163,7 +173,8 @@ class Learner:
         window = (self.walks() + list(walks))[-self.window:]
         if walks:
             rng = np.random.default_rng([self.seed, STREAM, run.generation])
-            result = calibration.fit(self.start, window, rng, evaluations=self.evaluations, start=previous)
+            result = calibration.fit(self.start, window, rng, evaluations=self.evaluations, start=previous,
+                                     prior=self.prior)
             values, fit_seed, loss = result.values, result.seed, result.loss
         else:
             values = previous or tuple(self.space.rounded(np.zeros(len(self.space.names))))
@@ -202,7 +213,8 @@ class Learner:
 
     def to_json(self):
         data = {"truth": self.truth, "every": self.every, "tests": self.tests, "evaluations": self.evaluations,
-                "window": self.window, "space": list(self.space.names),
+                "window": self.window, "prior": self.prior, "activations": self.activations,
+                "space": list(self.space.names),
                 "rounds": [_round_json(r) for r in self.rounds]}
         if self.partial is not None:
             data["partial"] = {"generation": self.partial[0],
@@ -215,13 +227,13 @@ class Learner:
         value within the fit's range); raises :class:`AnytimeError` naming the field."""
         if not isinstance(data, dict):
             raise AnytimeError("anytime", "must be an object")
-        learner = cls(start, walker, seed, **{k: data.get(k) for k in ("every", "tests", "evaluations", "window")},
-                      truth=data.get("truth"))
+        settings = ("every", "tests", "evaluations", "window", "prior", "activations")
+        learner = cls(start, walker, seed, **{k: data.get(k) for k in settings}, truth=data.get("truth"))
         if data.get("space") != list(learner.space.names):
             raise AnytimeError("anytime.space", "names other parameters than this robot's rates")
         rounds, last = [], 0
         for k, item in enumerate(data.get("rounds", [])):
-            rounds.append(_round(item, f"anytime.rounds[{k}]", learner.space, WALK_ACTIVATIONS))
+            rounds.append(_round(item, f"anytime.rounds[{k}]", learner.space, learner.activations))
             if not last < rounds[-1].generation <= generation:
                 raise AnytimeError(f"anytime.rounds[{k}].generation", f"must lie in {last + 1}..{generation}, "
                                                                      f"got {rounds[-1].generation}")
@@ -232,7 +244,7 @@ class Learner:
             if not isinstance(partial, dict) or partial.get("generation") != generation \
                     or not isinstance(partial.get("walks"), list):
                 raise AnytimeError("anytime.partial", f"must be the walks of a round at generation {generation}")
-            walks = [_walk(w, f"anytime.partial.walks[{k}]", WALK_ACTIVATIONS, predicted=False)[0]
+            walks = [_walk(w, f"anytime.partial.walks[{k}]", learner.activations, predicted=False)[0]
                      for k, w in enumerate(partial["walks"])]
             learner.partial = (generation, tuple(walks))
         return learner

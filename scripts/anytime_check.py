@@ -6,7 +6,7 @@ TRUE`` from the same file; each final champion is walked in TRUE's physics for 1
 length) and 300 (the model's distance), and the nominal tripod beside them. docs/calibration.md quotes it.
 
     .venv/bin/python scripts/anytime_check.py [--true robots/servobot-worn.toml] [--seeds 0,1,2]
-        [--generations 2000] [--every 100] [--tests 10]
+        [--generations 2000] [--every 100] [--tests 10] [--prior W]
 """
 
 import argparse
@@ -30,6 +30,7 @@ def main():
     parser.add_argument("--generations", type=int, default=2000)
     parser.add_argument("--every", type=int, default=100)
     parser.add_argument("--tests", type=int, default=10)
+    parser.add_argument("--prior", type=float, default=None, help="the refit's prior weight (default: the learner's)")
     args = parser.parse_args()
     true = load_robot(args.true)
     walker = PhysicsWalker(true)
@@ -47,7 +48,7 @@ def main():
             started = time.monotonic()
             run = Run.start(nominal, config, [seed])
             if kind == "anytime":
-                run.learner = Learner(nominal, walker, seed, every=args.every, tests=args.tests)
+                run.learner = Learner(nominal, walker, seed, every=args.every, tests=args.tests, prior=args.prior)
             run.run()
             distance = true_cm(expand(run.best(0).chromosome))
             totals[kind].append(distance)
