@@ -56,6 +56,7 @@ _credited = numba.njit(cache=True, inline="always")(rules.credited_movement)
 _motion = numba.njit(cache=True, inline="always")(rules.body_motion)
 _rocking = numba.njit(cache=True, inline="always")(rules.rocking_support)
 _rocked = numba.njit(cache=True)(rules.rocked_motion)
+_landing = numba.njit(cache=True)(rules.landing_point)
 _step_motion = numba.njit(cache=True)(rules.step_motion)
 _displacement = numba.njit(cache=True)(rules.displacement)
 _trig = numba.njit(cache=True)(rules.trig)
@@ -432,12 +433,8 @@ def play_rows(tables, memo, lane, words, repetitions, tail, count, totals, ends,
                                                                body[BELLY_FRONT], body[BELLY_REAR],
                                                                body[BELLY_HALF_Y])
                         if edge_a >= 0:
-                            if landing < 6:
-                                x_m, y_m, d_m = feet_x[landing], foot_y[landing], delta[landing]
-                            else:
-                                x_m = body[BELLY_FRONT] if landing < 8 else body[BELLY_REAR]
-                                y_m = -body[BELLY_HALF_Y] if landing % 2 == 0 else body[BELLY_HALF_Y]
-                                d_m = 0
+                            x_m, y_m, d_m = _landing(landing, feet_x, foot_y, delta, body[BELLY_FRONT],
+                                                     body[BELLY_REAR], body[BELLY_HALF_Y])
                             forward_1, lateral_1, turn_1 = _rocked(feet_x[edge_a], foot_y[edge_a], delta[edge_a],
                                                                    feet_x[edge_b], foot_y[edge_b], delta[edge_b],
                                                                    x_m, y_m, d_m)

@@ -23,7 +23,12 @@ import numba
 import numpy as np
 
 from .model import belly_corners, profile_number
-from .rules import PAPER, SUBUNITS, move, rate_share, support_holds
+from .rules import HELPERS, PAPER, SUBUNITS, move, rate_share, support_holds
+
+for _helper in HELPERS:
+    # Before any rule is compiled: numba then compiles a rule's call of a helper (a plain function here) as a
+    # call of the helper compiled, and the rule stays the one definition both sides run.
+    numba.extending.register_jitable(_helper)
 
 __all__ = ["HOLDS", "INSIDE", "OUT", "SUPPORT_TABLE_LIMIT", "Legs", "automaton", "compile_robot", "supported",
            "verdict"]

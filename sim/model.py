@@ -21,6 +21,7 @@ from .rules import (
     contact,
     credited_movement,
     displacement,
+    landing_point,
     move,
     rate_share,
     rocked_motion,
@@ -186,11 +187,7 @@ def _half_step(robot, profile, up, back, activation, half):
             # Inside the support but nearer than the margin to its weakest edge: the body rocks over that edge.
             a, b, m = rocking_support(feet_x, feet_y, new_up, mask, robot.com_x, robot.com_y, *belly_corners(robot))
         if a >= 0:
-            front, rear, half_y = belly_corners(robot)
-            if m < LEG_COUNT:
-                landing = feet_x[m], feet_y[m], delta[m]
-            else:
-                landing = front if m < 8 else rear, -half_y if m % 2 == 0 else half_y, 0
+            landing = landing_point(m, feet_x, feet_y, delta, *belly_corners(robot))
             motion = rocked_motion(feet_x[a], feet_y[a], delta[a], feet_x[b], feet_y[b], delta[b], *landing)
         else:
             motion = body_motion(feet_x, feet_y, delta, mask, balanced, robot.com_x, robot.com_y,

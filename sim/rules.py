@@ -16,6 +16,10 @@ import numpy as np
 __all__ = [
     "GAITKIT",
     "HEADING_UNITS",
+    "HELPERS",
+    "NOT_AN_EDGE",
+    "NO_EDGE",
+    "ON_LINE",
     "PAPER",
     "POSITION_BITS",
     "PROFILES",
@@ -24,6 +28,8 @@ __all__ = [
     "contact",
     "credited_movement",
     "displacement",
+    "edge_side",
+    "landing_point",
     "move",
     "rate_share",
     "rocked_motion",
@@ -120,29 +126,58 @@ def support_holds(feet_x, feet_y, mask, com_x, com_y, margin):
     collinear = True
     for a in range(6):
         for b in range(a + 1, 6):
-            if not ((mask >> a) & 1 and (mask >> b) & 1):
+            side = edge_side(feet_x, feet_y, mask, a, b)
+            if side in (NO_EDGE, ON_LINE):
+                continue
+            collinear = False
+            if side == NOT_AN_EDGE:
                 continue
             ax, ay = feet_x[a], feet_y[a]
             dx, dy = feet_x[b] - ax, feet_y[b] - ay
-            if dx == 0 and dy == 0:
-                continue
-            left = right = True
-            for k in range(6):
-                if (mask >> k) & 1:
-                    side = dx * (feet_y[k] - ay) - dy * (feet_x[k] - ax)
-                    left &= side >= 0
-                    right &= side <= 0
-            if left and right:
-                continue
-            collinear = False
-            if not (left or right):
-                continue
-            com = dx * (com_y - ay) - dy * (com_x - ax)
-            if right:
-                com = -com
+            com = side * (dx * (com_y - ay) - dy * (com_x - ax))
             if com < 0 or com * com < margin * margin * (dx * dx + dy * dy):
                 return False
     return not collinear
+
+
+#: :func:`edge_side`'s answers besides +1 (every grounded foot on the left of a -> b) and -1 (on the right).
+NOT_AN_EDGE = 0      #: grounded feet on both sides
+ON_LINE = 2          #: every grounded foot on the line through a and b
+NO_EDGE = 3          #: a or b not grounded, or both at one point: no line
+
+
+def edge_side(feet_x, feet_y, mask, a, b):
+    """Which side of the line from grounded foot ``a`` to grounded foot ``b`` the feet in ``mask`` are on: +1
+    all on its left (closed: on the line counts), -1 all on its right, or :data:`NOT_AN_EDGE`, :data:`ON_LINE`,
+    :data:`NO_EDGE`. A support polygon's edges are the lines with a side. Exact in integers.
+
+    A helper of other rules (:data:`HELPERS`): compiled wherever a compiled rule calls it."""
+    if not ((mask >> a) & 1 and (mask >> b) & 1):
+        return NO_EDGE
+    ax, ay = feet_x[a], feet_y[a]
+    dx, dy = feet_x[b] - ax, feet_y[b] - ay
+    if dx == 0 and dy == 0:
+        return NO_EDGE
+    left = right = True
+    for k in range(6):
+        if (mask >> k) & 1:
+            side = dx * (feet_y[k] - ay) - dy * (feet_x[k] - ax)
+            left &= side >= 0
+            right &= side <= 0
+    if left and right:
+        return ON_LINE
+    if left:
+        return 1
+    return -1 if right else NOT_AN_EDGE
+
+
+def landing_point(m, feet_x, feet_y, values, belly_front, belly_rear, belly_half_y):
+    """``(x, y, value)`` of point ``m`` of :func:`rocking_support`: foot ``m`` (0-5) with its ``values[m]``, or
+    belly corner ``m - 6`` (front right, front left, rear right, rear left) with 0 (a height, or a movement: the
+    belly neither stands raised nor pushes). A helper of other rules (:data:`HELPERS`)."""
+    if m < 6:
+        return feet_x[m], feet_y[m], values[m]
+    return (belly_front if m < 8 else belly_rear), (-belly_half_y if m % 2 == 0 else belly_half_y), 0
 
 
 def credited_movement(delta, mask, balanced, penalty, weight):
@@ -258,22 +293,12 @@ def rocking_support(feet_x, feet_y, ups, mask, com_x, com_y, belly_front, belly_
     outward = 0
     for a in range(6):
         for b in range(a + 1, 6):
-            if not ((mask >> a) & 1 and (mask >> b) & 1):
+            sign = edge_side(feet_x, feet_y, mask, a, b)
+            if sign != 1 and sign != -1:
                 continue
             ax, ay = feet_x[a], feet_y[a]
             dx, dy = feet_x[b] - ax, feet_y[b] - ay
-            if dx == 0 and dy == 0:
-                continue
-            left = right = True
-            for k in range(6):
-                if (mask >> k) & 1:
-                    side = dx * (feet_y[k] - ay) - dy * (feet_x[k] - ax)
-                    left &= side >= 0
-                    right &= side <= 0
-            if (left and right) or not (left or right):
-                continue
             com = dx * (com_y - ay) - dy * (com_x - ax)
-            sign = 1 if left else -1
             distance = sign * com / math.sqrt(float(dx * dx + dy * dy))
             if edge_a < 0 or distance < best:
                 best, edge_a, edge_b, outward = distance, a, b, -sign
@@ -288,12 +313,7 @@ def rocking_support(feet_x, feet_y, ups, mask, com_x, com_y, belly_front, belly_
     for m in range(10):
         if m in (edge_a, edge_b):
             continue
-        if m < 6:
-            x, y, z = feet_x[m], feet_y[m], ups[m]
-        else:
-            x = belly_front if m < 8 else belly_rear
-            y = -belly_half_y if m % 2 == 0 else belly_half_y
-            z = 0
+        x, y, z = landing_point(m, feet_x, feet_y, ups, belly_front, belly_rear, belly_half_y)
         beyond = outward * (dx * (y - ay) - dy * (x - ax)) / length
         if beyond <= 0.0:
             continue
@@ -368,3 +388,8 @@ def straight_fitness(distance, lateral, heading):
     less the share ``|heading|`` (radians) of the distance: a walk that turns 0.1 rad forfeits a tenth of its
     distance, besides its drift, and a spin all of it."""
     return distance - abs(lateral) - math.floor(abs(heading) * _RADIANS_PER_UNIT * abs(distance))
+
+
+#: The rules other rules call. A compiled rule compiles them with it (sim.legs registers them with numba before
+#: any rule is compiled); the scalar reference calls them as they are.
+HELPERS = (edge_side, landing_point)
