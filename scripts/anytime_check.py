@@ -6,7 +6,7 @@ TRUE`` from the same file; each final champion is walked in TRUE's physics for 1
 length) and 300 (the model's distance), and the nominal tripod beside them. docs/calibration.md quotes it.
 
     .venv/bin/python scripts/anytime_check.py [--true robots/servobot-worn.toml] [--seeds 0,1,2]
-        [--generations 2000] [--every 100] [--tests 10] [--prior W]
+        [--generations 2000] [--every 100] [--tests 10] [--prior W] [--straight]
 """
 
 import argparse
@@ -30,12 +30,13 @@ def main():
     parser.add_argument("--generations", type=int, default=2000)
     parser.add_argument("--every", type=int, default=100)
     parser.add_argument("--tests", type=int, default=10)
+    parser.add_argument("--straight", action="store_true", help="both runs with the straight-walking fitness")
     parser.add_argument("--prior", type=float, default=None, help="the refit's prior weight (default: the learner's)")
     args = parser.parse_args()
     true = load_robot(args.true)
     walker = PhysicsWalker(true)
     nominal = default_robot()
-    config = Config(generations=args.generations)
+    config = Config(generations=args.generations, straight=args.straight)
 
     def true_cm(sequence):
         return tuple(walker.walk([("", sequence)], n)[0].distance_cm for n in (100, 300))
