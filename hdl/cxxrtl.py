@@ -31,7 +31,7 @@ from . import simcache
 from .pulses import Pulses
 from .toolchain import ToolchainError, cxxrtl_include_dir, run_tool
 
-__all__ = ["WINDOW_FRAMES", "CxxrtlSimulator", "compile_simulator", "hidden_state"]
+__all__ = ["WINDOW_FRAMES", "CxxrtlSimulator", "compile_simulator", "hidden_state", "masked_writes"]
 
 #: Frame boundaries the harness keeps to compare with (a repeat is found when its period is at most this many
 #: frames): 4096 snapshots of the controller's state (about 3 KB each) take about 12 MB.
@@ -162,6 +162,25 @@ int main(int argc, char **argv) {
   return 0;
 }
 """
+
+
+#: A memory write port's update in ``write_cxxrtl``'s C++: ``memory_M.update(INDEX, DATA, MASK, PRIORITY);``.
+_MEMORY_UPDATE = re.compile(r"(memory_\w+)\.update\(([^;]*), (\w+), (-?\d+)\);")
+#: What :func:`masked_writes` makes of it (recorded in the cache key).
+_MASKED_WRITES = r"if (!\3.is_zero()) \1.update(\2, \3, \4);"
+
+
+def masked_writes(design):
+    """``design`` (``write_cxxrtl``'s C++) with every memory write made conditional on its mask.
+
+    Yosys turns ``if (en) mem[a] <= d`` into a write port whose mask is ``en`` repeated, and CXXRTL queues every
+    port's write at every rising edge, mask zero or not, then applies the queue at ``commit()``. A write with a
+    zero mask changes no bit, so skipping it changes nothing but the time. The controller's four write ports
+    (the two servo tables, written in the update engine's few cycles a frame; the gait memory and its
+    description, written only by a LOAD) cost about a fifth of each cycle, queued and applied, when almost
+    every cycle writes nothing.
+    """
+    return _MEMORY_UPDATE.sub(_MASKED_WRITES, design)
 
 
 def _mangle(name):
@@ -313,7 +332,8 @@ def compile_simulator(component, work_dir, name="top", verilog_text=None, cache=
     # tripod's 41 frames: 2.78-3.02 s against 3.65-3.98 s) and compiles as fast; $CXXFLAGS overrides it.
     flags = os.environ.get("CXXFLAGS", "-O1").split()
     verilog_sha256 = hashlib.sha256(verilog_text.encode()).hexdigest()
-    recipe = f"{harness_text}\n// {_WRITE_CXXRTL}"      # the backend's options shape the simulator too
+    # The backend's options and the rewriting of its output shape the simulator too.
+    recipe = f"{harness_text}\n// {_WRITE_CXXRTL}\n// {_MASKED_WRITES}"
     entry = simcache.key(verilog_text, name, width, recipe, compiler_path, flags, cxxrtl_include_dir()) if cache \
         else None
     executable = work_dir / "simulate"
@@ -352,7 +372,8 @@ def _build(work_dir, name, top, width, harness_text, compiler, flags):
     """Module ``name``'s Verilog in ``work_dir`` to CXXRTL C++, then compiled with the harness to ``simulate``."""
     run_tool("yosys", ["-q", "-p", f"read_verilog {name}.v; hierarchy -top {name}; {_WRITE_CXXRTL}"],
              cwd=work_dir, log_path=work_dir / "cxxrtl.log")
-    design = (work_dir / "design.cc").read_text(encoding="utf-8")
+    design = masked_writes((work_dir / "design.cc").read_text(encoding="utf-8"))
+    (work_dir / "design.cc").write_text(design, encoding="utf-8")
     if f"struct {top} " not in design or "p_clk;" not in design:
         raise ToolchainError(f"{work_dir / 'design.cc'}: no {top} with a clk input; is the design clocked by sync?")
     if "debug_items" in harness_text:

@@ -9,7 +9,7 @@ import pytest
 from amaranth.hdl import Array, Const, Module, Mux, Signal
 from amaranth.lib import wiring
 from amaranth.lib.wiring import Out
-from gaitkit.hdl.cxxrtl import compile_simulator, hidden_state
+from gaitkit.hdl.cxxrtl import compile_simulator, hidden_state, masked_writes
 from gaitkit.hdl.pulses import FrameTiming, Pulses, compare, servo_name
 from gaitkit.sim.errors import MismatchError
 from gaitkit.sim.robot import default_robot
@@ -257,3 +257,14 @@ def test_the_debug_information_names_every_committed_member(cyclic):
     entry = next(i for i, line in enumerate(lines) if 'items->add(path, "counter"' in line)
     member = re.search(r", (p_\w+), 0, debug_item::DRIVEN_SYNC", lines[entry]).group(1)
     assert hidden_state("".join(lines[:entry] + lines[entry + 1:]), "p_top") == [member]
+
+
+def test_memory_writes_are_queued_only_with_a_mask():
+    """The rewriting of write_cxxrtl's write ports (the controller's simulations exercise it: the servo
+    tables every frame, the gait memory in tests/hdl/test_simboard.py): each update is guarded by its own
+    mask, and nothing else changes."""
+    line = "\t\t\tmemory_p_rom.update(tmp_12.index, i_procmux_24_3291__Y, i_procmux_24_3288__Y, 0);\n"
+    other = "\tp_dead.next = p_core__rst ? value<1>{0u} : p_dead.curr;\n"
+    assert masked_writes(other + line) == other + (
+        "\t\t\tif (!i_procmux_24_3288__Y.is_zero()) memory_p_rom.update(tmp_12.index, i_procmux_24_3291__Y, "
+        "i_procmux_24_3288__Y, 0);\n")
