@@ -19,7 +19,9 @@ __all__ = ["command"]
               help="Where the CXXRTL model is compiled.")
 @click.option("--seconds", type=click.FloatRange(0, 86_400), default=0, show_default=True,
               help="Stop after this many seconds of wall time (0: run until SIGTERM or Ctrl-C).")
-def command(link, gait, robot_path, frames, work_dir, seconds):
+@click.option("--no-skip", "no_skip", is_flag=True,
+              help="Simulate every cycle, even while a repeated state could be replayed (docs/download.md).")
+def command(link, gait, robot_path, frames, work_dir, seconds, no_skip):
     """Run the controller's Verilog (with the download line) at its real 12 MHz clock in CXXRTL, its UART
     on a pseudo-terminal linked at --link, until SIGTERM or Ctrl-C; both stop it cleanly (exit 0)."""
     import signal
@@ -38,7 +40,7 @@ def command(link, gait, robot_path, frames, work_dir, seconds):
     image = compile_sequence(load_gait(gait), source=gait)
     controller = GaitController(robot, image, 12_000_000, loader=True, debug=True)
     click.echo("compiling the board's CXXRTL model (about a minute the first time) ...", err=True)
-    board = SimBoard(controller, work_dir, link, frames=frames)
+    board = SimBoard(controller, work_dir, link, frames=frames, skip=not no_skip)
     stop = threading.Event()
     previous = {sig: signal.signal(sig, lambda *_: stop.set()) for sig in (signal.SIGTERM, signal.SIGINT)}
     try:
@@ -52,4 +54,4 @@ def command(link, gait, robot_path, frames, work_dir, seconds):
         board.stop()
         for sig, handler in previous.items():
             signal.signal(sig, handler)
-    click.echo(f"sim-board: stopped after {board.frames} frames", err=True)
+    click.echo(f"sim-board: stopped after {board.frames} frames ({board.repeats} repeats replayed)", err=True)

@@ -11,7 +11,7 @@ import time
 import pytest
 from gaitkit.gait_compiler import compile_sequence, play
 from gaitkit.hdl import protocol as p
-from gaitkit.hdl.simboard import SimBoard
+from gaitkit.hdl.simboard import SimBoard, compile_board, run_board
 from gaitkit.hdl.top import GaitController
 from gaitkit.sim.robot import default_robot
 from gaitkit.sim.sequence import load_sequence
@@ -37,15 +37,32 @@ def test_upload_tripod_then_wave_plays_the_models_trace(controller, tmp_path):
     frames_path = tmp_path / "frames.jsonl"
     link = tmp_path / "board"
     seen = []
-    with SimBoard(controller, tmp_path / "work", link, frames=frames_path, on_frame=seen.append):
+    with SimBoard(controller, tmp_path / "work", link, frames=frames_path, on_frame=seen.append) as board:
         for name in ("tripod", "wave"):
+            # Each upload wakes a board replaying a repeated state: the frames after it are simulated from a
+            # restored state, and must still be the model's.
+            assert board.replaying.wait(timeout=120)
             result = gaitkit("upload", GAITS / f"{name}.json", "--port", link, "--timeout", "5")
             assert result.returncode == 0, result.stderr
             assert f"CRC {crc_of(image(name))}" in result.stdout.splitlines()[-1]
         mark = len(seen)
         while len(seen) < mark + 12:
             time.sleep(0.05)
+    assert board.wakes >= 2
     check_frames(controller, frames_path, ["ripple", "tripod", "wave"])
+
+
+def test_skipping_gives_the_frames_of_simulating_every_cycle(controller, tmp_path):
+    """The tripod's LOAD sent from the start, then 200 frames (4 s): the replies and frames are the same whether
+    the repeated state is replayed (it is found, after the switch) or every cycle simulated."""
+    simulator = compile_board(controller, tmp_path / "work")
+    data = p.load_frame(image("tripod"))
+    skipped = run_board(simulator, controller, 200, data)
+    full = run_board(simulator, controller, 200, data, skip=False)
+    assert [line for line in skipped if line.startswith("R ")] == ["R 47 30"]
+    assert [line for line in skipped if not line.startswith("R ")] == full
+    assert sum(line.startswith("F ") for line in full) == 200
+    assert sum(line.startswith("T ") for line in full) == p.REPLY_LENGTH + 7
 
 
 def check_frames(controller, frames_path, names):
