@@ -11,6 +11,7 @@ from bench_fpga import bench_fpga
 from bench_fullrate import bench_fullrate
 from bench_hdl import bench_hdl
 from bench_physics import bench_physics
+from bench_simboard import bench_simboard
 from bench_sweep import bench_sweep
 from gaitkit.sim.batch import total_movement
 from gaitkit.sim.model import simulate
@@ -47,6 +48,7 @@ if __name__ == "__main__":
     bench_hdl()
     bench_fpga()
     bench_fullrate()
+    bench_simboard()
     bench_cga()
     bench_deap()
     bench_physics()
