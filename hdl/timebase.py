@@ -1,6 +1,6 @@
 """The shared timebase: cycle slot within a pulse step, step within a PWM frame, frame within an activation."""
 
-from amaranth.hdl import Module
+from amaranth.hdl import Module, Signal
 from amaranth.lib import wiring
 from amaranth.lib.wiring import In, Out
 from gaitkit.sim.servo import check_count
@@ -48,9 +48,16 @@ class Timebase(wiring.Component):
         last_slot = self.slot == self.cycles_per_step - 1
         last_step = self.frame_step == self.frame_steps - 1
         last_frame = self.frame == self.frames_per_activation - 1
+        # Whether every counter is at zero, kept in a register of its own: comparing the 22 counter bits with
+        # zero took three LUT levels at the head of the iCEBreaker build's critical path (activation_start
+        # into the sequencer's switch and the description memory's read address). While counting, all
+        # three wrap to zero together exactly when all are at their last value; while not, they stand still.
+        at_zero = Signal(init=1)
+        with m.If(self.run):
+            m.d.sync += at_zero.eq(last_slot & last_step & last_frame)
         m.d.comb += [
             self.next_slot.eq(0),
-            self.activation_start.eq(self.run & (self.slot == 0) & (self.frame_step == 0) & (self.frame == 0)),
+            self.activation_start.eq(self.run & at_zero),
         ]
         with m.If(self.run & ~last_slot):
             m.d.comb += self.next_slot.eq(self.slot + 1)
