@@ -147,33 +147,37 @@ int main(int argc, char **argv) {
   const size_t window = 4096;     // boundaries kept (about 3 KB each): a longer period is simulated throughout
   const uint64_t poll_every = (uint64_t)(clock_hz / 10000);    // 100 us
   const auto wall0 = std::chrono::steady_clock::now();
-  for (uint64_t c = 0;;) {
-    if (c % poll_every == 0) {
-      if (!eof) {
-        struct pollfd fd = {0, POLLIN, 0};
-        while (poll(&fd, 1, 0) > 0 && (fd.revents & (POLLIN | POLLHUP))) {
-          uint8_t buffer[256];
-          ssize_t n = read(0, buffer, sizeof buffer);
-          if (n <= 0) { eof = true; break; }
-          queue.insert(queue.end(), buffer, buffer + n);
-        }
+  // At cycle c: take what stdin holds, wait for the wall clock if ahead of it, flush; false: time to stop.
+  auto service = [&](uint64_t c) {
+    if (!eof) {
+      struct pollfd fd = {0, POLLIN, 0};
+      while (poll(&fd, 1, 0) > 0 && (fd.revents & (POLLIN | POLLHUP))) {
+        uint8_t buffer[256];
+        ssize_t n = read(0, buffer, sizeof buffer);
+        if (n <= 0) { eof = true; break; }
+        queue.insert(queue.end(), buffer, buffer + n);
       }
-      if (frames ? frame >= frames : eof && queue.empty() && rx_left == 0) break;
-      if (realtime) {
-        const auto due = wall0 + std::chrono::duration<double>(c / clock_hz);
-        if (due > std::chrono::steady_clock::now()) std::this_thread::sleep_until(due);
-      }
-      std::fflush(stdout);
     }
+    if (frames ? frame >= frames : eof && queue.empty() && rx_left == 0) return false;
+    if (realtime) {
+      const auto due = wall0 + std::chrono::duration<double>(c / clock_hz);
+      if (due > std::chrono::steady_clock::now()) std::this_thread::sleep_until(due);
+    }
+    std::fflush(stdout);
+    return true;
+  };
+  for (uint64_t c = 0;;) {
     if (replaying) {
-      // The boundaries after loop_first through loop_last recur every `period` cycles.
+      // The boundaries after loop_first through loop_last recur every `period` cycles. A byte can only be
+      // taken at a boundary, so the line is looked at there alone (not every 100 us: that cost a tenth of a
+      // core in system calls while replaying).
       const size_t next = at == loop_last ? loop_first + 1 : at + 1;
       const uint64_t next_shift = at == loop_last ? shift + period : shift;
       const uint64_t when = kept[next].cycle + next_shift;
-      const uint64_t next_poll = (c / poll_every + 1) * poll_every;
-      if (when >= next_poll) { c = next_poll; continue; }
+      if (!service(when)) break;
       at = next; shift = next_shift;
       print_frame(kept[at].line.data(), kept[at].line[WIDTH]);
+      std::fflush(stdout);
       c = when + 1;
       if (!queue.empty()) {
         // The line wakes: on from this boundary's state (the last one's is the first one's).
@@ -183,6 +187,7 @@ int main(int argc, char **argv) {
       }
       continue;
     }
+    if (c % poll_every == 0 && !service(c)) break;
     if (rx_left == 0 && !queue.empty()) {
       rx_bits = (uint64_t)queue.front() << 1 | 1u << 9;   // start 0, data LSB first, stop 1
       queue.pop_front(); rx_left = 10; rx_timer = bit;
