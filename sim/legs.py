@@ -25,10 +25,20 @@ import numpy as np
 from .model import belly_corners, profile_number
 from .rules import HELPERS, PAPER, SUBUNITS, move, rate_share, support_holds
 
+
+def _compiled_helper(helper):
+    """Have numba compile a rule's call of ``helper`` (a plain function) as the helper itself, inlined: the rule
+    stays the one definition both sides run, and the support test in the kernel's innermost loop pays no call
+    (a plain compiled call made it about 3 times slower)."""
+    @numba.extending.overload(helper, inline="always", strict=False)
+    def implementation(*args):
+        return helper
+
+    return implementation
+
+
 for _helper in HELPERS:
-    # Before any rule is compiled: numba then compiles a rule's call of a helper (a plain function here) as a
-    # call of the helper compiled, and the rule stays the one definition both sides run.
-    numba.extending.register_jitable(_helper)
+    _compiled_helper(_helper)      # before any rule is compiled
 
 __all__ = ["HOLDS", "INSIDE", "OUT", "SUPPORT_TABLE_LIMIT", "Legs", "automaton", "compile_robot", "supported",
            "verdict"]

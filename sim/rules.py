@@ -127,7 +127,7 @@ def support_holds(feet_x, feet_y, mask, com_x, com_y, margin):
     for a in range(6):
         for b in range(a + 1, 6):
             side = edge_side(feet_x, feet_y, mask, a, b)
-            if side in (NO_EDGE, ON_LINE):
+            if side == NO_EDGE or side == ON_LINE:  # noqa: SIM109 (numba builds a tuple for "in")
                 continue
             collinear = False
             if side == NOT_AN_EDGE:
