@@ -7,34 +7,43 @@ for what the robot did; a real robot on a measured floor would answer through th
 """
 
 import json
+import math
+import sys
 from pathlib import Path
 
 import click
 
 from gaitkit.sim.measurements import Walk
 
-__all__ = ["ASK", "NEXT_GAIT", "AskWalker", "true_robot"]
+__all__ = ["ASK", "NEXT_GAIT", "AnswersEnded", "AskWalker", "true_robot"]
 
 #: ``--anytime-robot ask``: a person walks each gait and types the measurements.
 ASK = "ask"
 #: The gait file :class:`AskWalker` writes for the walk it asks about, in the run's directory.
 NEXT_GAIT = "walk-next.json"
-#: Measurements beyond these are typing errors (as in a measurements CSV: 100 m, ten revolutions).
-_LIMITS = {"distance": 10_000.0, "lateral": 10_000.0, "heading": 3600.0}
+
+
+class AnswersEnded(Exception):
+    """Standard input ended before a walk was answered (the command line makes it bad input, exit 2, after
+    keeping a checkpoint to resume from)."""
+
+    def __init__(self, label, column):
+        super().__init__(f"<stdin>: {label}: the input ended before its {column} was given")
+        self.label, self.column = label, column
 
 
 class AskWalker:
-    """Asks a person for each walk: ``prompt`` and ``echo`` are click's (a test feeds them answers)."""
+    """Asks a person for each walk, on standard error, reading the answers from standard input (``read``: a
+    function returning the next line, for tests). A Ctrl-C at a question is a KeyboardInterrupt like any other
+    (the run keeps the walks answered and says how to resume); input that ends before a walk is answered is bad
+    input, naming the walk."""
 
-    def __init__(self, directory, prompt=None, echo=None):
+    def __init__(self, directory, read=None, echo=None):
         self.directory = Path(directory)
-        self._prompt, self._echo = prompt, echo
+        self._read, self._echo = read, echo
 
-    def prompt(self, *args, **kwargs):
-        return (self._prompt or click.prompt)(*args, **kwargs)
-
-    def echo(self, *args, **kwargs):
-        return (self._echo or click.echo)(*args, **kwargs)
+    def echo(self, text, nl=True):
+        (self._echo or click.echo)(text, nl=nl, err=True)
 
     def walk(self, labelled, activations):
         from gaitkit.sim.files import write_atomic
@@ -47,27 +56,43 @@ class AskWalker:
                                            "expanded": sequence.marked()}) + "\n")
             words = " ".join(f"0x{a:03X}" if a >= 0 else str(a) for a in sequence.marked())
             self.echo(f"walk {label} for {activations} activations ({activations / 10:g} s) from the start "
-                      f"posture: [{words}], written to {path}", err=True)
-            distance = self._number("distance along the starting heading (cm)", "distance", required=True)
-            lateral = self._number("lateral drift, + to the left (cm, empty: not measured)", "lateral")
-            heading = self._number("heading change, + counter-clockwise (deg, empty: not measured)", "heading")
-            walks.append(Walk(sequence, activations, distance, lateral, heading, label))
+                      f"posture: [{words}], written to {path}")
+            values = [self._number(label, question, column, required=column == "distance_cm")
+                      for question, column in _QUESTIONS]
+            walks.append(Walk(sequence, activations, *values, label))
         return walks
 
-    def _number(self, text, kind, required=False):
-        limit = _LIMITS[kind]
+    def _number(self, label, question, column, required):
+        from gaitkit.sim.measurements import MEASURED_LIMITS
+
+        limit = MEASURED_LIMITS[column]
         while True:
-            answer = self.prompt(text, default="" if not required else None, show_default=False, err=True)
-            answer = str(answer).strip()
+            self.echo(f"{question}: ", nl=False)
+            line = (self._read or _read_line)()
+            if line == "":
+                self.echo("")       # end the question's line: the error stands on its own
+                raise AnswersEnded(label, column)
+            answer = line.strip()
             if not answer and not required:
                 return None
             try:
                 value = float(answer)
             except ValueError:
-                value = None
-            if value is not None and abs(value) <= limit:
+                value = math.nan
+            if math.isfinite(value) and abs(value) <= limit:
                 return value
-            self.echo(f"expected a number within +-{limit:g}, got {answer!r}", err=True)
+            self.echo(f"expected a number within +-{limit:g}, got {answer!r}")
+
+
+#: What :class:`AskWalker` asks about each walk, and the measurements column each answer fills.
+_QUESTIONS = (("distance along the starting heading (cm)", "distance_cm"),
+              ("lateral drift, + to the left (cm; empty: not measured)", "lateral_cm"),
+              ("heading change, + counter-clockwise (deg; empty: not measured)", "heading_deg"))
+
+
+def _read_line():
+    """The next line of standard input, "" at its end."""
+    return sys.stdin.readline()
 
 
 def true_robot(spec, directory, recorded=None):

@@ -22,7 +22,7 @@ from pathlib import Path
 from .errors import InputError, shown
 from .files import read_bytes
 
-__all__ = ["COLUMNS", "MAX_WALK_ACTIVATIONS", "REQUIRED_COLUMNS", "Walk", "read_measurements"]
+__all__ = ["COLUMNS", "MAX_WALK_ACTIVATIONS", "MEASURED_LIMITS", "REQUIRED_COLUMNS", "Walk", "read_measurements"]
 
 #: The columns a measurements CSV may have, and those it must.
 COLUMNS = ("gait", "activations", "distance_cm", "lateral_cm", "heading_deg")
@@ -30,7 +30,7 @@ REQUIRED_COLUMNS = ("gait", "activations", "distance_cm")
 #: The longest walk a row may describe (10,000 activations: 17 minutes of walking).
 MAX_WALK_ACTIVATIONS = 10_000
 #: Measured values beyond these are typing errors, not walks (100 m; ten revolutions).
-_LIMITS = {"distance_cm": 10_000.0, "lateral_cm": 10_000.0, "heading_deg": 3600.0}
+MEASURED_LIMITS = {"distance_cm": 10_000.0, "lateral_cm": 10_000.0, "heading_deg": 3600.0}
 
 
 @dataclass(frozen=True)
@@ -120,8 +120,9 @@ def _walk(path, line, names, row, load_gait):
             value = float(cell)
         except ValueError:
             raise InputError(path, where(column), f"must be a number, got {shown(cell)}") from None
-        if not math.isfinite(value) or abs(value) > _LIMITS[column]:
-            raise InputError(path, where(column), f"must be finite and within +-{_LIMITS[column]:g}, got {shown(cell)}")
+        limit = MEASURED_LIMITS[column]
+        if not math.isfinite(value) or abs(value) > limit:
+            raise InputError(path, where(column), f"must be finite and within +-{limit:g}, got {shown(cell)}")
         values[column] = value
     try:
         sequence = load_gait(gait_path)

@@ -187,6 +187,7 @@ def command(robot_path, model, seed, generations, population, snapshots, restart
 
     from .. import __version__
     from ..progress import Progress, kernels_ready
+    from ..walkers import AnswersEnded
 
     if checkpoint_every < 1:
         raise InputError(None, "--checkpoint-every", f"must be at least 1, got {checkpoint_every}")
@@ -274,6 +275,10 @@ def command(robot_path, model, seed, generations, population, snapshots, restart
             click.echo(f"gaitkit: checkpoint at generation {run.generation} written; continue with "
                        f"gaitkit evolve --resume {directory}", err=True)
             raise
+        except AnswersEnded as exc:
+            save(run)       # the walks answered so far are kept: resume with the rest of the answers
+            raise InputError("<stdin>", exc.label, f"the input ended before its {exc.column} was given; "
+                                                   f"continue with gaitkit evolve --resume {directory}") from None
         with writing():
             write_population(directory, run, __version__, checkpoint.dumps(run, extra))
         for line in summary(run):

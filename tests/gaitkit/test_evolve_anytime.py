@@ -6,10 +6,10 @@ import subprocess
 import sys
 import time
 
-import click
 import pytest
 from gaitkit.sim.robot import default_robot, load_robot
 
+from gaitkit import walkers
 from gaitkit.runs import load_evolve
 from tests.cli import ROOT, files, gaitkit
 
@@ -77,17 +77,20 @@ def test_a_killed_run_resumes_to_the_same_files(learned, tmp_path):
 
 
 def _answers(values):
-    """A click.prompt that answers from ``values`` in turn (an exception instance is raised instead)."""
+    """A reader of standard input's lines that answers from ``values`` in turn ("" once they run out: the end of
+    the input); an exception instance is raised instead."""
     asked = []
 
-    def prompt(text, **kwargs):
-        asked.append(text)
+    def read():
+        asked.append(len(asked))
+        if not values:
+            return ""
         value = values.pop(0)
         if isinstance(value, BaseException):
             raise value
-        return value
+        return value + "\n"
 
-    return prompt, asked
+    return read, asked
 
 
 ASK = ("--generations", 30, "--population", 16, "--every", 15, "--tests", 2, "--seed", 2)
@@ -96,11 +99,11 @@ WALKS = [["21.5", "", ""], ["x", "12", "-1.5", "4"], ["30", "", ""], ["9.25", "0
 
 
 def test_ask_prints_each_gait_writes_it_and_records_what_was_typed(tmp_path, monkeypatch):
-    prompt, asked = _answers([v for walk in WALKS for v in walk])
-    monkeypatch.setattr(click, "prompt", prompt)
+    read, asked = _answers([v for walk in WALKS for v in walk])
+    monkeypatch.setattr(walkers, "_read_line", read)
     result = gaitkit("evolve", *ASK, "--anytime-robot", "ask", "--out", tmp_path / "run")
     assert result.returncode == 0, result.stderr
-    assert len(asked) == 13 and "expected a number" in result.stderr
+    assert len(asked) == 13 and "expected a number within +-10000, got 'x'" in result.stderr
     assert "walk generation 15 champion for 100 activations" in result.stderr
     gait = json.loads((tmp_path / "run" / "walk-next.json").read_text())
     assert gait["activations"] == 100 and -1 in gait["expanded"]
@@ -111,22 +114,51 @@ def test_ask_prints_each_gait_writes_it_and_records_what_was_typed(tmp_path, mon
 
 
 def test_a_ctrl_c_at_a_question_keeps_the_answers_and_resume_asks_the_rest(tmp_path, monkeypatch):
-    whole_prompt, _ = _answers([v for walk in WALKS for v in walk])
-    monkeypatch.setattr(click, "prompt", whole_prompt)
+    whole, _ = _answers([v for walk in WALKS for v in walk])
+    monkeypatch.setattr(walkers, "_read_line", whole)
     assert gaitkit("evolve", *ASK, "--anytime-robot", "ask", "--out", tmp_path / "whole").returncode == 0
     # Interrupted while the second walk's heading is asked: the first walk is kept, the second asked again.
-    first, asked = _answers([*WALKS[0], "x", "12", KeyboardInterrupt()])
-    monkeypatch.setattr(click, "prompt", first)
+    first, _ = _answers([*WALKS[0], "x", "12", KeyboardInterrupt()])
+    monkeypatch.setattr(walkers, "_read_line", first)
     out = tmp_path / "run"
     stopped = gaitkit("evolve", *ASK, "--anytime-robot", "ask", "--out", out)
     assert stopped.returncode == 130 and "gaitkit: interrupted" in stopped.stderr
+    assert f"continue with gaitkit evolve --resume {out}" in stopped.stderr
     rest, asked = _answers([v for walk in WALKS[1:] for v in walk])
-    monkeypatch.setattr(click, "prompt", rest)
+    monkeypatch.setattr(walkers, "_read_line", rest)
     resumed = gaitkit("evolve", "--resume", out)
     assert resumed.returncode == 0, resumed.stderr
     assert len(asked) == 10                                  # walks 2, 3 and 4 only
-    assert {k: v for k, v in files(out).items() if k != "walk-next.json"} == \
-        {k: v for k, v in files(tmp_path / "whole").items() if k != "walk-next.json"}
+    assert files(out) == files(tmp_path / "whole")
+
+
+def test_a_real_ctrl_c_at_the_first_question_keeps_a_checkpoint_to_resume(tmp_path):
+    out = tmp_path / "run"
+    process = subprocess.Popen([sys.executable, "-m", "gaitkit", "evolve", *map(str, ASK), "--anytime-robot", "ask",
+                                "--out", str(out)], cwd=ROOT, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True)
+    seen = ""
+    while "distance along the starting heading" not in seen:
+        character = process.stderr.read(1)
+        assert character, seen
+        seen += character
+    process.send_signal(signal.SIGINT)
+    _, rest = process.communicate(timeout=60)
+    assert process.returncode == 130, seen + rest
+    assert "gaitkit: interrupted" in rest and f"continue with gaitkit evolve --resume {out}" in rest
+    assert json.loads((out / "checkpoint.json").read_text())["generation"] == 15
+
+
+def test_input_that_ends_before_a_walk_is_answered_is_bad_input(tmp_path):
+    out = tmp_path / "run"
+    result = subprocess.run([sys.executable, "-m", "gaitkit", "evolve", *map(str, ASK), "--anytime-robot", "ask",
+                             "--out", str(out)], cwd=ROOT, input="21.5\n\n", capture_output=True, text=True,
+                            timeout=120)
+    assert result.returncode == 2, result.stderr
+    lines = [line for line in result.stderr.splitlines() if line.startswith("gaitkit:")]
+    assert lines == ["gaitkit: error: <stdin>: generation 15 champion: the input ended before its heading_deg "
+                     f"was given; continue with gaitkit evolve --resume {out}"], result.stderr
+    assert json.loads((out / "checkpoint.json").read_text())["generation"] == 15
 
 
 @pytest.mark.parametrize(("robot", "message"), [
