@@ -90,8 +90,9 @@ class Learner:
     def __init__(self, start, walker, seed, every=DEFAULT_EVERY, tests=DEFAULT_TESTS,
                  evaluations=REFIT_EVALUATIONS, window=WINDOW, truth=None, rounds=(), prior=None,
                  activations=WALK_ACTIVATIONS):
-        for name, value, low in (("every", every, 1), ("tests", tests, 1), ("evaluations", evaluations, 1),
-                                 ("window", window, 1), ("activations", activations, 1)):
+        for name, value, low in (("seed", seed, 0), ("every", every, 1), ("tests", tests, 1),
+                                 ("evaluations", evaluations, 1), ("window", window, 1),
+                                 ("activations", activations, 1)):
             if isinstance(value, bool) or not isinstance(value, int) or value < low:
                 raise AnytimeError(name, f"must be an integer of at least {low}, got {value!r}")
         self.start = start          #: the robot file the run started from (the prior's centre)
@@ -113,7 +114,7 @@ class Learner:
         self.on_walk = None
         self.on_round = None
 
-    def robot_at(self, generation):
+    def model_at(self, generation):
         """The model the state of ``generation`` was evaluated on: the fit of the last round before it."""
         earlier = [r for r in self.rounds if r.generation < generation]
         return self.space.robot_with(earlier[-1].values) if earlier else self.start
@@ -124,9 +125,11 @@ class Learner:
         return self.space.robot_with(self.rounds[-1].values) if self.rounds else self.start
 
     def walks(self):
+        """Every walk of the rounds so far, in order."""
         return [w for r in self.rounds for w in r.walks]
 
     def due(self, run):
+        """True if ``run``'s generation is one of a round (every :attr:`every` and the last) not played yet."""
         g = run.generation
         return g > 0 and (g % self.every == 0 or run.done) and not (self.rounds and self.rounds[-1].generation >= g)
 
@@ -170,11 +173,8 @@ class Learner:
         walks = tuple(done)
         predicted = calibration.predict(run.robot, list(walks)) if walks else np.zeros((0, 3))
         previous = self.rounds[-1].values if self.rounds else None
-        window = (self.walks() + list(walks))[-self.window:]
         if walks:
-            rng = np.random.default_rng([self.seed, STREAM, run.generation])
-            result = calibration.fit(self.start, window, rng, evaluations=self.evaluations, start=previous,
-                                     prior=self.prior)
+            result = self._fit(run.generation, self.walks() + list(walks), previous)
             values, fit_seed, loss = result.values, result.seed, result.loss
         else:
             values = previous or tuple(self.space.rounded(np.zeros(len(self.space.names))))
@@ -211,7 +211,40 @@ class Learner:
 
     # -- the checkpoint's section -------------------------------------------------------------------------
 
+    def check(self, generation, final):
+        """Raise :class:`AnytimeError` unless the rounds are what this learner would have played by
+        ``generation`` of a run of ``final`` generations: each at a generation it is due at, walking at most
+        :attr:`tests` gaits none walked before, with the predictions of the model then in force; and a round at
+        ``generation`` itself (whose fit no state was scored on yet) fitted as :meth:`play` fits."""
+        seen = set()
+        for k, r in enumerate(self.rounds):
+            field = f"anytime.rounds[{k}]"
+            if r.generation % self.every and r.generation != final:
+                raise AnytimeError(f"{field}.generation", f"no round is due at generation {r.generation}")
+            if len(r.walks) > self.tests:
+                raise AnytimeError(f"{field}.walks", f"holds {len(r.walks)} walks, more than the {self.tests} tests")
+            for w in r.walks:
+                played = tuple(w.sequence.activations(self.activations))
+                if played in seen:
+                    raise AnytimeError(f"{field}.walks", "walks a gait walked before")
+                seen.add(played)
+            if r.walks and not np.array_equal(np.array(r.predicted),
+                                              calibration.predict(self.model_at(r.generation), list(r.walks))):
+                raise AnytimeError(f"{field}.walks", "predicted is not what the model in force predicts")
+        if self.rounds and self.rounds[-1].generation == generation and self.rounds[-1].walks:
+            last, earlier = self.rounds[-1], self.rounds[:-1]
+            refit = self._fit(generation, [w for r in earlier for w in r.walks] + list(last.walks),
+                              earlier[-1].values if earlier else None)
+            if (tuple(refit.values), refit.seed) != (last.values, last.fit_seed):
+                raise AnytimeError(f"anytime.rounds[{len(self.rounds) - 1}].values", "are not the round's fit")
+
+    def _fit(self, generation, walks, previous):
+        rng = np.random.default_rng([self.seed, STREAM, generation])
+        return calibration.fit(self.start, walks[-self.window:], rng, evaluations=self.evaluations, start=previous,
+                               prior=self.prior)
+
     def to_json(self):
+        """The checkpoint's ``anytime`` section (:meth:`from_json` reads it back)."""
         data = {"truth": self.truth, "every": self.every, "tests": self.tests, "evaluations": self.evaluations,
                 "window": self.window, "prior": self.prior, "activations": self.activations,
                 "space": list(self.space.names),
@@ -232,7 +265,9 @@ class Learner:
         if data.get("space") != list(learner.space.names):
             raise AnytimeError("anytime.space", "names other parameters than this robot's rates")
         rounds, last = [], 0
-        for k, item in enumerate(data.get("rounds", [])):
+        if not isinstance(data.get("rounds"), list):
+            raise AnytimeError("anytime.rounds", "must be a list")
+        for k, item in enumerate(data["rounds"]):
             rounds.append(_round(item, f"anytime.rounds[{k}]", learner.space, learner.activations))
             if not last < rounds[-1].generation <= generation:
                 raise AnytimeError(f"anytime.rounds[{k}].generation", f"must lie in {last + 1}..{generation}, "
@@ -290,14 +325,16 @@ def _round(item, field, space, activations):
     if isinstance(generation, bool) or not isinstance(generation, int):
         raise AnytimeError(f"{field}.generation", f"must be an integer, got {generation!r}")
     walks, predicted = [], []
-    for k, w in enumerate(item.get("walks", [])):
+    if not isinstance(item.get("walks"), list):
+        raise AnytimeError(f"{field}.walks", "must be a list")
+    for k, w in enumerate(item["walks"]):
         walk, model = _walk(w, f"{field}.walks[{k}]", activations)
         walks.append(walk)
         predicted.append(model)
     values = item.get("values")
     if not isinstance(values, list) or len(values) != len(space.names) \
-            or any(isinstance(v, bool) or not isinstance(v, int) for v in values):
-        raise AnytimeError(f"{field}.values", f"must be {len(space.names)} integers")
+            or any(isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= 10 ** 9 for v in values):
+        raise AnytimeError(f"{field}.values", f"must be {len(space.names)} integers of 1 to 10^9")
     if list(space.rounded(space.coordinates(values))) != values:
         raise AnytimeError(f"{field}.values", "lie outside the fit's range")
     fit_seed = item.get("fit_seed")

@@ -189,9 +189,14 @@ def loads(text, robot, source="<checkpoint>", unsealed=False, walker=None):
                                                     int(s["fitness"]), int(s["distance"]))
                      for s in p["snapshots"]}
         populations.append(Population(int(p["seed"]), p["rng"], stats, snapshots))
-    robot_at = (lambda g: robot) if learner is None else learner.robot_at
-    _check_records(robot_at, config, state, populations)
-    run = Run(robot_at(generation), config, state, populations)
+    if learner is not None:
+        try:
+            learner.check(generation, config.generations)
+        except AnytimeError as exc:
+            raise CheckpointError(exc.field, exc.problem) from None
+    model_at = (lambda g: robot) if learner is None else learner.model_at
+    _check_records(model_at, config, state, populations)
+    run = Run(model_at(generation), config, state, populations)
     if learner is not None:
         run.learner = learner
         learner.resume(run)
@@ -201,12 +206,12 @@ def loads(text, robot, source="<checkpoint>", unsealed=False, walker=None):
 MALFORMED = (ValueError, KeyError, TypeError, AttributeError, IndexError, OverflowError)
 
 
-def _check_records(robot_at, config, state, populations):
+def _check_records(model_at, config, state, populations):
     """The statistics and snapshots agree with the generation, and the population's, the champions' and the
-    snapshots' fitness and distance with the robot in force at their generation, ``robot_at(generation)``
+    snapshots' fitness and distance with the robot in force at their generation, ``model_at(generation)``
     (evaluated again: a recorded number is a claim, not a fact)."""
     generation = state.generation
-    robot = robot_at(generation)
+    robot = model_at(generation)
     snapshot_generations = [g for g in config.snapshots if g <= generation]
     # The population's fitness too: selection and the next champion are made from it.
     evaluated = evaluate(robot, state.genomes, straight=config.straight).reshape(state.fitness.shape)
@@ -231,7 +236,7 @@ def _check_records(robot_at, config, state, populations):
             raise CheckpointError(f"{name}.snapshots", f"expected generations {snapshot_generations}")
         for g, snapshot in population.snapshots.items():
             sequence = expand(snapshot.chromosome)
-            on = robot_at(g)
+            on = model_at(g)
             evaluated = (model.fitness(on, sequence, straight=config.straight), model.distance(on, sequence))
             if (snapshot.fitness, snapshot.distance) != evaluated:
                 raise CheckpointError(f"{name}.snapshots[{g}]", "fitness or distance is not the chromosome's")

@@ -102,7 +102,7 @@ def anytime_record(learner, rounds, generation):
     from gaitkit.sim.robot_writer import robot_data
 
     return {"truth": learner.truth, "every": learner.every, "tests": learner.tests,
-            "model_robot": robot_data(learner.robot_at(generation)),
+            "model_robot": robot_data(learner.model_at(generation)),
             "evaluations": learner.evaluations, "window": learner.window,
             "walks": sum(len(r["walks"]) for r in rounds), "fitted_robot_file": FITTED_ROBOT,
             "fitted_robot": robot_data(learner.robot),

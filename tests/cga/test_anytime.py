@@ -68,7 +68,7 @@ def test_the_run_evolves_on_the_refitted_model_after_each_round():
     assert (run.state.fitness == evaluate(fitted, run.state.genomes).reshape(run.state.fitness.shape)).all()
     # The state of generation 20 (and its statistics) stayed on the model it was evaluated on.
     assert (before.fitness == evaluate(NOMINAL, before.genomes).reshape(before.fitness.shape)).all()
-    assert run.learner.robot_at(20) is NOMINAL and run.learner.robot_at(21) == fitted
+    assert run.learner.model_at(20) is NOMINAL and run.learner.model_at(21) == fitted
 
 
 def test_refits_move_the_model_toward_the_true_robot():
@@ -171,8 +171,33 @@ def test_a_checkpoint_of_a_learning_run_is_checked():
         assert document["anytime"]["rounds"][-2]["values"] != [400, 400, 100, 100] * 6
         document["anytime"]["rounds"][-2]["values"] = [400, 400, 100, 100] * 6
 
-    with pytest.raises(checkpoint.CheckpointError, match="fitness"):
+    # (The next round's predictions, made on that model, give it away first; the state's fitness would too.)
+    with pytest.raises(checkpoint.CheckpointError, match="predicted is not|fitness"):
         checkpoint.loads(_edited(text, fitted), NOMINAL, walker=ModelWalker())
+
+
+@pytest.mark.parametrize(("change", "field", "problem"), [
+    # The last round's fit, which no state was scored on yet, is fitted again.
+    (lambda d: d["anytime"]["rounds"][-1]["values"].__setitem__(0, d["anytime"]["rounds"][-1]["values"][0] + 7),
+     "anytime.rounds[2].values", "are not the round's fit"),
+    (lambda d: d["anytime"]["rounds"][0]["walks"][0]["predicted"].__setitem__(0, 99.0),
+     "anytime.rounds[0].walks", "predicted is not what the model in force predicts"),
+    (lambda d: d["anytime"]["rounds"][1]["walks"].extend(d["anytime"]["rounds"][1]["walks"]),
+     "anytime.rounds[1].walks", "more than the 4 tests"),
+    (lambda d: d["anytime"]["rounds"][1]["walks"].__setitem__(0, d["anytime"]["rounds"][0]["walks"][0]),
+     "anytime.rounds[1].walks", "walks a gait walked before"),
+    (lambda d: d["anytime"]["rounds"][0].__setitem__("generation", 21), "anytime.rounds[0].generation",
+     "no round is due at generation 21"),
+    (lambda d: d["anytime"]["rounds"][0]["values"].__setitem__(3, 0), "anytime.rounds[0].values",
+     "must be 24 integers of 1 to 10^9"),
+    (lambda d: d["anytime"].__setitem__("rounds", 5), "anytime.rounds", "must be a list"),
+    (lambda d: d["anytime"]["rounds"][0].__setitem__("walks", None), "anytime.rounds[0].walks", "must be a list"),
+])
+def test_a_tampered_round_is_named(change, field, problem):
+    text = checkpoint.dumps(learning_run().run())
+    with pytest.raises(checkpoint.CheckpointError) as error:
+        checkpoint.loads(_edited(text, change), NOMINAL, walker=ModelWalker())
+    assert (error.value.field, problem in error.value.problem) == (field, True), error.value
 
 
 def test_a_warm_started_fit_is_never_worse_than_where_it_starts():
