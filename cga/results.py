@@ -30,7 +30,7 @@ from .chromosome import dumps_json
 from .expansion import expand
 
 __all__ = [
-    "ANYTIME_COLUMNS", "CHECKPOINT", "FITTED_ROBOT", "FORMAT", "STATS_HEADER", "VERSION", "anytime_record",
+    "ANYTIME_COLUMNS", "CHECKPOINT", "FITTED_ROBOT", "FORMAT", "NEXT_GAIT", "STATS_HEADER", "VERSION", "anytime_record",
     "claimed", "fitted_robot_toml", "holds_run", "remove_run", "remove_strays", "result_document", "stats_csv",
     "write_population",
 ]
@@ -45,6 +45,8 @@ STATS_HEADER = "generation,best_fitness,mean_fitness,min_fitness,best_distance_c
 ANYTIME_COLUMNS = "true_walks,model_error_cm,refit_error_cm,best_true_cm"
 #: An anytime-learning run's fitted model, as a robot file (``evolve --robot DIR/fitted-robot.toml`` goes on).
 FITTED_ROBOT = "fitted-robot.toml"
+#: The gait ``--anytime-robot ask`` asks a person to walk, as a gait file (``upload`` it, ``export`` it).
+NEXT_GAIT = "walk-next.json"
 
 
 def sealed(document):
@@ -94,6 +96,12 @@ def stats_csv(stats, rounds=None):
     return "\n".join(lines) + "\n"
 
 
+def _robot_data(robot):
+    from gaitkit.sim.robot_writer import robot_data
+
+    return robot_data(robot)
+
+
 def anytime_record(learner, rounds, generation):
     """best.json's record of an anytime-learning run: the true robot, the settings, the final fitted model
     (every field, as :data:`FITTED_ROBOT` holds it, and the parameters it changed), the model the best gait's
@@ -103,7 +111,8 @@ def anytime_record(learner, rounds, generation):
 
     return {"truth": learner.truth, "every": learner.every, "tests": learner.tests,
             "model_robot": robot_data(learner.model_at(generation)),
-            "evaluations": learner.evaluations, "window": learner.window,
+            "evaluations": learner.evaluations, "window": learner.window, "prior": learner.prior,
+            "activations": learner.activations,
             "walks": sum(len(r["walks"]) for r in rounds), "fitted_robot_file": FITTED_ROBOT,
             "fitted_robot": robot_data(learner.robot),
             "fitted_changes": [{"name": n, "start": a, "fitted": b} for n, a, b in learner.fitted_changes()],
@@ -119,7 +128,7 @@ def fitted_robot_toml(learner, version):
     lines = [f"Fitted by gaitkit {version} evolve --anytime-robot (docs/calibration.md); do not edit the numbers.",
              f"Model started from: {start.source} ({start.name}, sha256 {start.digest[:12]})",
              f"Truth: {learner.truth.get('kind', '?')} {learner.truth.get('source', '')}".rstrip(),
-             f"{len(rounds)} rounds, {walks} walks of {rounds[-1].walks[0].activations if walks else 0} activations; "
+             f"{len(rounds)} rounds, {walks} walks of {learner.activations} activations; "
              f"last round at generation {rounds[-1].generation if rounds else 0}", ""]
     return robot_toml(dataclasses.replace(learner.robot, name=f"{start.name} [anytime]"), lines)
 
@@ -157,7 +166,7 @@ def claimed(directory, create=True):
 
 #: What gaitkit writes into an output directory besides an evolve run's own files: an experiment's record, the
 #: physics comparison (``physics-compare``) and, in ``report/``, the report (``gaitkit report``'s default).
-DERIVED = ("experiment.json", "physics.json", "figure-4-physics.svg", "figure-5.svg", FITTED_ROBOT)
+DERIVED = ("experiment.json", "physics.json", "figure-4-physics.svg", "figure-5.svg", FITTED_ROBOT, NEXT_GAIT)
 _REPORT = re.compile(r"report\.html|[\w.-]+\.png")
 _POPULATION = re.compile(r"population-\d+")
 
@@ -215,7 +224,9 @@ def write_population(directory, run, version, checkpoint_text):
     # An anytime-learning run records the robot file it started from: its fitted models have no file but one.
     robot = run.robot if learner is None else learner.start
     for generation, snapshot in sorted(population.snapshots.items()):
-        document = result_document(snapshot, population.seed, run.config, robot, version)
+        # A snapshot of an anytime-learning run names the model that scored it, the one in force at its generation.
+        scored = None if learner is None else {"model_robot": _robot_data(learner.model_at(generation))}
+        document = result_document(snapshot, population.seed, run.config, robot, version, anytime=scored)
         write_atomic(directory / "snapshots" / f"gen-{generation:06d}.json", _dumps(document))
     rounds = None if learner is None else learner.summary()
     stats = stats_csv(population.stats, rounds)

@@ -195,15 +195,16 @@ class Run:
             generator.bit_generator.state = population.rng_state
         robot, start = self.robot, self.state
         distances = [p.stats[-1].best_distance for p in self.populations]
-        if self.pending_robot is not None:
-            robot = self.pending_robot
-            start = evolution.rescored(robot, self.config, start)
-            distances = evolution.distances(robot, start).tolist()
         import time
 
         import numba
 
         with _interrupts_held():
+            if self.pending_robot is not None:
+                # Compiled too: inside the hold, like the generations (see _interrupts_held).
+                robot = self.pending_robot
+                start = evolution.rescored(robot, self.config, start)
+                distances = evolution.distances(robot, start).tolist()
             if self._memo is None or robot is not self.robot:
                 self._memo = compiled.run_memo()        # one lane per thread of the most; exact on one robot only
             threads, before = self.threads.pick(), numba.get_num_threads()

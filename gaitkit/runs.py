@@ -154,14 +154,46 @@ def _load_result(file, unsealed=False):
     stats_sha256 = data.get("stats_sha256")
     if stats_sha256 is not None and not isinstance(stats_sha256, str):
         raise InputError(file, "stats_sha256", f"must be a string, got {stats_sha256!r}")
-    anytime = data.get("anytime")
-    if anytime is not None and not (isinstance(anytime, dict) and isinstance(anytime.get("rounds"), list)):
-        raise InputError(file, "anytime", "must be an object with a list of rounds")
+    anytime = _anytime(data.get("anytime"), file)
     result = Result(file, sequence, _integer(data, "fitness", file), _number(data, "distance_cm", file),
                     _integer(data, "generation", file), _integer(data, "seed", file), _robot(data, file), physics,
                     stats_sha256, anytime)
     check_sealed(data, file, (1, 2), unsealed)      # last: a malformed field is named as such first
     return result
+
+
+def _anytime(record, file):
+    """An anytime-learning record (``cga.results.anytime_record``; a snapshot's names only ``model_robot``),
+    checked as far as readers use it; None for none."""
+    if record is None:
+        return None
+    if not isinstance(record, dict) or not isinstance(record.get("model_robot"), dict):
+        raise InputError(file, "anytime", "must be an object with a model_robot table")
+    rounds = record.get("rounds", [])
+    if not isinstance(rounds, list):
+        raise InputError(file, "anytime.rounds", "must be a list")
+    for k, r in enumerate(rounds):
+        field = f"anytime.rounds[{k}]"
+        if not isinstance(r, dict) or not _is_int(r.get("generation")) or not isinstance(r.get("walks"), list):
+            raise InputError(file, field, "must be an object with an integer generation and a list of walks")
+        for name in ("model_error_cm", "refit_error_cm", "best_true_cm"):
+            if r.get(name) is not None and not _is_finite(r[name]):
+                raise InputError(file, f"{field}.{name}", f"must be a number, got {shown(r[name])}")
+        for j, w in enumerate(r["walks"]):
+            where = f"{field}.walks[{j}]"
+            if not isinstance(w, dict) or not isinstance(w.get("label"), str):
+                raise InputError(file, where, "must be an object with a label")
+            ActivationSequence.from_marked(w.get("sequence"), str(file), f"{where}.sequence")
+            for name in ("measured", "predicted"):
+                values = w.get(name)
+                if not (isinstance(values, list) and len(values) == 3 and _is_finite(values[0])
+                        and all(v is None or _is_finite(v) for v in values[1:])):
+                    raise InputError(file, f"{where}.{name}", "must be a list of 3 numbers (drift, turn: or null)")
+    return record
+
+
+def _is_finite(value):
+    return not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)
 
 
 def _load_stats(file):

@@ -13,14 +13,13 @@ from pathlib import Path
 
 import click
 
+from gaitkit.cga.results import NEXT_GAIT
 from gaitkit.sim.measurements import Walk
 
 __all__ = ["ASK", "NEXT_GAIT", "AnswersEnded", "AskWalker", "true_robot"]
 
 #: ``--anytime-robot ask``: a person walks each gait and types the measurements.
 ASK = "ask"
-#: The gait file :class:`AskWalker` writes for the walk it asks about, in the run's directory.
-NEXT_GAIT = "walk-next.json"
 
 
 class AnswersEnded(Exception):
@@ -101,6 +100,7 @@ def true_robot(spec, directory, recorded=None):
     file the same digest."""
     from gaitkit.sim.errors import InputError
 
+    given = spec
     if recorded is not None and spec is None:
         spec = ASK if recorded.get("kind") == ASK else recorded.get("source")
     if not isinstance(spec, str):
@@ -112,7 +112,13 @@ def true_robot(spec, directory, recorded=None):
         from gaitkit.sim.physics.walker import PhysicsWalker
         from gaitkit.sim.robot import load_robot
 
-        robot = load_robot(spec)
+        try:
+            robot = load_robot(spec)
+        except InputError as exc:
+            if given is None:       # the checkpoint's path, relative to where the run started
+                raise InputError(exc.source, exc.field, f"{exc.problem} (the true robot the checkpoint names; "
+                                                        "pass --anytime-robot FILE)") from None
+            raise
         truth = {"kind": "physics", "source": str(spec), "name": robot.name, "sha256": robot.digest}
         walker = PhysicsWalker(robot)
     if recorded is not None and (recorded.get("kind"), recorded.get("sha256")) != (truth["kind"], truth.get("sha256")):

@@ -288,6 +288,7 @@ def command(robot_path, model, seed, generations, population, snapshots, restart
 
             walks = sum(len(r.walks) for r in run.learner.rounds)
             click.echo(f"anytime: {walks} walks on the true robot in {len(run.learner.rounds)} rounds; the refitted "
-                       f"model changed {len(run.learner.fitted_changes())} of 24 rates: {directory / FITTED_ROBOT}")
+                       f"model changed {len(run.learner.fitted_changes())} of {len(run.learner.space.names)} rates: "
+                       f"{directory / FITTED_ROBOT}")
         click.echo(f"wrote {directory / 'best.json'}, {directory / 'stats.csv'} and "
                    f"{len(run.populations[0].snapshots)} snapshots")

@@ -166,7 +166,7 @@ def _anytime_blocks(label, record, images, chart):
                              "of the rates.")]
     if any(r["walks"] for r in rounds):
         name = f"anytime-{label}.png"
-        images[name] = chart(rounds)
+        images[name] = chart(rounds, activations=record.get("activations", 100))
         blocks.append(html.image(images[name], "the model's error per test, and each tested gait"))
 
     def cell(value):
@@ -180,7 +180,8 @@ def _anytime_blocks(label, record, images, chart):
               cell(w["measured"][0]), cell(w["predicted"][0])] for r in rounds for w in r["walks"]]
     if walks:
         blocks.append(html.heading("Every tested gait", 3))
-        blocks.append(html.table(["generation", "gait", "activations", "true robot cm (100 activations)",
+        blocks.append(html.table(["generation", "gait", "activations",
+                                  f"true robot cm ({record.get('activations', 100)} activations)",
                                   "model cm, before the refit"], walks))
     return blocks
 

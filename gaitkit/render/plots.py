@@ -142,7 +142,7 @@ def scatter_chart(points, correlation, fmt="png"):
     return _encode(figure, fmt)
 
 
-def anytime_chart(rounds, fmt="png"):
+def anytime_chart(rounds, fmt="png", activations=100):
     """Anytime learning over a run (``rounds``: best.json's ``anytime.rounds``): the model's mean distance error
     on each round's gaits before its refit (out of sample) and after (top), and each tested gait's distance on
     the true robot beside the model's prediction for it (bottom), against the generation."""
@@ -159,7 +159,7 @@ def anytime_chart(rounds, fmt="png"):
         xs = [r["generation"] for r in tested for _ in r["walks"]]
         ys = [w[key][0] for r in tested for w in r["walks"]]
         bottom.plot(xs, ys, marker, color=colour, alpha=0.7, label=label)
-    bottom.set_ylabel("cm in 100 activations")
+    bottom.set_ylabel(f"cm in {activations} activations")
     bottom.set_xlabel("generation")
     bottom.set_title("Each tested gait", fontsize=10)
     for axes in (top, bottom):

@@ -204,3 +204,43 @@ def test_the_report_shows_the_models_error_over_the_run_and_every_tested_gait(le
     assert f"{round(first['measured'][0], 2)}" in section
     # The best gait is analysed on the model its distance was scored on: no disagreement is reported.
     assert "the model gives" not in result.stderr
+
+
+def test_snapshots_name_the_model_that_scored_them(learned):
+    from gaitkit.cga.chromosome import parse_chromosome
+    from gaitkit.cga.expansion import expand
+    from gaitkit.sim.model import fitness
+    from gaitkit.sim.robot import parse_robot
+
+    out, _ = learned
+    for name in ("snapshots/gen-000040.json", "best.json"):
+        document = json.loads((out / name).read_text())
+        model = parse_robot(document["anytime"]["model_robot"])
+        sequence = expand(parse_chromosome(document["chromosome"]))
+        assert fitness(model, sequence) == document["fitness"], name
+
+
+def test_a_malformed_anytime_record_is_one_line(learned, tmp_path):
+    import shutil
+
+    from gaitkit.sim.files import content_digest
+
+    out, _ = learned
+    copy = tmp_path / "run"
+    shutil.copytree(out, copy)
+    best = json.loads((copy / "best.json").read_text())
+    best["anytime"]["rounds"][0]["walks"][0]["sequence"] = ["x"]
+    del best["digest"]
+    best["digest"] = content_digest(best)
+    (copy / "best.json").write_text(json.dumps(best))
+    result = gaitkit("report", copy, "-o", tmp_path / "report", "--no-physics")
+    assert result.returncode == 2 and result.stderr.count("\n") == 1, result.stderr
+    assert "anytime.rounds[0].walks[0].sequence" in result.stderr
+
+
+def test_the_stats_columns_are_one_list():
+    from gaitkit.cga import results
+
+    from gaitkit import runs
+
+    assert tuple(results.ANYTIME_COLUMNS.split(",")) == runs.ANYTIME_COLUMNS
