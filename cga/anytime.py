@@ -95,6 +95,10 @@ class Learner:
                                  ("activations", activations, 1)):
             if isinstance(value, bool) or not isinstance(value, int) or value < low:
                 raise AnytimeError(name, f"must be an integer of at least {low}, got {value!r}")
+        if not callable(getattr(walker, "walk", None)):
+            raise AnytimeError("walker", f"must have a walk(labelled, activations) method, got {walker!r}")
+        if truth is not None and not isinstance(truth, dict):
+            raise AnytimeError("truth", f"must be a dict, got {truth!r}")
         self.start = start          #: the robot file the run started from (the prior's centre)
         self.walker = walker
         self.seed = seed

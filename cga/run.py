@@ -251,16 +251,16 @@ class Run:
         is due at (the last included) before the run goes on; a checkpoint follows each round, so its walks
         are never lost.
         """
-        rounds = self.learner
+        learner = self.learner
         while True:
-            if rounds is not None and rounds.due(self):
-                rounds.play(self)
+            if learner is not None and learner.due(self):
+                learner.play(self)
                 if on_checkpoint is not None:
                     on_checkpoint(self)
             if self.done:
                 return self
             stop = self.generation + CHUNK
-            for period in (every, rounds.every if rounds is not None else None):
+            for period in (every, learner.every if learner is not None else None):
                 if period:
                     stop = min(stop, (self.generation // period + 1) * period)
             self.advance(stop - self.generation)
