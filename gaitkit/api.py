@@ -129,17 +129,35 @@ class Evolution:
         return _encode(self.figure(), "png")
 
 
-def evolve(robot=None, *, seed=0, **config):
+def evolve(robot=None, *, seed=0, true_robot=None, every=None, tests=None, **config):
     """Evolve one population on ``robot`` (default: the bundled one) with the CGA; ``config`` takes any
     :class:`gaitkit.cga.config.Config` field (``generations=150``, ``population=64``, ``straight=True``, ...).
-    The same seed and config give the same gait."""
+    The same seed and config give the same gait.
+
+    ``true_robot`` turns on anytime learning (docs/calibration.md): a robot whose physics plays the true robot,
+    or any object with ``walk(labelled, activations)`` returning one :class:`gaitkit.sim.measurements.Walk` per
+    ``(label, sequence)``, such as your own robot's driver; ``every`` and ``tests`` as ``evolve
+    --anytime-robot``'s. The refitted model is ``result.run.learner.robot``."""
+    from gaitkit.cga.anytime import DEFAULT_EVERY, DEFAULT_TESTS, Learner
     from gaitkit.cga.config import Config
     from gaitkit.cga.expansion import expand
     from gaitkit.cga.run import Run
     from gaitkit.sim.model import subunits_to_cm
+    from gaitkit.sim.robot import Robot
 
     robot = default_robot() if robot is None else robot
-    run = Run.start(robot, Config(**config), [seed]).run()
+    run = Run.start(robot, Config(**config), [seed])
+    if true_robot is not None:
+        if isinstance(true_robot, Robot):
+            from gaitkit.sim.physics.walker import PhysicsWalker
+
+            walker, truth = PhysicsWalker(true_robot), {"kind": "physics", "source": true_robot.source,
+                                                         "name": true_robot.name, "sha256": true_robot.digest}
+        else:
+            walker, truth = true_robot, {"kind": type(true_robot).__name__, "source": repr(true_robot)}
+        run.learner = Learner(robot, walker, seed, DEFAULT_EVERY if every is None else every,
+                              DEFAULT_TESTS if tests is None else tests, truth=truth)
+    run = run.run()
     best = run.best(0)
     gait = Gait(expand(best.chromosome), robot, f"seed {seed}, generation {best.generation}")
     return Evolution(gait, subunits_to_cm(best.fitness), subunits_to_cm(best.distance), run)

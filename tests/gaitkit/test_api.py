@@ -43,3 +43,30 @@ def test_importing_gaitkit_loads_nothing_of_the_api():
     assert "evolve" in dir(gaitkit) and set(gaitkit._API) <= set(gaitkit.api.__all__)
     with pytest.raises(AttributeError, match="no attribute 'nope'"):
         gaitkit.nope  # noqa: B018
+
+
+def test_evolve_learns_from_any_object_that_walks():
+    from gaitkit.sim import calibration
+    from gaitkit.sim.measurements import Walk
+
+    import gaitkit
+
+    half = gaitkit.default_robot().with_leg(2, rate_back=50, rate_forward=50)
+
+    class Robot:
+        """A stand-in for a user's own robot: walks on the model of a robot with a slow leg."""
+
+        walked = 0
+
+        def walk(self, labelled, activations):
+            labelled = list(labelled)
+            self.walked += len(labelled)
+            stub = [Walk(s, activations, 0.0, label=label) for label, s in labelled]
+            return [Walk(w.sequence, activations, *map(float, p), w.label)
+                    for w, p in zip(stub, calibration.predict(half, stub), strict=True)]
+
+    mine = Robot()
+    result = gaitkit.evolve(seed=1, generations=20, population=16, true_robot=mine, every=10, tests=2)
+    rounds = result.run.learner.rounds
+    assert [r.generation for r in rounds] == [10, 20] and mine.walked == sum(len(r.walks) for r in rounds) > 0
+    assert result.run.learner.truth["kind"] == "Robot"
