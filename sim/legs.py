@@ -73,6 +73,40 @@ class Legs:
     support_stride: np.ndarray  #: (64, 6) per mask, each leg's number's stride (0 for legs not grounded)
 
 
+_move = numba.njit(cache=True)(move)
+
+
+@numba.njit(cache=True)
+def _reach(start, on_0, off_0, on_1, off_1, low, high):
+    """The moves of :func:`automaton` from ``start``, over positions ``base ..`` (each held as its offset from
+    ``base``): which positions are boundaries and middles, and each boundary's middle and each middle's end by
+    bit (-1: no such move)."""
+    base = min(low, start)
+    span = max(high, start) - base + 1
+    boundary = np.zeros(span, dtype=np.bool_)
+    middle = np.zeros(span, dtype=np.bool_)
+    to_middle = np.full((span, 2), -1, dtype=np.int64)
+    to_end = np.full((span, 2), -1, dtype=np.int64)
+    stack = np.empty(span, dtype=np.int64)
+    boundary[start - base] = True
+    stack[0] = start
+    top = 1
+    while top:
+        top -= 1
+        position = stack[top]
+        for bit in range(2):
+            half = _move(position, bit, on_0, off_0, low, high)
+            to_middle[position - base, bit] = half - base
+            middle[half - base] = True
+            end = _move(half, bit, on_1, off_1, low, high)
+            to_end[half - base, bit] = end - base
+            if not boundary[end - base]:
+                boundary[end - base] = True
+                stack[top] = end
+                top += 1
+    return base, boundary, middle, to_middle, to_end
+
+
 @lru_cache(maxsize=4096)
 def automaton(start, on, off, low, high, profile):
     """Every position a coordinate takes from ``start`` moving by ``on`` (bit 1, clamped at ``high``) or ``off``
@@ -84,27 +118,22 @@ def automaton(start, on, off, low, high, profile):
     every move from every position instead would, for a rate that does not halve evenly, reach nearly every
     position of the throw.
 
-    Cached (a calibration builds thousands of robots that differ in a leg or two): the positions are a tuple and
-    the table is read-only.
+    Compiled and cached: a calibration builds thousands of robots that differ in a leg or two (in Python, the
+    automata were most of a refit's time). The positions are a tuple and the table is read-only.
     """
-    boundaries, moves = {start}, {}
-    frontier = [start]
-    while frontier:
-        position = frontier.pop()
-        for bit in (0, 1):
-            middle = moves[position, bit, 0] = move(position, bit, rate_share(on, profile, 0),
-                                                    rate_share(off, profile, 0), low, high)
-            end = moves[middle, bit, 1] = move(middle, bit, rate_share(on, profile, 1), rate_share(off, profile, 1),
-                                               low, high)
-            if end not in boundaries:
-                boundaries.add(end)
-                frontier.append(end)
-    positions = sorted(boundaries | {p for p, _, _ in moves})
-    number = {p: k for k, p in enumerate(positions)}
-    jumps = np.array([[[number[moves.get((p, bit, half), p)] for half in (0, 1)] for bit in (0, 1)]
-                      for p in positions], dtype=np.int64)
+    base, boundary, middle, to_middle, to_end = _reach(start, rate_share(on, profile, 0), rate_share(off, profile, 0),
+                                                       rate_share(on, profile, 1), rate_share(off, profile, 1),
+                                                       low, high)
+    offsets = np.flatnonzero(boundary | middle)
+    number = np.full(len(boundary), -1, dtype=np.int64)
+    number[offsets] = np.arange(len(offsets))
+    jumps = np.empty((len(offsets), 2, 2), dtype=np.int64)
+    own = np.arange(len(offsets))[:, None]
+    for half, table in enumerate((to_middle, to_end)):
+        target = table[offsets]
+        jumps[:, :, half] = np.where(target >= 0, number[np.maximum(target, 0)], own)
     jumps.setflags(write=False)
-    return tuple(positions), jumps
+    return tuple((offsets + base).tolist()), jumps
 
 
 def _padded(automata):
