@@ -5,7 +5,8 @@ For each seed: ``evolve`` on the nominal model (the robot file the user has), an
 TRUE`` from the same file; each final champion is walked in TRUE's physics for 100 activations (the fitness's
 length) and 300 (the model's distance), and the nominal tripod beside them. docs/calibration.md quotes it.
 
-    .venv/bin/python scripts/anytime_check.py [--true robots/servobot-worn.toml] [--seeds 0,1,2]
+    .venv/bin/python scripts/anytime_check.py [--true robots/servobot-worn.toml | --variant half-rate-R2]
+        [--seeds 0,1,2]
         [--generations 2000] [--every 100] [--tests 10] [--prior W] [--straight]
 """
 
@@ -16,6 +17,7 @@ from gaitkit.cga.anytime import Learner
 from gaitkit.cga.config import Config
 from gaitkit.cga.expansion import expand
 from gaitkit.cga.run import Run
+from gaitkit.sim.physics.families import robot_variants
 from gaitkit.sim.physics.walker import PhysicsWalker
 from gaitkit.sim.robot import default_robot, load_robot
 from gaitkit.sim.sequence import ActivationSequence
@@ -26,6 +28,8 @@ TRIPOD = ActivationSequence((), (0x696, 0x696, 0x696, 0x969, 0x969, 0x969))
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--true", default="robots/servobot-worn.toml")
+    parser.add_argument("--variant", default=None,
+                        help="instead of --true, a robot variant of sim.physics.families.robot_variants")
     parser.add_argument("--seeds", default="0,1,2")
     parser.add_argument("--generations", type=int, default=2000)
     parser.add_argument("--every", type=int, default=100)
@@ -33,7 +37,7 @@ def main():
     parser.add_argument("--straight", action="store_true", help="both runs with the straight-walking fitness")
     parser.add_argument("--prior", type=float, default=None, help="the refit's prior weight (default: the learner's)")
     args = parser.parse_args()
-    true = load_robot(args.true)
+    true = robot_variants(default_robot())[args.variant] if args.variant else load_robot(args.true)
     walker = PhysicsWalker(true)
     nominal = default_robot()
     config = Config(generations=args.generations, straight=args.straight)
@@ -42,7 +46,8 @@ def main():
         return tuple(walker.walk([("", sequence)], n)[0].distance_cm for n in (100, 300))
 
     tripod = true_cm(TRIPOD)
-    print(f"true robot {args.true}; nominal tripod walks {tripod[0]:.1f} / {tripod[1]:.1f} cm (100 / 300)")
+    print(f"true robot {args.variant or args.true}; nominal tripod walks {tripod[0]:.1f} / {tripod[1]:.1f} cm "
+          "(100 / 300)")
     totals = {"nominal": [], "anytime": []}
     for seed in (int(s) for s in args.seeds.split(",")):
         for kind in ("nominal", "anytime"):
