@@ -30,9 +30,9 @@ from .chromosome import dumps_json
 from .expansion import expand
 
 __all__ = [
-    "ANYTIME_COLUMNS", "CHECKPOINT", "FITTED_ROBOT", "FORMAT", "NEXT_GAIT", "STATS_HEADER", "VERSION", "anytime_record",
-    "claimed", "fitted_robot_toml", "holds_run", "remove_run", "remove_strays", "result_document", "stats_csv",
-    "write_population",
+    "ANYTIME_COLUMNS", "BEST_WALKED", "CHECKPOINT", "FITTED_ROBOT", "FORMAT", "NEXT_GAIT", "STATS_HEADER", "VERSION",
+    "anytime_record", "best_walked_document", "claimed", "fitted_robot_toml", "holds_run", "remove_run",
+    "remove_strays", "result_document", "stats_csv", "write_population",
 ]
 
 FORMAT = "gaitkit-evolve-result"
@@ -45,6 +45,8 @@ STATS_HEADER = "generation,best_fitness,mean_fitness,min_fitness,best_distance_c
 ANYTIME_COLUMNS = "true_walks,model_error_cm,refit_error_cm,best_true_cm"
 #: An anytime-learning run's fitted model, as a robot file (``evolve --robot DIR/fitted-robot.toml`` goes on).
 FITTED_ROBOT = "fitted-robot.toml"
+#: The gait the true robot walked farthest in an anytime-learning run's tests, with what it measured.
+BEST_WALKED = "best-walked.json"
 #: The gait ``--anytime-robot ask`` asks a person to walk, as a gait file (``upload`` it, ``export`` it).
 NEXT_GAIT = "walk-next.json"
 
@@ -119,6 +121,23 @@ def anytime_record(learner, rounds, generation):
             "rounds": rounds}
 
 
+def best_walked_document(learner, version):
+    """:data:`BEST_WALKED`'s content (a gait file: its sequence under ``expanded``), or None before any walk:
+    the walk of the rounds that went farthest along its heading on the true robot (the first of equals)."""
+    best, generation = None, None
+    for r in learner.rounds:
+        for walk in r.walks:
+            if best is None or walk.distance_cm > best.distance_cm:
+                best, generation = walk, r.generation
+    if best is None:
+        return None
+    return sealed({"format": "gaitkit-anytime-walk", "version": 1, "label": best.label, "generation": generation,
+                   "activations": best.activations, "expanded": best.sequence.marked(),
+                   "measured": {"distance_cm": best.distance_cm, "lateral_cm": best.lateral_cm,
+                                "heading_deg": best.heading_deg},
+                   "truth": learner.truth, "gaitkit_version": version})
+
+
 def fitted_robot_toml(learner, version):
     """The text of :data:`FITTED_ROBOT`: the learner's model, with a comment block saying where it came from."""
     from gaitkit.sim.robot_writer import robot_toml
@@ -166,7 +185,8 @@ def claimed(directory, create=True):
 
 #: What gaitkit writes into an output directory besides an evolve run's own files: an experiment's record, the
 #: physics comparison (``physics-compare``) and, in ``report/``, the report (``gaitkit report``'s default).
-DERIVED = ("experiment.json", "physics.json", "figure-4-physics.svg", "figure-5.svg", FITTED_ROBOT, NEXT_GAIT)
+DERIVED = ("experiment.json", "physics.json", "figure-4-physics.svg", "figure-5.svg", FITTED_ROBOT, NEXT_GAIT,
+           BEST_WALKED)
 _REPORT = re.compile(r"report\.html|[\w.-]+\.png")
 _POPULATION = re.compile(r"population-\d+")
 
@@ -235,5 +255,8 @@ def write_population(directory, run, version, checkpoint_text):
     best = result_document(run.best(0), population.seed, run.config, robot, version, stats, record)
     if learner is not None:
         write_atomic(directory / FITTED_ROBOT, fitted_robot_toml(learner, version))
+        walked = best_walked_document(learner, version)
+        if walked is not None:
+            write_atomic(directory / BEST_WALKED, _dumps(walked))
     write_atomic(directory / "best.json", _dumps(best))
     write_atomic(directory / CHECKPOINT, checkpoint_text)

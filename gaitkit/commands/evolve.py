@@ -284,9 +284,14 @@ def command(robot_path, model, seed, generations, population, snapshots, restart
         for line in summary(run):
             click.echo(line)
         if run.learner is not None:
-            from gaitkit.cga.results import FITTED_ROBOT
+            from gaitkit.cga.results import BEST_WALKED, FITTED_ROBOT, best_walked_document
 
             walks = sum(len(r.walks) for r in run.learner.rounds)
+            walked = best_walked_document(run.learner, __version__)
+            if walked is not None:
+                click.echo(f"anytime: farthest on the true robot: {walked['label']}, "
+                           f"{walked['measured']['distance_cm']:.1f} cm in {walked['activations']} activations: "
+                           f"{directory / BEST_WALKED}")
             click.echo(f"anytime: {walks} walks on the true robot in {len(run.learner.rounds)} rounds; the refitted "
                        f"model changed {len(run.learner.fitted_changes())} of {len(run.learner.space.names)} rates: "
                        f"{directory / FITTED_ROBOT}")

@@ -164,6 +164,12 @@ def _anytime_blocks(label, record, images, chart):
                              f"{record.get('walks')} walks in all. The refitted model is "
                              f"{record.get('fitted_robot_file')}; it changed {len(record.get('fitted_changes', []))} "
                              "of the rates.")]
+    walked = [w for r in rounds for w in r["walks"]]
+    if walked:
+        farthest = max(walked, key=lambda w: w["measured"][0])
+        blocks.append(html.paragraph(f"Farthest on the true robot: {farthest['label']}, "
+                                     f"{farthest['measured'][0]:.1f} cm (best-walked.json); the best gait below is "
+                                     "the refitted model's champion."))
     if any(r["walks"] for r in rounds):
         name = f"anytime-{label}.png"
         images[name] = chart(rounds, activations=record.get("activations", 100))

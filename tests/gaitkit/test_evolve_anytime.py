@@ -27,8 +27,8 @@ def learned(tmp_path_factory):
 
 def test_a_run_walks_the_true_robot_and_records_the_fitted_model(learned):
     out, result = learned
-    assert sorted(files(out)) == ["best.json", "checkpoint.json", "fitted-robot.toml", "snapshots/gen-000040.json",
-                                  "stats.csv"]
+    assert sorted(files(out)) == ["best-walked.json", "best.json", "checkpoint.json", "fitted-robot.toml",
+                                  "snapshots/gen-000040.json", "stats.csv"]
     assert result.stderr.count("gaits walked on the true robot") == 2
     best = json.loads((out / "best.json").read_text())
     record = best["anytime"]
@@ -48,6 +48,12 @@ def test_a_run_walks_the_true_robot_and_records_the_fitted_model(learned):
     assert stats["true_walks"][20] == len(record["rounds"][0]["walks"]) and stats["true_walks"][19] is None
     assert stats["model_error_cm"][40] == pytest.approx(record["rounds"][1]["model_error_cm"], abs=1e-4)
     assert "anytime:" in result.stdout and "fitted-robot.toml" in result.stdout
+    # best-walked.json: the farthest of every walk, a gait file the other commands read.
+    farthest = max((w for r in record["rounds"] for w in r["walks"]), key=lambda w: w["measured"][0])
+    walked = json.loads((out / "best-walked.json").read_text())
+    assert (walked["label"], walked["measured"]["distance_cm"]) == (farthest["label"], farthest["measured"][0])
+    assert walked["expanded"] == farthest["sequence"] and f"{out / 'best-walked.json'}" in result.stdout
+    assert gaitkit("simulate", out / "best-walked.json").returncode == 0
 
 
 def test_the_same_seed_gives_the_same_files(learned, tmp_path):
@@ -197,6 +203,8 @@ def test_the_report_shows_the_models_error_over_the_run_and_every_tested_gait(le
     page = (tmp_path / "report" / "report.html").read_text()
     record = json.loads((out / "best.json").read_text())["anytime"]
     assert "Anytime learning (run)" in page and (tmp_path / "report" / "anytime-run.png").is_file()
+    walked = json.loads((out / "best-walked.json").read_text())
+    assert f"Farthest on the true robot: {walked['label']}, {walked['measured']['distance_cm']:.1f} cm" in page
     section = page[page.index("Every tested gait"):]
     section = section[:section.index("</table>")]
     assert section.count("<tr>") - 1 == record["walks"]
