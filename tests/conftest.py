@@ -115,8 +115,7 @@ SLOW = (
     "tests/hdl/test_cxxrtl.py",             # 30
     "tests/hdl/test_fullrate.py",           # 27
     "tests/hdl/test_simboard.py",           # 27
-    "tests/gaitkit/test_evolve_anytime.py",  # 70: physics walks, refits, subprocess kills
-    "tests/cga/test_anytime.py",            # 30: refits
+    "tests/gaitkit/test_evolve_anytime.py",  # 25: physics walks, refits, subprocess kills
     "tests/gaitkit/test_sweep.py",          # 20
     "tests/gaitkit/test_evolve.py",         # 18
     "tests/cga/test_experiment.py",         # 17
