@@ -177,6 +177,22 @@ def test_ctrl_c_while_the_command_line_starts_is_one_line_exit_130():
         assert (process.returncode, lines) == (130, ["gaitkit: interrupted"]), (delay, rest[-2000:])
 
 
+def test_a_dropped_interrupt_still_ends_in_exit_130():
+    import subprocess
+    import sys
+
+    from tests.cli import ROOT
+
+    # As if CPython had dropped the KeyboardInterrupt of a SIGINT that the entry point's handler recorded:
+    # the command itself ends well, and the interrupt still decides the status.
+    code = "import gaitkit.__main__ as entry; entry._seen.append(2); entry.run(['--help'])"
+    result = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert (result.returncode, result.stderr) == (130, "gaitkit: interrupted\n")
+    plain = subprocess.run([sys.executable, "-c", "import gaitkit.__main__ as entry; entry.run(['--help'])"],
+                           cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert plain.returncode == 0 and plain.stderr == ""
+
+
 def test_help_lists_the_exit_statuses():
     from gaitkit import cli
 
