@@ -38,6 +38,9 @@ class AskWalker:
     input, naming the walk."""
 
     def __init__(self, directory, read=None, echo=None):
+        for name, value in (("read", read), ("echo", echo)):
+            if value is not None and not callable(value):
+                raise TypeError(f"{name} must be a function or None, got {value!r}")
         self.directory = Path(directory)
         self._read, self._echo = read, echo
 
