@@ -24,6 +24,7 @@ from pathlib import Path
 from gaitkit.sim.errors import InputError
 from gaitkit.sim.files import content_digest, remove_stale_temporaries, write_atomic
 from gaitkit.sim.model import subunits_to_cm
+from gaitkit.sim.robot_writer import robot_data, robot_toml
 
 from . import checkpoint
 from .chromosome import dumps_json
@@ -98,19 +99,11 @@ def stats_csv(stats, rounds=None):
     return "\n".join(lines) + "\n"
 
 
-def _robot_data(robot):
-    from gaitkit.sim.robot_writer import robot_data
-
-    return robot_data(robot)
-
-
 def anytime_record(learner, rounds, generation):
     """best.json's record of an anytime-learning run: the true robot, the settings, the final fitted model
     (every field, as :data:`FITTED_ROBOT` holds it, and the parameters it changed), the model the best gait's
     fitness and distance were evaluated on (the one in force at ``generation``: the last round's refit comes
     after) and every round."""
-    from gaitkit.sim.robot_writer import robot_data
-
     return {"truth": learner.truth, "every": learner.every, "tests": learner.tests,
             "model_robot": robot_data(learner.model_at(generation)),
             "evaluations": learner.evaluations, "window": learner.window, "prior": learner.prior,
@@ -124,13 +117,12 @@ def anytime_record(learner, rounds, generation):
 def best_walked_document(learner, version):
     """:data:`BEST_WALKED`'s content (a gait file: its sequence under ``expanded``), or None before any walk:
     the walk of the rounds that went farthest along its heading on the true robot (the first of equals)."""
-    best, generation = None, None
-    for r in learner.rounds:
-        for walk in r.walks:
-            if best is None or walk.distance_cm > best.distance_cm:
-                best, generation = walk, r.generation
-    if best is None:
+    tested = [r for r in learner.rounds if r.walks]
+    if not tested:
         return None
+    # The first of equals: max keeps the first round's farthest, and Round.best_walk its first walk.
+    farthest = max(tested, key=lambda r: r.best_walk().distance_cm)
+    best, generation = farthest.best_walk(), farthest.generation
     return sealed({"format": "gaitkit-anytime-walk", "version": 1, "label": best.label, "generation": generation,
                    "activations": best.activations, "expanded": best.sequence.marked(),
                    "measured": {"distance_cm": best.distance_cm, "lateral_cm": best.lateral_cm,
@@ -140,8 +132,6 @@ def best_walked_document(learner, version):
 
 def fitted_robot_toml(learner, version):
     """The text of :data:`FITTED_ROBOT`: the learner's model, with a comment block saying where it came from."""
-    from gaitkit.sim.robot_writer import robot_toml
-
     start, rounds = learner.start, learner.rounds
     walks = sum(len(r.walks) for r in rounds)
     lines = [f"Fitted by gaitkit {version} evolve --anytime-robot (docs/calibration.md); do not edit the numbers.",
@@ -245,7 +235,7 @@ def write_population(directory, run, version, checkpoint_text):
     robot = run.robot if learner is None else learner.start
     for generation, snapshot in sorted(population.snapshots.items()):
         # A snapshot of an anytime-learning run names the model that scored it, the one in force at its generation.
-        scored = None if learner is None else {"model_robot": _robot_data(learner.model_at(generation))}
+        scored = None if learner is None else {"model_robot": robot_data(learner.model_at(generation))}
         document = result_document(snapshot, population.seed, run.config, robot, version, anytime=scored)
         write_atomic(directory / "snapshots" / f"gen-{generation:06d}.json", _dumps(document))
     rounds = None if learner is None else learner.summary()
