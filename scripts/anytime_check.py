@@ -7,7 +7,10 @@ length) and 300 (the model's distance), and the nominal tripod beside them. docs
 
     .venv/bin/python scripts/anytime_check.py [--true robots/servobot-worn.toml | --variant half-rate-R2]
         [--seeds 0,1,2]
-        [--generations 2000] [--every 100] [--tests 10] [--prior W] [--straight]
+        [--generations 2000] [--every 100] [--tests 10] [--prior W] [--straight] [--ceiling]
+
+``--ceiling`` also evolves on the true robot's own model (its exact rates: the best any refit can reach) and
+walks that champion in its physics.
 """
 
 import argparse
@@ -36,6 +39,7 @@ def main():
     parser.add_argument("--tests", type=int, default=10)
     parser.add_argument("--straight", action="store_true", help="both runs with the straight-walking fitness")
     parser.add_argument("--prior", type=float, default=None, help="the refit's prior weight (default: the learner's)")
+    parser.add_argument("--ceiling", action="store_true", help="also evolve on the true robot's own model")
     args = parser.parse_args()
     true = robot_variants(default_robot())[args.variant] if args.variant else load_robot(args.true)
     walker = PhysicsWalker(true)
@@ -50,14 +54,14 @@ def main():
           "(100 / 300)")
     totals = {"nominal": [], "anytime": []}
     for seed in (int(s) for s in args.seeds.split(",")):
-        for kind in ("nominal", "anytime"):
+        for kind in ("nominal", "anytime", "ceiling") if args.ceiling else ("nominal", "anytime"):
             started = time.monotonic()
-            run = Run.start(nominal, config, [seed])
+            run = Run.start(true if kind == "ceiling" else nominal, config, [seed])
             if kind == "anytime":
                 run.learner = Learner(nominal, walker, seed, every=args.every, tests=args.tests, prior=args.prior)
             run.run()
             distance = true_cm(expand(run.best(0).chromosome))
-            totals[kind].append(distance)
+            totals.setdefault(kind, []).append(distance)
             walks = sum(len(r.walks) for r in run.learner.rounds) if run.learner else 0
             print(f"seed {seed} {kind:>8}: true robot {distance[0]:6.1f} / {distance[1]:6.1f} cm, "
                   f"{walks} true walks, {time.monotonic() - started:.0f} s, "
@@ -68,7 +72,7 @@ def main():
                 totals.setdefault("best walked", []).append(walked)
                 print(f"seed {seed} best walked: true robot {walked[0]:6.1f} / {walked[1]:6.1f} cm ({best.label}), "
                       f"gait {[f'0x{a:03X}' if a >= 0 else a for a in best.sequence.marked()]}")
-        for kind in ("anytime", "best walked"):
+        for kind in ("anytime", "best walked", "ceiling") if args.ceiling else ("anytime", "best walked"):
             gain = [a / n - 1 for a, n in zip(totals[kind][-1], totals["nominal"][-1], strict=True)]
             print(f"seed {seed} {kind} vs nominal: {gain[0]:+.0%} / {gain[1]:+.0%} (100 / 300 activations)")
 
