@@ -41,15 +41,16 @@ WINDOW_FRAMES = 4096
 #: level the repeat proof needs, checked by :func:`hidden_state`) and nothing computed on demand.
 _WRITE_CXXRTL = "write_cxxrtl -g2 design.cc"
 
-#: The C++ both harnesses (this module's and :mod:`hdl.simboard`'s) use to snapshot the design's complete state,
-#: put where a harness says STATE_PARTS: where the state is, from CXXRTL's debug information (``_build`` checks
-#: that it names everything commit() carries), and the digest that finds a repeat.
+#: The C++ both harnesses (this module's and :mod:`hdl.simboard`'s) share, put where a harness says STATE_PARTS:
+#: where the design's complete state is, from CXXRTL's debug information (``_build`` checks that it names
+#: everything commit() carries), the reset both start from, and the digest that finds a repeat.
 _STATE_PARTS = r"""// Where the design keeps its state, from CXXRTL's debug information: every WIRE (a flip-flop, or a
 // wire the design keeps between evaluations) with its current and next value, and every MEMORY's words. The
 // inputs are not state: the harness holds them or drives them itself. Writable, so a state can be restored.
 struct Part { uint32_t *data; size_t chunks; };
 
-static std::vector<Part> state_parts(const cxxrtl::debug_items &items) {
+static std::vector<Part> state_parts(cxxrtl_design::TOP &top, cxxrtl::debug_items &items) {
+  top.debug_info(&items, nullptr, "");
   std::vector<Part> parts;
   for (const auto &entry : items.table)
     for (const auto &item : entry.second) {
@@ -62,6 +63,15 @@ static std::vector<Part> state_parts(const cxxrtl::debug_items &items) {
       }
     }
   return parts;
+}
+
+// Both harnesses start from the state reset leaves, held for reset_cycles clock cycles.
+static void reset_for(cxxrtl_design::TOP &top, uint64_t reset_cycles) {
+  RESET_SET(true);
+  for (uint64_t c = 0; c < reset_cycles; c++) {
+    top.p_clk.set<bool>(true); top.step(); top.p_clk.set<bool>(false); top.step();
+  }
+  RESET_SET(false);
 }
 
 static uint64_t digest(const std::vector<uint32_t> &words) {
@@ -91,13 +101,8 @@ int main(int argc, char **argv) {
   const uint64_t window = std::strtoull(argv[4], nullptr, 10);         // earlier frames kept for comparison
   cxxrtl_design::TOP top;
   cxxrtl::debug_items items;
-  top.debug_info(&items, nullptr, "");
-  const std::vector<Part> parts = state_parts(items);
-  RESET_SET(true);
-  for (uint64_t c = 0; c < reset_cycles; c++) {
-    top.p_clk.set<bool>(true); top.step(); top.p_clk.set<bool>(false); top.step();
-  }
-  RESET_SET(false);
+  const std::vector<Part> parts = state_parts(top, items);
+  reset_for(top, reset_cycles);
   std::vector<uint64_t> rise(WIDTH, 0);
   std::vector<bool> high(WIDTH, false);
   std::vector<uint64_t> out, held;
@@ -397,10 +402,12 @@ def _build(work_dir, name, top, width, harness_text, compiler, flags):
     # level for the next edge (prev_p_clk). Record it alone: comparing every wire took a fifth of the time.
     alone = "negedge" not in design and "prev_p_clk;" in design
     falling = "top.prev_p_clk = top.p_clk" if alone else "top.commit()"
-    harness = (harness_text.replace("TOP", top).replace("WIDTH", str(width)).replace("HELD_PUSH", held)
+    # The shared C++ first: it holds placeholders of its own.
+    harness = (harness_text.replace("STATE_PARTS", _STATE_PARTS)
+               .replace("TOP", top).replace("WIDTH", str(width)).replace("HELD_PUSH", held)
                .replace("RESET_SET(true)", reset.replace("x", "true") + idle)
                .replace("RESET_SET(false)", reset.replace("x", "false")).replace("FALLING_COMMIT", falling)
-               .replace("PROGRESS_CYCLES", f"{PROGRESS_CYCLES}ull").replace("STATE_PARTS", _STATE_PARTS))
+               .replace("PROGRESS_CYCLES", f"{PROGRESS_CYCLES}ull"))
     (work_dir / "harness.cc").write_text(harness, encoding="utf-8")
     result = subprocess.run([compiler, "-std=c++17", *flags, "-I", str(cxxrtl_include_dir()), "-o",
                              str(work_dir / "simulate"), str(work_dir / "harness.cc")], capture_output=True,

@@ -67,13 +67,8 @@ int main(int argc, char **argv) {
   const uint64_t frames = std::strtoull(argv[6], nullptr, 10);   // stop after this many (0: at EOF)
   cxxrtl_design::TOP top;
   cxxrtl::debug_items items;
-  top.debug_info(&items, nullptr, "");
-  const std::vector<Part> parts = state_parts(items);
-  RESET_SET(true);
-  for (uint64_t c = 0; c < reset_cycles; c++) {
-    top.p_clk.set<bool>(true); top.step(); top.p_clk.set<bool>(false); top.step();
-  }
-  RESET_SET(false);
+  const std::vector<Part> parts = state_parts(top, items);
+  reset_for(top, reset_cycles);
   std::deque<uint8_t> queue;
   uint64_t rx_bits = 0, rx_left = 0, rx_timer = 0;      // the character being sent into rx
   int tx_state = -1; uint64_t tx_timer = 0; unsigned tx_byte = 0; bool tx_prev = true;
