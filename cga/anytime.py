@@ -25,7 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from gaitkit.sim import calibration
-from gaitkit.sim.measurements import Walk
+from gaitkit.sim.errors import DeviceError, InputError
+from gaitkit.sim.measurements import Walk, walk_problem
 from gaitkit.sim.model import FITNESS_ACTIVATIONS
 from gaitkit.sim.sequence import ActivationSequence
 
@@ -70,7 +71,7 @@ class Round:
     predicted: tuple        #: per walk, the model's (distance cm, lateral cm, heading deg) before the refit
     values: tuple           #: the fitted model's value of each of the learner's space's names
     fit_seed: int           #: the refit's CMA-ES seed (0: no walks, no refit)
-    loss: float             #: the refit's loss on its window (cm^2)
+    loss: float             #: the refit's loss on its window, prior term included (cm^2; NaN: no refit)
 
     def error_cm(self):
         """Mean |model - true| distance of this round's walks, predicted before they were walked (out of
@@ -132,21 +133,42 @@ class Learner:
         """Every walk of the rounds so far, in order."""
         return [w for r in self.rounds for w in r.walks]
 
+    def start_values(self):
+        """The values of the robot file the run started from, in the learner's space."""
+        return tuple(self.space.rounded(np.zeros(len(self.space.names))))
+
+    def changed(self, k):
+        """True if round ``k`` changed the model: a round that walked nothing, or whose refit came back to the
+        values in force, leaves the run as it was (its stall counts too, so restarts still come)."""
+        before = self.rounds[k - 1].values if k > 0 else self.start_values()
+        return self.rounds[k].values != before
+
     def due(self, run):
         """True if ``run``'s generation is one of a round (every :attr:`every` and the last) not played yet."""
         g = run.generation
         return g > 0 and (g % self.every == 0 or run.done) and not (self.rounds and self.rounds[-1].generation >= g)
 
     def resume(self, run):
-        """Point a run loaded at its checkpoint's generation at the model its next chunk evolves on."""
+        """Point a run loaded at its checkpoint's generation at the model its next chunk evolves on, after
+        checking that a round at that generation walked exactly the gaits :meth:`play` picks from its state
+        (raises :class:`AnytimeError`)."""
         if self.rounds and self.rounds[-1].generation == run.generation:
-            run.retarget(self.robot)
+            last = self.rounds[-1]
+            picked = [s.activations(self.activations) for _, s in self._pick(run, self.rounds[:-1])]
+            if [w.sequence.activations(self.activations) for w in last.walks] != picked:
+                raise AnytimeError(f"anytime.rounds[{len(self.rounds) - 1}].walks",
+                                   "are not the gaits the round picks from the checkpoint's population")
+            if self.changed(len(self.rounds) - 1):
+                run.retarget(self.robot)
 
     def pick(self, run):
         """``(label, sequence)`` of the up to :attr:`tests` fittest distinct gaits of population 0 not walked
         before: its champion first, then its individuals by fitness (the first of equals first)."""
+        return self._pick(run, self.rounds)
+
+    def _pick(self, run, rounds):
         state = run.state
-        walked = {tuple(w.sequence.activations(self.activations)) for w in self.walks()}
+        walked = {tuple(w.sequence.activations(self.activations)) for r in rounds for w in r.walks}
         order = np.argsort(-state.fitness[0], kind="stable")
         candidates = [("champion", state.champions.chromosome(0))]
         candidates += [(f"individual {int(i)}", state.genomes.chromosome(int(i))) for i in order]
@@ -170,7 +192,7 @@ class Learner:
                 [s.activations(self.activations) for _, s in picked[:len(done)]]:
             done = []
         for label, sequence in picked[len(done):]:
-            done.extend(self.walker.walk([(label, sequence)], self.activations))
+            done.append(self._walked(label, sequence, self.walker.walk([(label, sequence)], self.activations)))
             self.partial = (run.generation, tuple(done))
             if self.on_walk is not None:
                 self.on_walk()
@@ -181,14 +203,29 @@ class Learner:
             result = self._fit(run.generation, self.walks() + list(walks), previous)
             values, fit_seed, loss = result.values, result.seed, result.loss
         else:
-            values = previous or tuple(self.space.rounded(np.zeros(len(self.space.names))))
+            values = previous or self.start_values()
             fit_seed, loss = 0, math.nan
         self.rounds += (Round(run.generation, walks, tuple(map(tuple, predicted.tolist())), tuple(values),
                               fit_seed, float(loss)),)
         self.partial = None
-        run.retarget(self.robot)
+        if self.changed(len(self.rounds) - 1):
+            run.retarget(self.robot)
         if self.on_round is not None:
             self.on_round(self.rounds[-1])
+
+    def _walked(self, label, sequence, result):
+        """The one :class:`Walk` the walker returned for ``sequence``; :class:`sim.errors.DeviceError` (the true
+        robot misbehaved) for anything else: another count, gait or length, or values no tape measures."""
+        if not isinstance(result, (list, tuple)) or len(result) != 1 or not isinstance(result[0], Walk):
+            raise DeviceError(f"the true robot returned {result!r} for {label}, not one walk")
+        walk = result[0]
+        if walk.activations != self.activations or \
+                walk.sequence.activations(self.activations) != sequence.activations(self.activations):
+            raise DeviceError(f"the true robot returned a walk of another gait or length for {label}")
+        problem = walk_problem(walk)
+        if problem is not None:
+            raise DeviceError(f"the true robot's walk of {label}: {problem}")
+        return walk
 
     def summary(self):
         """Per round: its generation, walks so far, the model's distance error on its walks before the refit
@@ -209,7 +246,7 @@ class Learner:
 
     def fitted_changes(self):
         """``(name, start value, fitted value)`` of every parameter the last fit changed."""
-        start = self.space.rounded(np.zeros(len(self.space.names)))
+        start = self.start_values()
         values = self.rounds[-1].values if self.rounds else start
         return [(n, a, b) for n, a, b in zip(self.space.names, start, values, strict=True) if a != b]
 
@@ -235,11 +272,16 @@ class Learner:
             if r.walks and not np.array_equal(np.array(r.predicted),
                                               calibration.predict(self.model_at(r.generation), list(r.walks))):
                 raise AnytimeError(f"{field}.walks", "predicted is not what the model in force predicts")
+            if not r.walks and (r.values != (self.rounds[k - 1].values if k else self.start_values())
+                                or r.fit_seed != 0 or not math.isnan(r.loss)):
+                raise AnytimeError(field, "walked nothing, so it must keep the model in force and hold no fit")
+            if r.walks and not r.loss >= 0:
+                raise AnytimeError(f"{field}.loss", f"must be a refit's loss (at least 0), got {r.loss!r}")
         if self.rounds and self.rounds[-1].generation == generation and self.rounds[-1].walks:
             last, earlier = self.rounds[-1], self.rounds[:-1]
             refit = self._fit(generation, [w for r in earlier for w in r.walks] + list(last.walks),
                               earlier[-1].values if earlier else None)
-            if (tuple(refit.values), refit.seed) != (last.values, last.fit_seed):
+            if (tuple(refit.values), refit.seed, float(refit.loss)) != (last.values, last.fit_seed, last.loss):
                 raise AnytimeError(f"anytime.rounds[{len(self.rounds) - 1}].values", "are not the round's fit")
 
     def _fit(self, generation, walks, previous):
@@ -265,7 +307,13 @@ class Learner:
         if not isinstance(data, dict):
             raise AnytimeError("anytime", "must be an object")
         settings = ("every", "tests", "evaluations", "window", "prior", "activations")
-        learner = cls(start, walker, seed, **{k: data.get(k) for k in settings}, truth=data.get("truth"))
+        missing = [k for k in settings if k not in data]
+        if missing:
+            raise AnytimeError(f"anytime.{missing[0]}", "is missing")
+        try:
+            learner = cls(start, walker, seed, **{k: data[k] for k in settings}, truth=data.get("truth"))
+        except AnytimeError as exc:
+            raise AnytimeError(f"anytime.{exc.field}", exc.problem) from None
         if data.get("space") != list(learner.space.names):
             raise AnytimeError("anytime.space", "names other parameters than this robot's rates")
         rounds, last = [], 0
@@ -313,12 +361,20 @@ def _number(value, field, optional=False):
 def _walk(item, name, activations, predicted=True):
     if not isinstance(item, dict) or item.get("activations") != activations:
         raise AnytimeError(name, f"must be an object of a walk of {activations} activations")
-    sequence = ActivationSequence.from_marked(item.get("sequence"), "checkpoint", f"{name}.sequence")
+    try:
+        sequence = ActivationSequence.from_marked(item.get("sequence"), "checkpoint", f"{name}.sequence")
+    except InputError as exc:
+        raise AnytimeError(exc.field or f"{name}.sequence", exc.problem) from None
     measured, model = item.get("measured"), item.get("predicted") if predicted else [0, 0, 0]
     if not (isinstance(measured, list) and len(measured) == 3 and isinstance(model, list) and len(model) == 3):
         raise AnytimeError(name, "measured and predicted must be lists of 3 numbers")
+    if not isinstance(item.get("label", ""), str):
+        raise AnytimeError(f"{name}.label", f"must be a string, got {item.get('label')!r}")
     d, lateral, heading = (_number(v, f"{name}.measured[{i}]", i > 0) for i, v in enumerate(measured))
-    walk = Walk(sequence, activations, d, lateral, heading, str(item.get("label", "")))
+    walk = Walk(sequence, activations, d, lateral, heading, item.get("label", ""))
+    problem = walk_problem(walk)
+    if problem is not None:
+        raise AnytimeError(f"{name}.measured", problem)
     return walk, tuple(_number(v, f"{name}.predicted[{i}]") for i, v in enumerate(model))
 
 

@@ -128,13 +128,10 @@ def dumps(run, extra=None):
     return json.dumps(document) + "\n"
 
 
-def loads(text, robot, source="<checkpoint>", unsealed=False, walker=None):
-    """A :class:`Run` (and the parsed document) from checkpoint text, on ``robot`` (whose digest the caller
-    checks); an anytime-learning run's learner walks on ``walker`` (the true robot), which it then needs.
-    Raises :class:`CheckpointError` for content that fails a check, and ``ValueError``, ``KeyError``, ``TypeError``
-    (or another of :data:`MALFORMED`) for a malformed checkpoint. A checkpoint of version 1 or 2 carries no
-    digest: its settings and statistics cannot be checked (any file can claim those versions), so it is refused
-    unless ``unsealed`` says the caller trusts it."""
+def sealed_document(text, unsealed=False):
+    """The JSON document of checkpoint text after the checks that need nothing else: its format, its version and
+    its digest (so nothing in it is believed before the digest is). Raises :class:`CheckpointError`, or
+    ``ValueError`` for text that is not JSON; a version without a digest only if ``unsealed`` (see :func:`loads`)."""
     document = json.loads(text, parse_constant=_reject_constant)
     if not isinstance(document, dict):
         raise CheckpointError(None, "expected a JSON object")
@@ -146,6 +143,18 @@ def loads(text, robot, source="<checkpoint>", unsealed=False, walker=None):
                                          "with --trust-unsealed if you trust the file")
     if version >= 3 and document.get("digest") != digest(document):
         raise CheckpointError("digest", "does not match the content: the checkpoint was edited or damaged")
+    return document
+
+
+def loads(text, robot, source="<checkpoint>", unsealed=False, walker=None):
+    """A :class:`Run` (and the parsed document) from checkpoint text, on ``robot`` (whose digest the caller
+    checks); an anytime-learning run's learner walks on ``walker`` (the true robot), which it then needs.
+    Raises :class:`CheckpointError` for content that fails a check, and ``ValueError``, ``KeyError``, ``TypeError``
+    (or another of :data:`MALFORMED`) for a malformed checkpoint. A checkpoint of version 1 or 2 carries no
+    digest: its settings and statistics cannot be checked (any file can claim those versions), so it is refused
+    unless ``unsealed`` says the caller trusts it."""
+    document = sealed_document(text, unsealed)
+    version = document["version"]
     data = document["state"]
     if version == 1:
         # Before restarts: the run goes on without them, as it began, and its champions are the populations'
@@ -199,7 +208,10 @@ def loads(text, robot, source="<checkpoint>", unsealed=False, walker=None):
     run = Run(model_at(generation), config, state, populations)
     if learner is not None:
         run.learner = learner
-        learner.resume(run)
+        try:
+            learner.resume(run)
+        except AnytimeError as exc:
+            raise CheckpointError(exc.field, exc.problem) from None
     return run, document
 
 

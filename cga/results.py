@@ -133,11 +133,11 @@ def best_walked_document(learner, version):
 def fitted_robot_toml(learner, version):
     """The text of :data:`FITTED_ROBOT`: the learner's model, with a comment block saying where it came from."""
     start, rounds = learner.start, learner.rounds
-    walks = sum(len(r.walks) for r in rounds)
+    walks = len(learner.walks())
     lines = [f"Fitted by gaitkit {version} evolve --anytime-robot (docs/calibration.md); do not edit the numbers.",
              f"Model started from: {start.source} ({start.name}, sha256 {start.digest[:12]})",
              f"Truth: {learner.truth.get('kind', '?')} {learner.truth.get('source', '')}".rstrip(),
-             f"{len(rounds)} rounds, {walks} walks of {learner.activations} activations; "
+             f"{len(rounds)} round{'s' * (len(rounds) != 1)}, {walks} walks of {learner.activations} activations; "
              f"last round at generation {rounds[-1].generation if rounds else 0}", ""]
     return robot_toml(dataclasses.replace(learner.robot, name=f"{start.name} [anytime]"), lines)
 

@@ -154,7 +154,9 @@ def evolve(robot=None, *, seed=0, true_robot=None, every=None, tests=None, **con
             walker, truth = PhysicsWalker(true_robot), {"kind": "physics", "source": true_robot.source,
                                                          "name": true_robot.name, "sha256": true_robot.digest}
         else:
-            walker, truth = true_robot, {"kind": type(true_robot).__name__, "source": repr(true_robot)}
+            # Its class, not its repr: a repr may hold a memory address, and the record must not change per process.
+            kind = type(true_robot)
+            walker, truth = true_robot, {"kind": kind.__name__, "source": f"{kind.__module__}.{kind.__qualname__}"}
         run.learner = Learner(robot, walker, seed, DEFAULT_EVERY if every is None else every,
                               DEFAULT_TESTS if tests is None else tests, truth=truth)
     run = run.run()

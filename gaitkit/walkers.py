@@ -49,6 +49,7 @@ class AskWalker:
 
     def walk(self, labelled, activations):
         from gaitkit.sim.files import write_atomic
+        from gaitkit.sim.robot import ACTIVATION_MS
 
         walks = []
         for label, sequence in labelled:
@@ -57,7 +58,8 @@ class AskWalker:
             write_atomic(path, json.dumps({"label": label, "activations": activations,
                                            "expanded": sequence.marked()}) + "\n")
             words = " ".join(f"0x{a:03X}" if a >= 0 else str(a) for a in sequence.marked())
-            self.echo(f"walk {label} for {activations} activations ({activations / 10:g} s) from the start "
+            seconds = activations * ACTIVATION_MS / 1000
+            self.echo(f"walk {label} for {activations} activations ({seconds:g} s) from the start "
                       f"posture: [{words}], written to {path}")
             values = [self._number(label, question, column, required=column == "distance_cm")
                       for question, column in _QUESTIONS]
@@ -65,7 +67,7 @@ class AskWalker:
         return walks
 
     def _number(self, label, question, column, required):
-        from gaitkit.sim.measurements import MEASURED_LIMITS
+        from gaitkit.sim.measurements import MEASURED_LIMITS, plausible
 
         limit = MEASURED_LIMITS[column]
         while True:
@@ -81,7 +83,7 @@ class AskWalker:
                 value = float(answer)
             except ValueError:
                 value = math.nan
-            if math.isfinite(value) and abs(value) <= limit:
+            if plausible(column, value):
                 return value
             self.echo(f"expected a number within +-{limit:g}, got {answer!r}")
 

@@ -47,5 +47,6 @@ class ToolchainError(RuntimeError):
 
 
 class DeviceError(RuntimeError):
-    """A board on a serial line did not answer, kept answering garbage, or refused a frame (NAK); the
-    message names the port and what happened."""
+    """A board on a serial line did not answer, kept answering garbage, or refused a frame (NAK), or a true robot
+    (anytime learning's walker) returned walks that cannot be measurements; the message names the port or
+    the walk and what happened."""

@@ -22,7 +22,8 @@ from pathlib import Path
 from .errors import InputError, shown
 from .files import read_bytes
 
-__all__ = ["COLUMNS", "MAX_WALK_ACTIVATIONS", "MEASURED_LIMITS", "REQUIRED_COLUMNS", "Walk", "read_measurements"]
+__all__ = ["COLUMNS", "MAX_WALK_ACTIVATIONS", "MEASURED_LIMITS", "REQUIRED_COLUMNS", "Walk", "plausible",
+           "read_measurements", "walk_problem"]
 
 #: The columns a measurements CSV may have, and those it must.
 COLUMNS = ("gait", "activations", "distance_cm", "lateral_cm", "heading_deg")
@@ -31,6 +32,22 @@ REQUIRED_COLUMNS = ("gait", "activations", "distance_cm")
 MAX_WALK_ACTIVATIONS = 10_000
 #: Measured values beyond these are typing errors, not walks (100 m; ten revolutions).
 MEASURED_LIMITS = {"distance_cm": 10_000.0, "lateral_cm": 10_000.0, "heading_deg": 3600.0}
+
+
+def plausible(column, value):
+    """True if ``value`` can be a measured ``column`` (a :data:`MEASURED_LIMITS` key): a finite number within
+    its limit. The one rule the CSV reader, the asking walker and anytime learning's checks apply."""
+    return (not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)
+            and abs(value) <= MEASURED_LIMITS[column])
+
+
+def walk_problem(walk):
+    """Why ``walk`` cannot be a measured :class:`Walk` (a distance that is not :func:`plausible`, a drift or
+    turn that is neither ``None`` nor plausible), or None."""
+    for column, value in zip(("distance_cm", "lateral_cm", "heading_deg"), walk.measured(), strict=True):
+        if (value is not None or column == "distance_cm") and not plausible(column, value):
+            return f"{column} must be finite and within +-{MEASURED_LIMITS[column]:g}, got {value!r}"
+    return None
 
 
 @dataclass(frozen=True)
@@ -120,9 +137,9 @@ def _walk(path, line, names, row, load_gait):
             value = float(cell)
         except ValueError:
             raise InputError(path, where(column), f"must be a number, got {shown(cell)}") from None
-        limit = MEASURED_LIMITS[column]
-        if not math.isfinite(value) or abs(value) > limit:
-            raise InputError(path, where(column), f"must be finite and within +-{limit:g}, got {shown(cell)}")
+        if not plausible(column, value):
+            raise InputError(path, where(column),
+                             f"must be finite and within +-{MEASURED_LIMITS[column]:g}, got {shown(cell)}")
         values[column] = value
     try:
         sequence = load_gait(gait_path)

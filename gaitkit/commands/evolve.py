@@ -77,7 +77,6 @@ def robot_for_resume(recorded, robot_path, source):
 
 
 def _load_checkpoint(directory, robot_path, unsealed=False, anytime_robot=None):
-    import json
 
     from gaitkit.cga import checkpoint
     from gaitkit.cga.results import CHECKPOINT
@@ -86,11 +85,13 @@ def _load_checkpoint(directory, robot_path, unsealed=False, anytime_robot=None):
     path = Path(directory) / CHECKPOINT
     try:
         text = path.read_text(encoding="utf-8")
-        document = json.loads(text, parse_constant=lambda name: None)
-        recorded = document.get("robot") if isinstance(document, dict) else None
-        anytime = document.get("anytime") if isinstance(document, dict) else None
+        # The digest first: a damaged file is said to be one, not blamed on the robot files it names.
+        document = checkpoint.sealed_document(text, unsealed)
+        recorded, anytime = document.get("robot"), document.get("anytime")
     except OSError as exc:
         raise InputError(path, None, f"cannot read checkpoint: {exc.strerror or exc}") from None
+    except checkpoint.CheckpointError as exc:
+        raise InputError(path, exc.field, f"{exc.problem}; refusing to resume") from None
     except ValueError as exc:
         raise InputError(path, None, f"not a gaitkit evolve checkpoint: {exc}") from None
     if not isinstance(recorded, dict) or not all(isinstance(recorded.get(k), str) for k in ("source", "sha256")):
@@ -286,13 +287,13 @@ def command(robot_path, model, seed, generations, population, snapshots, restart
         if run.learner is not None:
             from gaitkit.cga.results import BEST_WALKED, FITTED_ROBOT, best_walked_document
 
-            walks = sum(len(r.walks) for r in run.learner.rounds)
+            walks, rounds = len(run.learner.walks()), len(run.learner.rounds)
             walked = best_walked_document(run.learner, __version__)
             if walked is not None:
                 click.echo(f"anytime: farthest on the true robot: {walked['label']}, "
                            f"{walked['measured']['distance_cm']:.1f} cm in {walked['activations']} activations: "
                            f"{directory / BEST_WALKED}")
-            click.echo(f"anytime: {walks} walks on the true robot in {len(run.learner.rounds)} rounds; the refitted "
+            click.echo(f"anytime: {walks} walks on the true robot in {rounds} round{'s' * (rounds != 1)}; the refitted "
                        f"model changed {len(run.learner.fitted_changes())} of {len(run.learner.space.names)} rates: "
                        f"{directory / FITTED_ROBOT}")
         click.echo(f"wrote {directory / 'best.json'}, {directory / 'stats.csv'} and "

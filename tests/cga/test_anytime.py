@@ -216,3 +216,77 @@ def test_settings_are_checked_eagerly():
 
     with pytest.raises(AnytimeError, match="every: must be an integer of at least 1, got 0"):
         Learner(NOMINAL, ModelWalker(), 0, every=0)
+
+
+def test_a_round_that_leaves_the_model_as_it_was_leaves_restarts_alone():
+    # The true robot is the model itself: no refit changes anything, so the run must restart as a plain run does
+    # (a round rescoring an unchanged model used to reset every stall count, and with --every below
+    # --restart-after no population ever restarted).
+    config = Config(population=16, generations=400, restart_after=60)
+    plain = Run.start(NOMINAL, config, [0]).run()
+    learning = learning_run(seed=0, every=50, tests=3, walker=ModelWalker(NOMINAL), config=config).run()
+    assert not any(learning.learner.changed(k) for k in range(len(learning.learner.rounds)))
+    assert plain.state.restarts[0] > 0
+    assert learning.state.restarts[0] == plain.state.restarts[0]
+    assert (learning.state.genomes.chromosome(0) == plain.state.genomes.chromosome(0))
+
+
+def _forged(document):
+    # A round at the checkpoint's generation that claims to have walked nothing, with a model of its own.
+    last = document["anytime"]["rounds"][-1]
+    last.update(walks=[], values=[100, 100, 25, 25] * 6, fit_seed=0, loss=None)
+
+
+@pytest.mark.parametrize(("change", "field", "problem"), [
+    (_forged, "anytime.rounds[2]", "walked nothing, so it must keep the model in force"),
+    (lambda d: d["anytime"]["rounds"][-1].update(walks=[], fit_seed=0, loss=None), "anytime.rounds[2].walks",
+     "are not the gaits the round picks"),
+    (lambda d: d["anytime"]["rounds"][0].__setitem__("loss", -5.0), "anytime.rounds[0].loss",
+     "must be a refit's loss"),
+    (lambda d: d["anytime"]["rounds"][-1].__setitem__("loss", d["anytime"]["rounds"][-1]["loss"] + 1.0),
+     "anytime.rounds[2].values", "are not the round's fit"),
+    (lambda d: d["anytime"].pop("prior"), "anytime.prior", "is missing"),
+    (lambda d: d["anytime"].__setitem__("every", "x"), "anytime.every", "must be an integer"),
+    (lambda d: d["anytime"]["rounds"][0]["walks"][0].__setitem__("label", {"a": 1}),
+     "anytime.rounds[0].walks[0].label", "must be a string"),
+    (lambda d: d["anytime"]["rounds"][0]["walks"][0]["measured"].__setitem__(0, 1e300),
+     "anytime.rounds[0].walks[0].measured", "distance_cm must be finite and within"),
+    (lambda d: d["anytime"]["rounds"][0]["walks"][0].__setitem__("sequence", ["x"]),
+     "anytime.rounds[0].walks[0].sequence", ""),
+])
+def test_more_tampering_is_named(change, field, problem):
+    text = checkpoint.dumps(learning_run().run())
+    with pytest.raises(checkpoint.CheckpointError) as error:
+        checkpoint.loads(_edited(text, change), NOMINAL, walker=ModelWalker())
+    assert (error.value.field, problem in error.value.problem) == (field, True), error.value
+
+
+class _Returning(ModelWalker):
+    def __init__(self, change):
+        super().__init__()
+        self.change = change
+
+    def walk(self, labelled, activations):
+        return self.change(super().walk(labelled, activations), labelled)
+
+
+@pytest.mark.parametrize(("change", "problem"), [
+    (lambda walks, _: [Walk(w.sequence, w.activations, float("nan"), label=w.label) for w in walks],
+     "distance_cm must be finite"),
+    (lambda walks, _: walks + walks, "not one walk"),
+    (lambda walks, _: [], "not one walk"),
+    (lambda walks, _: [Walk(w.sequence, w.activations + 1, w.distance_cm, label=w.label) for w in walks],
+     "another gait or length"),
+    (lambda walks, _: [Walk(type(w.sequence)((), (0x696,)), w.activations, 1.0, label=w.label) for w in walks],
+     "another gait or length"),
+    (lambda walks, _: [Walk(w.sequence, w.activations, 1.0, 5e9, label=w.label) for w in walks],
+     "lateral_cm must be finite and within"),
+])
+def test_a_true_robot_that_returns_no_measurement_is_a_device_error(change, problem):
+    from gaitkit.sim.errors import DeviceError
+
+    run = learning_run(walker=_Returning(change))
+    run.advance(20)
+    with pytest.raises(DeviceError, match=problem):
+        run.learner.play(run)
+    assert not run.learner.rounds

@@ -70,3 +70,5 @@ def test_evolve_learns_from_any_object_that_walks():
     rounds = result.run.learner.rounds
     assert [r.generation for r in rounds] == [10, 20] and mine.walked == sum(len(r.walks) for r in rounds) > 0
     assert result.run.learner.truth["kind"] == "Robot"
+    # Its class names it, not its repr: the record is the same in every process.
+    assert result.run.learner.truth["source"].endswith("test_evolve_learns_from_any_object_that_walks.<locals>.Robot")

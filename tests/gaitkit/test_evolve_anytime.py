@@ -187,6 +187,21 @@ def test_anytime_settings_need_the_true_robot_and_stay_on_resume(learned, tmp_pa
         assert result.returncode == 2 and result.stderr.count("\n") == 1, result.stderr
 
 
+def test_a_damaged_checkpoint_is_said_to_be_one_before_its_robots_are_checked(learned, tmp_path):
+    import shutil
+
+    out, _ = learned
+    damaged = tmp_path / "damaged"
+    shutil.copytree(out, damaged)
+    text = (damaged / "checkpoint.json").read_text()
+    digest = load_robot(WORN).digest
+    assert text.count(digest) == 1
+    (damaged / "checkpoint.json").write_text(text.replace(digest, ("0" if digest[0] != "0" else "1") + digest[1:]))
+    result = gaitkit("evolve", "--resume", damaged)
+    assert result.returncode == 2 and result.stderr.count("\n") == 1, result.stderr
+    assert "digest: does not match the content" in result.stderr and "true robot" not in result.stderr
+
+
 def test_the_defaults_shown_are_the_learners():
     from gaitkit.cga import anytime
 
