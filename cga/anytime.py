@@ -76,9 +76,7 @@ class Round:
     def error_cm(self):
         """Mean |model - true| distance of this round's walks, predicted before they were walked (out of
         sample: the model had never seen them); None for a round that walked nothing."""
-        if not self.walks:
-            return None
-        return float(np.mean([abs(p[0] - w.distance_cm) for p, w in zip(self.predicted, self.walks, strict=True)]))
+        return calibration.mean_distance_error(self.predicted, self.walks)
 
     def best_walk(self):
         """The walk that went farthest on the true robot, or None."""
@@ -236,9 +234,7 @@ class Learner:
             after = calibration.predict(self.space.robot_with(r.values), list(r.walks)) if r.walks else []
             rounds.append({
                 "generation": r.generation, "walks_so_far": total, "model_error_cm": r.error_cm(),
-                "refit_error_cm": (float(np.mean([abs(a[0] - w.distance_cm) for a, w in zip(after, r.walks,
-                                                                                           strict=True)]))
-                                   if r.walks else None),
+                "refit_error_cm": calibration.mean_distance_error(after, r.walks),
                 "best_true_cm": r.best_walk().distance_cm if r.walks else None,
                 "walks": [{**_walk_json(w, p), "refitted": list(map(float, a))}
                           for w, p, a in zip(r.walks, r.predicted, after, strict=True)]})

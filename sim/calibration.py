@@ -25,7 +25,8 @@ import numpy as np
 from .model import heading_degrees, subunits_to_cm
 
 __all__ = ["BODY_PARAMETERS", "FIT_SPACES", "HEADING_WEIGHT_CM", "PRIOR_WEIGHT", "RATE_FIELDS", "RATE_RANGE", "SIGMA",
-           "WARM_SIGMA", "Fit", "Space", "errors", "fit", "measured", "predict", "summarise"]
+           "WARM_SIGMA", "Fit", "Space", "errors", "fit", "mean_distance_error", "measured", "predict",
+           "summarise"]
 
 #: The per-leg rates fitted, in the robot file's names.
 RATE_FIELDS = ("rate_up", "rate_down", "rate_back", "rate_forward")
@@ -158,6 +159,14 @@ def measured(walks):
 def errors(robot, walks):
     """(n, 3) model minus measured: distance, lateral (cm), heading (degrees); NaN where not measured."""
     return predict(robot, walks) - measured(walks)
+
+
+def mean_distance_error(predicted, walks):
+    """Mean |predicted - measured| distance (cm) of ``walks`` given their predictions (rows of distance, lateral,
+    heading, as :func:`predict` gives them); None for no walks."""
+    if not len(walks):
+        return None
+    return float(np.mean([abs(p[0] - w.distance_cm) for p, w in zip(predicted, walks, strict=True)]))
 
 
 def summarise(robot, walks):
