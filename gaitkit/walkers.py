@@ -14,6 +14,7 @@ from pathlib import Path
 import click
 
 from gaitkit.cga.results import NEXT_GAIT
+from gaitkit.sim.errors import InputError
 from gaitkit.sim.measurements import Walk
 
 __all__ = ["ASK", "NEXT_GAIT", "AnswersEnded", "AskWalker", "true_robot"]
@@ -22,12 +23,12 @@ __all__ = ["ASK", "NEXT_GAIT", "AnswersEnded", "AskWalker", "true_robot"]
 ASK = "ask"
 
 
-class AnswersEnded(Exception):
-    """Standard input ended before a walk was answered (the command line makes it bad input, exit 2, after
-    keeping a checkpoint to resume from)."""
+class AnswersEnded(InputError):
+    """Standard input ended before a walk was answered: bad input (exit 2), which the command line raises again
+    with how to resume after keeping a checkpoint."""
 
     def __init__(self, label, column):
-        super().__init__(f"<stdin>: {label}: the input ended before its {column} was given")
+        super().__init__("<stdin>", label, f"the input ended before its {column} was given")
         self.label, self.column = label, column
 
 
@@ -103,8 +104,6 @@ def true_robot(spec, directory, recorded=None):
     """The walker and its record (``truth``) for ``--anytime-robot SPEC``: :data:`ASK`, or a robot TOML whose
     physics plays the true robot. ``recorded`` (a resumed run's record) must match: the same kind, and for a
     file the same digest."""
-    from gaitkit.sim.errors import InputError
-
     given = spec
     if recorded is not None and spec is None:
         spec = ASK if recorded.get("kind") == ASK else recorded.get("source")

@@ -278,8 +278,8 @@ def command(robot_path, model, seed, generations, population, snapshots, restart
             raise
         except AnswersEnded as exc:
             save(run)       # the walks answered so far are kept: resume with the rest of the answers
-            raise InputError("<stdin>", exc.label, f"the input ended before its {exc.column} was given; "
-                                                   f"continue with gaitkit evolve --resume {directory}") from None
+            raise InputError(exc.source, exc.field, f"{exc.problem}; continue with gaitkit evolve --resume "
+                                                    f"{directory}") from None
         with writing():
             write_population(directory, run, __version__, checkpoint.dumps(run, extra))
         for line in summary(run):
