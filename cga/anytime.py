@@ -32,12 +32,15 @@ from gaitkit.sim.sequence import ActivationSequence
 
 from .expansion import expand
 
-__all__ = ["DEFAULT_EVERY", "DEFAULT_TESTS", "PRIOR", "REFIT_EVALUATIONS", "STREAM", "WALK_ACTIVATIONS", "WINDOW",
-           "AnytimeError", "Learner", "Round"]
+__all__ = ["DEFAULT_EVERY", "DEFAULT_TESTS", "MAX_EVERY", "MAX_TESTS", "PRIOR", "REFIT_EVALUATIONS", "STREAM",
+           "WALK_ACTIVATIONS", "WINDOW", "AnytimeError", "Learner", "Round"]
 
 #: Generations between rounds, and gaits walked per round, by default: 10 true-robot walks per 100 generations.
 DEFAULT_EVERY = 100
 DEFAULT_TESTS = 10
+#: The largest settings a learner takes: a round per 10^7 generations at the least, 1000 walks a round.
+MAX_EVERY = 10_000_000
+MAX_TESTS = 1000
 #: The refit's budget of candidate models (it starts from the last fit: docs/calibration.md measures it).
 REFIT_EVALUATIONS = 400
 #: Walks the refit sees: the latest, since the population (and the model's errors that matter) moves on.
@@ -89,11 +92,13 @@ class Learner:
     def __init__(self, start, walker, seed, every=DEFAULT_EVERY, tests=DEFAULT_TESTS,
                  evaluations=REFIT_EVALUATIONS, window=WINDOW, truth=None, rounds=(), prior=None,
                  activations=WALK_ACTIVATIONS):
-        for name, value, low in (("seed", seed, 0), ("every", every, 1), ("tests", tests, 1),
-                                 ("evaluations", evaluations, 1), ("window", window, 1),
-                                 ("activations", activations, 1)):
+        for name, value, low, high in (("seed", seed, 0, None), ("every", every, 1, MAX_EVERY),
+                                       ("tests", tests, 1, MAX_TESTS), ("evaluations", evaluations, 1, None),
+                                       ("window", window, 1, None), ("activations", activations, 1, None)):
             if isinstance(value, bool) or not isinstance(value, int) or value < low:
                 raise AnytimeError(name, f"must be an integer of at least {low}, got {value!r}")
+            if high is not None and value > high:
+                raise AnytimeError(name, f"must be at most {high}, got {value!r}")
         if not callable(getattr(walker, "walk", None)):
             raise AnytimeError("walker", f"must have a walk(labelled, activations) method, got {walker!r}")
         if truth is not None and not isinstance(truth, dict):

@@ -9,8 +9,10 @@ from gaitkit.cga.config import DEFAULT_SNAPSHOTS, Config, ConfigError, check_see
 
 from ..options import load_robot_option, model_option, restart_option, robot_option, straight_option
 
-#: cga.anytime's defaults, restated for --help without importing numpy there (a test checks they agree).
+#: cga.anytime's defaults and bounds, restated for --help without importing numpy there (a test checks they
+#: agree).
 DEFAULT_EVERY, DEFAULT_TESTS = 100, 10
+MAX_EVERY, MAX_TESTS = 10_000_000, 1000
 
 __all__ = ["CONFIG_OPTIONS", "command", "config_from_options", "parse_snapshots", "robot_for_resume", "summary"]
 
@@ -162,9 +164,9 @@ def summary(run):
                    "gaits walk on the true robot (the physics of TRUE.toml, or you: 'ask' prints each gait and "
                    "asks what it did), the model's rates are refitted to the walks, and evolution goes on on "
                    "the refitted model.")
-@click.option("--every", type=click.IntRange(min=1, max=10_000_000), default=None,
+@click.option("--every", type=click.IntRange(min=1, max=MAX_EVERY), default=None,
               show_default=str(DEFAULT_EVERY), help="With --anytime-robot: generations between true-robot tests.")
-@click.option("--tests", type=click.IntRange(min=1, max=1000), default=None, show_default=str(DEFAULT_TESTS),
+@click.option("--tests", type=click.IntRange(min=1, max=MAX_TESTS), default=None, show_default=str(DEFAULT_TESTS),
               help="With --anytime-robot: gaits walked on the true robot per test (the fittest distinct ones "
                    "not walked before).")
 @click.option("--checkpoint-every", type=int, default=CHECKPOINT_EVERY, show_default=True,

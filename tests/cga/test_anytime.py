@@ -216,6 +216,8 @@ def test_settings_are_checked_eagerly():
 
     with pytest.raises(AnytimeError, match="every: must be an integer of at least 1, got 0"):
         Learner(NOMINAL, ModelWalker(), 0, every=0)
+    with pytest.raises(AnytimeError, match="tests: must be at most 1000, got 1001"):
+        Learner(NOMINAL, ModelWalker(), 0, tests=1001)
 
 
 def test_a_round_that_leaves_the_model_as_it_was_leaves_restarts_alone():

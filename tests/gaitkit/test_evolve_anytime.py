@@ -208,6 +208,7 @@ def test_the_defaults_shown_are_the_learners():
     from gaitkit.commands import evolve
 
     assert (evolve.DEFAULT_EVERY, evolve.DEFAULT_TESTS) == (anytime.DEFAULT_EVERY, anytime.DEFAULT_TESTS)
+    assert (evolve.MAX_EVERY, evolve.MAX_TESTS) == (anytime.MAX_EVERY, anytime.MAX_TESTS)
 
 
 def test_the_report_shows_the_models_error_over_the_run_and_every_tested_gait(learned, tmp_path):
