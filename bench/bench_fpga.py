@@ -6,8 +6,8 @@ import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-TRIPOD = ROOT / "examples" / "gaits" / "tripod.json"
+from bench_files import TRIPOD
+
 #: At most this many logic cells on the iCEstick (HX1K: 1280), and Fmax at least this multiple of the clock.
 ICESTICK_CELLS = 300
 #: ... and with the download line (issue 14's goal).

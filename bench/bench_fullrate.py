@@ -8,10 +8,9 @@ import subprocess
 import sys
 import tempfile
 import time
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-TRIPOD = ROOT / "examples" / "gaits" / "tripod.json"
+from bench_files import ROOT, TRIPOD
+
 #: The issue's targets (seconds for the whole command, from a warm cache).
 TARGETS = {300: 8.0, 36_000: 15.0}
 

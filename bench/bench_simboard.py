@@ -8,8 +8,8 @@ import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-TRIPOD = ROOT / "examples" / "gaits" / "tripod.json"
+from bench_files import ROOT, TRIPOD
+
 SECONDS = 20
 #: Frames a second at real time: 20 ms frames.
 REALTIME_FRAMES = 50
