@@ -273,8 +273,7 @@ class Learner:
             if r.walks and not np.array_equal(np.array(r.predicted),
                                               calibration.predict(self.model_at(r.generation), list(r.walks))):
                 raise AnytimeError(f"{field}.walks", "predicted is not what the model in force predicts")
-            if not r.walks and (r.values != (self.rounds[k - 1].values if k else self.start_values())
-                                or r.fit_seed != 0 or not math.isnan(r.loss)):
+            if not r.walks and (self.changed(k) or r.fit_seed != 0 or not math.isnan(r.loss)):
                 raise AnytimeError(field, "walked nothing, so it must keep the model in force and hold no fit")
             if r.walks and not r.loss >= 0:
                 raise AnytimeError(f"{field}.loss", f"must be a refit's loss (at least 0), got {r.loss!r}")
