@@ -79,7 +79,6 @@ def robot_for_resume(recorded, robot_path, source):
 
 
 def _load_checkpoint(directory, robot_path, unsealed=False, anytime_robot=None):
-
     from gaitkit.cga import checkpoint
     from gaitkit.cga.results import CHECKPOINT
     from gaitkit.sim.errors import InputError
