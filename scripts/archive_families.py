@@ -20,7 +20,7 @@ import os
 import sys
 from pathlib import Path
 
-from gaitkit.sim.physics.archive import archive_document
+from gaitkit.sim.physics.archive import archive_document, hex_words
 from gaitkit.sim.physics.families import FAMILIES, ROBOT_VARIANTS, generate, robot_variants
 from gaitkit.sim.physics.simulate import simulate
 from gaitkit.sim.robot import default_robot
@@ -28,10 +28,6 @@ from gaitkit.sim.robot import default_robot
 ARCHIVE = Path(__file__).resolve().parent.parent / "tests" / "data" / "families"
 ACTIVATIONS = 300
 COUNT = 12
-
-
-def _hex(words):
-    return [f"0x{w:03X}" for w in words]
 
 
 def _write(path, document):
@@ -66,7 +62,7 @@ def archive_json(path):
     rows = []
     for g in data["gaits"]:
         sequence = expected.get((g["family"], g["index"]))
-        if sequence is None or _hex(sequence.tail) != g["tail"] or _hex(sequence.cycle) != g["cycle"]:
+        if sequence is None or hex_words(sequence.tail) != g["tail"] or hex_words(sequence.cycle) != g["cycle"]:
             sys.exit(f"{path}: {g['robot']} {g['family']} #{g['index']} is not the gait the family generates now")
         rows.append((g["family"], g["index"], g["robot"], sequence, g["physics"]))
     # The physics of two gaits per robot again: the file must be of today's physics.

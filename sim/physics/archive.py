@@ -21,7 +21,7 @@ from pathlib import Path
 from ..sequence import ActivationSequence
 from .mjcf import mjcf
 
-__all__ = ["FORMAT", "KEPT", "ArchivedGait", "archive_document", "mjcf_digest", "read_archive"]
+__all__ = ["FORMAT", "KEPT", "ArchivedGait", "archive_document", "hex_words", "mjcf_digest", "read_archive"]
 
 FORMAT = 1
 #: What is kept of each :class:`sim.physics.simulate.PhysicsResult`.
@@ -33,7 +33,8 @@ def mjcf_digest(robot):
     return hashlib.sha256(mjcf(robot).encode()).hexdigest()
 
 
-def _hex(words):
+def hex_words(words):
+    """Activation words as the archive writes them: ``"0x969"``."""
     return [f"0x{w:03X}" for w in words]
 
 
@@ -62,7 +63,7 @@ def archive_document(seed, count, activations, robots, gaits):
     return {"format": FORMAT, "seed": seed, "count": count, "activations": activations,
             "mujoco": mujoco.__version__, "families": list(FAMILIES),
             "robots": {name: mjcf_digest(robot) for name, robot in robots.items()},
-            "gaits": [{"family": f, "index": i, "robot": name, "tail": _hex(s.tail), "cycle": _hex(s.cycle),
+            "gaits": [{"family": f, "index": i, "robot": name, "tail": hex_words(s.tail), "cycle": hex_words(s.cycle),
                        **{k: round(float(result[k]), 6) for k in KEPT}} for f, i, name, s, result in gaits]}
 
 
